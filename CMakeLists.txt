@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.20)
+project(pathfollow LANGUAGES CXX VERSION 0.1.0)
+
+# Release by default: the benchmarks and the training wall times in the docs
+# assume an optimised build.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)   # the core is also linked into the Python module
+
+option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
+option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O3)
+endif()
+if(PATHFOLLOW_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(Threads REQUIRED)
+
+# One library holds every concern; the CLI, benchmarks, tests and Python
+# bindings are thin front ends over it. Sources are globbed per folder so a
+# new file in a concern needs no edit here; *_test.cc files are tests.
+file(GLOB_RECURSE PF_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cc)
+set(PF_LIB_SOURCES ${PF_ALL_SOURCES})
+set(PF_TEST_SOURCES ${PF_ALL_SOURCES})
+list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/main\\.cc$)|(/python/)")
+list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
+
+add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
+target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PkgConfig::TOMLPP Threads::Threads)
+target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(pathfollow src/cli/main.cc)
+target_link_libraries(pathfollow PRIVATE pathfollow_core)
+
+if(PATHFOLLOW_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB PF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
+  add_executable(pathfollow_bench ${PF_BENCH_SOURCES})
+  target_link_libraries(pathfollow_bench PRIVATE pathfollow_core benchmark::benchmark)
+endif()
+
+if(PATHFOLLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_executable(pathfollow_tests ${PF_TEST_SOURCES})
+  target_link_libraries(pathfollow_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(pathfollow_tests PRIVATE
+      PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>")
+  add_dependencies(pathfollow_tests pathfollow)
+  include(GoogleTest)
+  gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
+if(PATHFOLLOW_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/src/python)
+  find_package(Python3 COMPONENTS Interpreter Development)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(src/python)
+  endif()
+endif()

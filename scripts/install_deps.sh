@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every build, test and benchmark dependency of pathfollow from
+# Debian packages. Safe to run repeatedly; skips apt entirely when all
+# packages are already present.
+#
+#   libeigen3-dev          neural networks and MPC linear algebra
+#   libtomlplusplus-dev    config files (TOML)
+#   nlohmann-json3-dev     results.json, policy-file headers
+#   googletest libgtest-dev libbenchmark-dev   tests and benchmarks
+#   pybind11-dev python3-dev                   Python bindings
+#   python3-torch python3-numpy                PyTorch reference test and peer benchmark
+#   libopenblas0-pthread   fast BLAS for the PyTorch peer (Debian's default
+#                          reference BLAS is ~5x slower and would make the
+#                          comparison unfair); pathfollow itself does not link BLAS
+#   chromium               headless rendering test of report.html
+set -euo pipefail
+PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
+      googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
+      python3-torch python3-numpy libopenblas0-pthread chromium)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+echo "install_deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

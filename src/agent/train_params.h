@@ -1,0 +1,48 @@
+// Settings of a DDPG training run (SPEC section 4): the schedule, the
+// exploration, the learner's hyperparameters and the agent's fixed
+// observation scaling. Defaults are the paper's where it gives them; the
+// values it leaves open are chosen by measurement (docs/training.md).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace pf {
+
+struct TrainParams {
+  // --- schedule -----------------------------------------------------------
+  std::uint64_t seed = 1;          // run seed: networks, episode paths, noise; < 1e6
+  int epochs = 10;                 // paper: 10 epochs ...
+  int episodes_per_epoch = 500;    // ... of 500 episodes
+  int checkpoint_every = 100;      // episodes between atomic checkpoints (0: only at the end)
+
+  // --- exploration --------------------------------------------------------
+  int initial_explore_episodes = 1000;  // actions ~ U(-1, 1)^2 for these first episodes (paper: ~1000)
+  double noise_sigma_scale = 0.05;      // sigma ~ |N(0, this^2)| per episode
+  double noise_amp_scale = 0.3;         // A ~ |N(0, this^2)| per episode
+  double noise_omega_scale = 1.0;       // omega ~ |N(0, this^2)| per episode [rad/s]
+  double noise_decay = 0.9996;          // noise amplitude multiplier, x this after every episode
+
+  // --- learner ------------------------------------------------------------
+  int replay_capacity = 100000;    // transitions (paper: 100,000)
+  int batch_size = 64;             // minibatch per update
+  int learning_starts = 1000;      // transitions in the buffer before updates start
+  int updates_per_step = 1;        // gradient steps per environment step
+  double gamma = 0.99;             // discount
+  double tau = 0.005;              // Polyak rate rho: target <- (1 - rho) target + rho online
+  double actor_lr = 1e-4;          // Adam learning rate of the actor in epoch 0
+  double critic_lr = 1e-3;         // Adam learning rate of the critic in epoch 0
+  double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
+  int hidden = 128;                // width of every hidden layer (paper: 128)
+  bool batch_norm = true;          // BatchNorm in the actor (paper: on)
+
+  // --- observation scaling (fixed, part of the policy file) ---------------
+  double obs_scale_position = 0.1;  // waypoint x', y' [m] multiplied by this
+  double obs_scale_speed = 0.2;     // v - v_ref_i [m/s] multiplied by this
+  double obs_scale_v = 0.05;        // v [m/s] multiplied by this
+  // delta is divided by vehicle.max_steer (so it lies in [-1, 1])
+
+  std::string Validate() const;
+};
+
+}  // namespace pf

@@ -1,0 +1,160 @@
+#include "cli/commands.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli/args.h"
+#include "common/error.h"
+#include "common/io.h"
+#include "config/config.h"
+#include "config/controller_factory.h"
+#include "eval/evaluate.h"
+#include "eval/results_io.h"
+#include "track/path.h"
+
+namespace pf::cli {
+
+namespace {
+
+const Args::Option kConfigOpt{"config", "FILE", "TOML config file (see `pathfollow config`)"};
+const Args::Option kSetOpt{"set", "SECTION.KEY=VALUE", "override one setting, e.g. vehicle.dt=0.05", true};
+
+// Parses; prints help and returns true if --help was given.
+bool ParseOrHelp(Args& args, int argc, char** argv, int first) {
+  args.Parse(argc, argv, first);
+  if (args.help()) {
+    std::fputs(args.HelpText().c_str(), stdout);
+    return true;
+  }
+  return false;
+}
+
+Config ConfigFromArgs(const Args& args) { return ResolveConfig(args.Get("config"), args.GetAll("set")); }
+
+void SaveConfig(const Config& cfg, const std::string& dir) {
+  MakeDirs(dir);
+  WriteFileAtomic(dir + "/config.toml", ConfigToToml(cfg));
+}
+
+}  // namespace
+
+std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
+                                                   const Config& cfg) {
+  if (policy_file.empty()) return MakeController(name, cfg);
+  throw Error("eval --policy: policy files are not supported by this build yet");
+}
+
+int Compare(int argc, char** argv) {
+  Args args("pathfollow compare [--controllers A,B,...] [--policy FILE] [--tracks N] [--out DIR] "
+            "[--config FILE] [--set K=V]...",
+            {{"controllers", "A,B,...", "controllers to compare (default: all classical ones)"},
+             {"policy", "FILE", "also evaluate this trained policy"},
+             {"tracks", "N", "number of test tracks (default: eval.tracks = 10)"},
+             {"out", "DIR", "output folder (default: runs/compare)"},
+             kConfigOpt,
+             kSetOpt});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  Config cfg = ConfigFromArgs(args);
+  cfg.eval.tracks = static_cast<int>(args.GetInt("tracks", cfg.eval.tracks, 1, 10000));
+  std::vector<std::string> names;
+  if (args.Has("controllers")) {
+    std::string list = args.Get("controllers");
+    std::size_t start = 0;
+    while (start <= list.size()) {
+      const std::size_t comma = list.find(',', start);
+      const std::string n = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (!n.empty()) names.push_back(n);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  } else {
+    names = ControllerNames();
+  }
+  const std::string out = args.Get("out", "runs/compare");
+  std::vector<EvalResult> results;
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  auto run = [&](std::unique_ptr<Controller> c) {
+    std::fprintf(stderr, "pathfollow: evaluating %s on %d tracks\n", c->name().c_str(), cfg.eval.tracks);
+    EvalResult r = EvaluateOnSeeds(*c, env, cfg.eval, true);
+    WriteEvalResults(r, out + "/" + r.controller);
+    results.push_back(std::move(r));
+  };
+  for (const std::string& n : names) run(MakeController(n, cfg));
+  if (args.Has("policy")) run(MakeControllerOrPolicy("", args.Get("policy"), cfg));
+  const std::string table = ComparisonMarkdown(results);
+  WriteFileAtomic(out + "/comparison.md", table);
+  WriteFileAtomic(out + "/comparison.json", ComparisonJson(results));
+  SaveConfig(cfg, out);
+  std::fputs(table.c_str(), stdout);
+  return 0;
+}
+
+int Eval(int argc, char** argv) {
+  Args args("pathfollow eval (--controller NAME | --policy FILE) [--tracks N] [--first-seed S | --path FILE.csv] "
+            "[--out DIR] [--config FILE] [--set K=V]...",
+            {{"controller", "NAME", "classical controller: pure_pursuit, stanley, mpc"},
+             {"policy", "FILE", "a trained policy file (.safetensors)"},
+             {"tracks", "N", "number of test tracks (default: eval.tracks = 10)"},
+             {"first-seed", "S", "seed of the first test track (default: eval.first_seed = 1e12)"},
+             {"path", "FILE.csv", "drive this path (x,y,v_ref CSV) instead of the test tracks"},
+             {"out", "DIR", "output folder (default: runs/eval-NAME)"},
+             {"quiet", "", "do not print the table"},
+             kConfigOpt,
+             kSetOpt});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  if (!args.positional().empty()) throw Error("eval: unexpected argument '" + args.positional()[0] + "'");
+  if (args.Has("controller") == args.Has("policy")) throw Error("eval: give exactly one of --controller or --policy");
+  if (args.Has("path") && (args.Has("tracks") || args.Has("first-seed")))
+    throw Error("eval: --path drives one given path; it cannot be combined with --tracks or --first-seed");
+  Config cfg = ConfigFromArgs(args);
+  cfg.eval.tracks = static_cast<int>(args.GetInt("tracks", cfg.eval.tracks, 1, 10000));
+  cfg.eval.first_seed = args.GetU64("first-seed", cfg.eval.first_seed);
+  if (const std::string err = cfg.eval.Validate(); !err.empty()) throw Error(err);
+
+  std::unique_ptr<Controller> controller = MakeControllerOrPolicy(args.Get("controller"), args.Get("policy"), cfg);
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  EvalResult result = args.Has("path")
+                          ? EvaluateOnPath(*controller, env, LoadPathCsv(args.Get("path")), true)
+                          : EvaluateOnSeeds(*controller, env, cfg.eval, true);
+  const std::string out = args.Get("out", "runs/eval-" + controller->name());
+  WriteEvalResults(result, out);
+  SaveConfig(cfg, out);
+  if (!args.Has("quiet")) std::fputs(ResultsMarkdown(result).c_str(), stdout);
+  std::fprintf(stderr, "pathfollow: wrote %s/results.{json,md,csv}, %zu track logs, config.toml\n", out.c_str(),
+               result.tracks.size());
+  return 0;
+}
+
+int PathCmd(int argc, char** argv) {
+  if (argc < 3 || std::string(argv[2]) != "generate") {
+    if (argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h")) {
+      std::puts("usage: pathfollow path generate --seed N --out FILE.csv [--config FILE] [--set K=V]...");
+      return 0;
+    }
+    throw Error("path: expected 'pathfollow path generate --seed N --out FILE.csv'");
+  }
+  Args args("pathfollow path generate --seed N --out FILE.csv [--config FILE] [--set K=V]...",
+            {{"seed", "N", "path seed (test tracks are 1000000000000 + k)"},
+             {"out", "FILE.csv", "output CSV (x,y,v_ref)"},
+             kConfigOpt,
+             kSetOpt});
+  if (ParseOrHelp(args, argc, argv, 3)) return 0;
+  if (!args.Has("seed")) throw Error("path generate: --seed is required");
+  if (!args.Has("out")) throw Error("path generate: --out is required");
+  const Config cfg = ConfigFromArgs(args);
+  const Path p = GeneratePath(args.GetU64("seed", 0), cfg.path, cfg.vehicle);
+  SavePathCsv(p, args.Get("out"));
+  std::fprintf(stderr, "pathfollow: wrote %s (%zu waypoints, %.1f m)\n", args.Get("out").c_str(), p.size(), p.length());
+  return 0;
+}
+
+int ConfigCmd(int argc, char** argv) {
+  Args args("pathfollow config [--config FILE] [--set K=V]...  (prints the resolved config as TOML)",
+            {kConfigOpt, kSetOpt});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  std::fputs(ConfigToToml(ConfigFromArgs(args)).c_str(), stdout);
+  return 0;
+}
+
+}  // namespace pf::cli

@@ -1,0 +1,290 @@
+#include "config/config.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "common/error.h"
+#include "common/io.h"
+
+namespace pf {
+
+namespace {
+
+using Ref = ConfigField::Ref;
+
+template <typename Member>
+ConfigField F(const char* section, const char* key, const char* help, Member member) {
+  return ConfigField{section, key, help, [member](Config& c) -> Ref { return member(c); }};
+}
+
+#define PF_FIELD(section, key, expr, help) F(section, key, help, [](Config& c) { return &(c.expr); })
+
+std::vector<ConfigField> MakeFields() {
+  return {
+      PF_FIELD("vehicle", "dt", vehicle.dt, "[s] control and integration step"),
+      PF_FIELD("vehicle", "wheelbase", vehicle.wheelbase, "[m] rear axle to front axle"),
+      PF_FIELD("vehicle", "max_steer_deg", vehicle.max_steer_deg, "[deg] steering limit, also the action scale"),
+      PF_FIELD("vehicle", "max_steer_rate_deg", vehicle.max_steer_rate_deg, "[deg/s] steering-rate limit"),
+      PF_FIELD("vehicle", "max_accel", vehicle.max_accel, "[m/s^2] acceleration limit, also the action scale"),
+
+      PF_FIELD("path", "length", path.length, "[m] driven length of a generated path"),
+      PF_FIELD("path", "waypoint_spacing", path.waypoint_spacing, "[m] arc-length spacing of waypoints"),
+      PF_FIELD("path", "v_avg_min", path.v_avg_min, "[m/s] v_avg ~ U(v_avg_min, v_avg_max) per path"),
+      PF_FIELD("path", "v_avg_max", path.v_avg_max, "[m/s]"),
+      PF_FIELD("path", "steer_req_max_deg", path.steer_req_max_deg, "[deg] delta_req ~ U(-this, this) per step"),
+      PF_FIELD("path", "accel_req_max", path.accel_req_max,
+               "[m/s^2] a_req ~ U(-this, this) above v_avg, U(0, this) below"),
+
+      PF_FIELD("env", "cte_terminate", env.cte_terminate, "[m] cte >= this terminates the episode"),
+      PF_FIELD("env", "time_limit_factor", env.time_limit_factor,
+               "truncate after ceil(this * T_ref / dt) steps"),
+
+      PF_FIELD("reward", "cte_max", env.reward.cte_max, "[m] above this cte the reward is -1"),
+      PF_FIELD("reward", "base", env.reward.base, "reward before penalties"),
+      PF_FIELD("reward", "w_cte", env.reward.w_cte, "penalty per metre of cte"),
+      PF_FIELD("reward", "w_steer", env.reward.w_steer, "penalty per |delta| / max_steer"),
+      PF_FIELD("reward", "w_speed", env.reward.w_speed, "penalty per |v - v_ref| / v_ref"),
+      PF_FIELD("reward", "w_accel", env.reward.w_accel, "penalty per |a[1]|"),
+      PF_FIELD("reward", "speed_err_max", env.reward.speed_err_max,
+               "|v - v_ref| / v_ref above this costs speed_err_penalty"),
+      PF_FIELD("reward", "speed_err_penalty", env.reward.speed_err_penalty, "extra penalty for a large speed error"),
+
+      PF_FIELD("eval", "tracks", eval.tracks, "number of test tracks"),
+      PF_FIELD("eval", "first_seed", eval.first_seed, "seed of the first test track (>= 1e12: never used in training)"),
+
+      PF_FIELD("train", "seed", train.seed, "run seed: networks, episode paths, noise (< 1e6)"),
+      PF_FIELD("train", "epochs", train.epochs, "epochs (paper: 10)"),
+      PF_FIELD("train", "episodes_per_epoch", train.episodes_per_epoch, "episodes per epoch (paper: 500)"),
+      PF_FIELD("train", "checkpoint_every", train.checkpoint_every, "episodes between checkpoints (0: end only)"),
+      PF_FIELD("train", "initial_explore_episodes", train.initial_explore_episodes,
+               "first episodes with uniform random actions (paper: ~1000)"),
+      PF_FIELD("train", "noise_sigma_scale", train.noise_sigma_scale, "sigma ~ |N(0, this^2)| per episode"),
+      PF_FIELD("train", "noise_amp_scale", train.noise_amp_scale, "A ~ |N(0, this^2)| per episode"),
+      PF_FIELD("train", "noise_omega_scale", train.noise_omega_scale, "[rad/s] omega ~ |N(0, this^2)| per episode"),
+      PF_FIELD("train", "noise_decay", train.noise_decay, "noise amplitude multiplier decay per episode"),
+
+      PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
+      PF_FIELD("ddpg", "batch_size", train.batch_size, "minibatch size"),
+      PF_FIELD("ddpg", "learning_starts", train.learning_starts, "transitions stored before updates start"),
+      PF_FIELD("ddpg", "updates_per_step", train.updates_per_step, "gradient steps per environment step"),
+      PF_FIELD("ddpg", "gamma", train.gamma, "discount factor"),
+      PF_FIELD("ddpg", "tau", train.tau, "Polyak rate rho of the target networks"),
+      PF_FIELD("ddpg", "actor_lr", train.actor_lr, "actor Adam learning rate in epoch 0"),
+      PF_FIELD("ddpg", "critic_lr", train.critic_lr, "critic Adam learning rate in epoch 0"),
+      PF_FIELD("ddpg", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
+      PF_FIELD("ddpg", "hidden", train.hidden, "width of every hidden layer (paper: 128)"),
+      PF_FIELD("ddpg", "batch_norm", train.batch_norm, "BatchNorm in the actor (paper: true)"),
+      PF_FIELD("ddpg", "obs_scale_position", train.obs_scale_position, "waypoint x', y' [m] scaled by this"),
+      PF_FIELD("ddpg", "obs_scale_speed", train.obs_scale_speed, "v - v_ref_i [m/s] scaled by this"),
+      PF_FIELD("ddpg", "obs_scale_v", train.obs_scale_v, "v [m/s] scaled by this"),
+
+      PF_FIELD("pure_pursuit", "k", pure_pursuit.k, "[s] look-ahead per m/s of speed"),
+      PF_FIELD("pure_pursuit", "lfc", pure_pursuit.lfc, "[m] constant look-ahead"),
+      PF_FIELD("pure_pursuit", "speed_kp", pure_pursuit.speed.kp, "[1/s] speed P gain"),
+      PF_FIELD("pure_pursuit", "speed_preview_time", pure_pursuit.speed.preview_time,
+               "[s] v_ref read this far ahead"),
+      PF_FIELD("pure_pursuit", "speed_feedforward", pure_pursuit.speed.feedforward,
+               "weight of the reference acceleration feed-forward"),
+  };
+}
+
+#undef PF_FIELD
+
+const ConfigField* FindField(const std::string& section, const std::string& key) {
+  for (const ConfigField& f : ConfigFields())
+    if (f.section == section && f.key == key) return &f;
+  return nullptr;
+}
+
+bool KnownSection(const std::string& section) {
+  for (const ConfigField& f : ConfigFields())
+    if (f.section == section) return true;
+  return false;
+}
+
+std::string SectionList() {
+  std::set<std::string> seen;
+  std::string out;
+  for (const ConfigField& f : ConfigFields())
+    if (seen.insert(f.section).second) out += (out.empty() ? "" : ", ") + f.section;
+  return out;
+}
+
+// Sets a field from text (overrides); throws with `where` as the prefix.
+void SetFromText(const ConfigField& f, Config* cfg, const std::string& text, const std::string& where) {
+  const Ref ref = f.ref(*cfg);
+  auto fail = [&](const char* type) {
+    throw Error(where + ": " + f.name() + " expects " + type + ", got '" + text + "'");
+  };
+  if (auto* d = std::get_if<double*>(&ref)) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+      fail("a finite number");
+    **d = v;
+  } else if (auto* i = std::get_if<int*>(&ref)) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v < -2147483647L ||
+        v > 2147483647L)
+      fail("an integer");
+    **i = static_cast<int>(v);
+  } else if (auto* u = std::get_if<std::uint64_t*>(&ref)) {
+    char* end = nullptr;
+    errno = 0;
+    if (text.empty() || text[0] == '-') fail("a non-negative integer");
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (end != text.c_str() + text.size() || errno == ERANGE) fail("a non-negative integer");
+    **u = v;
+  } else if (auto* b = std::get_if<bool*>(&ref)) {
+    if (text == "true") **b = true;
+    else if (text == "false") **b = false;
+    else fail("true or false");
+  } else if (auto* s = std::get_if<std::string*>(&ref)) {
+    **s = text;
+  }
+}
+
+// Sets a field from a TOML node; throws with `where` as the prefix.
+void SetFromToml(const ConfigField& f, Config* cfg, const toml::node& node, const std::string& where) {
+  const Ref ref = f.ref(*cfg);
+  auto fail = [&](const char* type) {
+    std::ostringstream got;
+    got << node.type();
+    throw Error(where + ": " + f.name() + " expects " + type + ", got a " + got.str());
+  };
+  if (auto* d = std::get_if<double*>(&ref)) {
+    if (auto v = node.as_floating_point()) {
+      if (!std::isfinite(v->get())) throw Error(where + ": " + f.name() + " must be finite");
+      **d = v->get();
+    } else if (auto iv = node.as_integer()) {
+      **d = static_cast<double>(iv->get());
+    } else {
+      fail("a number");
+    }
+  } else if (auto* i = std::get_if<int*>(&ref)) {
+    auto v = node.as_integer();
+    if (!v) fail("an integer");
+    if (v->get() < -2147483647LL || v->get() > 2147483647LL)
+      throw Error(where + ": " + f.name() + " = " + std::to_string(v->get()) + " is out of range");
+    **i = static_cast<int>(v->get());
+  } else if (auto* u = std::get_if<std::uint64_t*>(&ref)) {
+    auto v = node.as_integer();
+    if (!v) fail("an integer");
+    if (v->get() < 0) throw Error(where + ": " + f.name() + " must be >= 0");
+    **u = static_cast<std::uint64_t>(v->get());
+  } else if (auto* b = std::get_if<bool*>(&ref)) {
+    auto v = node.as_boolean();
+    if (!v) fail("true or false");
+    **b = v->get();
+  } else if (auto* s = std::get_if<std::string*>(&ref)) {
+    auto v = node.as_string();
+    if (!v) fail("a string");
+    **s = v->get();
+  }
+}
+
+std::string ValueToToml(const Ref& ref) {
+  if (auto* d = std::get_if<double*>(&ref)) {
+    std::string s = FormatExact(**d);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+    return s;
+  }
+  if (auto* i = std::get_if<int*>(&ref)) return std::to_string(**i);
+  if (auto* u = std::get_if<std::uint64_t*>(&ref)) return std::to_string(**u);
+  if (auto* b = std::get_if<bool*>(&ref)) return **b ? "true" : "false";
+  if (auto* s = std::get_if<std::string*>(&ref)) {
+    std::string q = "\"";
+    for (char c : **s) {
+      if (c == '"' || c == '\\') q += '\\';
+      q += c;
+    }
+    return q + "\"";
+  }
+  return {};
+}
+
+}  // namespace
+
+const std::vector<ConfigField>& ConfigFields() {
+  static const std::vector<ConfigField> fields = MakeFields();
+  return fields;
+}
+
+std::string Config::Validate() const {
+  for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), eval.Validate(),
+                               train.Validate(), pure_pursuit.Validate()})
+    if (!e.empty()) return e;
+  return {};
+}
+
+void LoadConfigFile(const std::string& file, Config* cfg) {
+  const std::string text = ReadFile(file);
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw Error(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  for (const auto& [section_key, section_node] : root) {
+    const std::string section(section_key.str());
+    const std::string where = file + ":" + std::to_string(section_node.source().begin.line);
+    if (!KnownSection(section))
+      throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
+    const toml::table* table = section_node.as_table();
+    if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
+    for (const auto& [key_key, value] : *table) {
+      const std::string key(key_key.str());
+      const std::string at = file + ":" + std::to_string(value.source().begin.line);
+      const ConfigField* f = FindField(section, key);
+      if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
+      SetFromToml(*f, cfg, value, at);
+    }
+  }
+}
+
+void ApplyOverride(const std::string& assignment, Config* cfg) {
+  const std::string where = "--set " + assignment;
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) throw Error(where + ": expected section.key=value");
+  const std::string name = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  const auto dot = name.find('.');
+  if (dot == std::string::npos) throw Error(where + ": expected section.key=value");
+  const ConfigField* f = FindField(name.substr(0, dot), name.substr(dot + 1));
+  if (!f) throw Error(where + ": unknown key '" + name + "'");
+  SetFromText(*f, cfg, value, where);
+}
+
+std::string ConfigToToml(const Config& cfg_in) {
+  Config cfg = cfg_in;  // refs need a mutable Config; nothing is changed
+  std::string out = "# pathfollow resolved configuration: every setting with its value.\n";
+  std::string section;
+  for (const ConfigField& f : ConfigFields()) {
+    if (f.section != section) {
+      section = f.section;
+      out += "\n[" + section + "]\n";
+    }
+    out += "# " + f.help + "\n" + f.key + " = " + ValueToToml(f.ref(cfg)) + "\n";
+  }
+  return out;
+}
+
+Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides) {
+  Config cfg;
+  if (!file.empty()) LoadConfigFile(file, &cfg);
+  for (const std::string& o : overrides) ApplyOverride(o, &cfg);
+  const std::string err = cfg.Validate();
+  if (!err.empty()) throw Error("config: " + err);
+  return cfg;
+}
+
+}  // namespace pf

@@ -1,0 +1,65 @@
+// The run configuration: one plain struct per concern, each field with its
+// default and meaning beside it (in the struct's own header), gathered here.
+//
+// Files are TOML, one table per section:
+//   [vehicle]  dt = 0.05
+// Every key is known: an unknown section or key, a value of the wrong type,
+// or a value out of range is an error naming the file, line and key.
+// Command-line overrides use the same names: --set vehicle.dt=0.05.
+// Every run writes its resolved config (all keys, with their help text) next
+// to its results, so a result always says how it was obtained.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "agent/train_params.h"
+#include "control/pure_pursuit.h"
+#include "env/env.h"
+#include "eval/evaluate.h"
+#include "sim/vehicle.h"
+#include "track/path.h"
+
+namespace pf {
+
+struct Config {
+  VehicleParams vehicle;           // [vehicle]
+  PathGenParams path;              // [path]
+  EnvParams env;                   // [env] and [reward]
+  EvalParams eval;                 // [eval]
+  TrainParams train;               // [train] and [ddpg]
+  PurePursuitParams pure_pursuit;  // [pure_pursuit]
+
+  // Empty if valid, else the first problem, naming section.key.
+  std::string Validate() const;
+};
+
+// One documented setting.
+struct ConfigField {
+  using Ref = std::variant<double*, int*, std::uint64_t*, bool*, std::string*>;
+  std::string section, key, help;
+  std::function<Ref(Config&)> ref;
+  std::string name() const { return section + "." + key; }
+};
+
+// Every setting, in the order the resolved config lists them.
+const std::vector<ConfigField>& ConfigFields();
+
+// Reads a TOML file over `cfg` (keys not in the file keep their values).
+// Throws pf::Error "FILE:LINE: ..." on any problem. Does not call Validate.
+void LoadConfigFile(const std::string& file, Config* cfg);
+
+// Applies "section.key=value". Throws pf::Error naming the override.
+void ApplyOverride(const std::string& assignment, Config* cfg);
+
+// The whole config as TOML, each key preceded by its help text; loading it
+// back gives the same Config.
+std::string ConfigToToml(const Config& cfg);
+
+// Loads (optional) file, applies overrides, validates; throws on any error.
+Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides);
+
+}  // namespace pf

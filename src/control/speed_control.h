@@ -1,0 +1,24 @@
+// Longitudinal control shared by the classical controllers: a proportional
+// controller on the speed error with a feed-forward of the reference's own
+// acceleration, looking a little ahead along the path because the car needs
+// time to change speed.
+#pragma once
+
+#include <string>
+
+#include "env/env.h"
+
+namespace pf {
+
+struct SpeedControlParams {
+  double kp = 1.0;           // [1/s] acceleration per m/s of speed error
+  double preview_time = 0.3; // [s] v_ref is read at s + v * preview_time
+  double feedforward = 1.0;  // weight of the reference's acceleration (dv_ref/ds * v)
+
+  std::string Validate(const std::string& section) const;
+};
+
+// Normalised acceleration command a[1] in [-1, 1].
+double SpeedCommand(const SpeedControlParams& p, const PathFollowEnv& env);
+
+}  // namespace pf

@@ -1,0 +1,146 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "common/error.h"
+
+namespace pf {
+
+std::string EvalParams::Validate() const {
+  if (tracks < 1 || tracks > 10000) return "eval.tracks = " + std::to_string(tracks) + ": must be in [1, 10000]";
+  if (first_seed < kTestSeedBase)
+    return "eval.first_seed = " + std::to_string(first_seed) + ": test seeds must be >= " +
+           std::to_string(kTestSeedBase) + " (seeds below are training seeds)";
+  return {};
+}
+
+TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<double>& abs_dv,
+                            double final_progress, EndReason reason) {
+  TrackMetrics m;
+  m.steps = static_cast<int>(cte.size());
+  for (std::size_t i = 0; i < cte.size(); ++i) {
+    m.avg_cte += cte[i];
+    m.avg_abs_dv += abs_dv[i];
+    m.max_cte = std::max(m.max_cte, cte[i]);
+    m.max_abs_dv = std::max(m.max_abs_dv, abs_dv[i]);
+  }
+  if (!cte.empty()) {
+    m.avg_cte /= static_cast<double>(cte.size());
+    m.avg_abs_dv /= static_cast<double>(cte.size());
+  }
+  m.completion_pct = 100.0 * final_progress;
+  m.end_reason = reason;
+  return m;
+}
+
+TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log) {
+  using Clock = std::chrono::steady_clock;
+  TrackResult r;
+  controller.Reset(env);
+  std::vector<double> cte, abs_dv;
+  cte.reserve(static_cast<std::size_t>(env.time_limit_steps()));
+  r.act_seconds.reserve(static_cast<std::size_t>(env.time_limit_steps()));
+  abs_dv.reserve(static_cast<std::size_t>(env.time_limit_steps()));
+  StepResult step;
+  double progress = 0.0;
+  while (!env.done()) {
+    const auto t0 = Clock::now();
+    const Action a = controller.Act(env);
+    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    r.act_seconds_sum += secs;
+    r.act_seconds_max = std::max(r.act_seconds_max, secs);
+    step = env.Step(a);
+    const VehicleState& st = env.state();
+    cte.push_back(step.info.cte);
+    abs_dv.push_back(std::abs(st.v - step.info.v_ref));
+    progress = std::max(progress, step.info.progress);
+    if (keep_log) {
+      const Action& c = env.last_action();
+      r.log.push_back({env.time(), st.x, st.y, st.theta, st.v, st.delta, c[0], c[1], step.info.cte,
+                       step.info.v_ref, step.info.s, step.reward});
+    }
+    r.act_seconds.push_back(secs);
+  }
+  r.metrics = ComputeMetrics(cte, abs_dv, progress, step.info.end_reason);
+  return r;
+}
+
+TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
+  TrackMetrics a;
+  if (tracks.empty()) return a;
+  double steps = 0.0;
+  for (const TrackResult& t : tracks) {
+    a.avg_cte += t.metrics.avg_cte;
+    a.max_cte += t.metrics.max_cte;
+    a.avg_abs_dv += t.metrics.avg_abs_dv;
+    a.max_abs_dv += t.metrics.max_abs_dv;
+    a.completion_pct += t.metrics.completion_pct;
+    steps += t.metrics.steps;
+  }
+  const double n = static_cast<double>(tracks.size());
+  a.avg_cte /= n;
+  a.max_cte /= n;
+  a.avg_abs_dv /= n;
+  a.max_abs_dv /= n;
+  a.completion_pct /= n;
+  a.steps = static_cast<int>(std::lround(steps / n));
+  return a;
+}
+
+namespace {
+
+void SummariseTiming(EvalResult* r) {
+  std::vector<double> all;
+  double sum = 0.0, mx = 0.0;
+  long steps = 0;
+  for (const TrackResult& t : r->tracks) {
+    all.insert(all.end(), t.act_seconds.begin(), t.act_seconds.end());
+    sum += t.act_seconds_sum;
+    mx = std::max(mx, t.act_seconds_max);
+    steps += t.metrics.steps;
+  }
+  r->act_seconds_mean = steps > 0 ? sum / static_cast<double>(steps) : 0.0;
+  r->act_seconds_max = mx;
+  if (!all.empty()) {
+    std::nth_element(all.begin(), all.begin() + static_cast<long>(all.size() / 2), all.end());
+    r->act_seconds_median = all[all.size() / 2];
+  }
+}
+
+}  // namespace
+
+EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
+                           bool keep_log) {
+  const std::string err = params.Validate();
+  if (!err.empty()) throw Error(err);
+  EvalResult r;
+  r.controller = controller.name();
+  for (int k = 0; k < params.tracks; ++k) {
+    const std::uint64_t seed = params.first_seed + static_cast<std::uint64_t>(k);
+    env.Reset(seed);
+    TrackResult t = RunEpisode(env, controller, keep_log);
+    t.metrics.seed = seed;
+    t.path = env.path();
+    r.tracks.push_back(std::move(t));
+  }
+  r.average = AverageMetrics(r.tracks);
+  SummariseTiming(&r);
+  return r;
+}
+
+EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log) {
+  EvalResult r;
+  r.controller = controller.name();
+  env.Reset(path);
+  TrackResult t = RunEpisode(env, controller, keep_log);
+  t.metrics.seed = 0;
+  t.path = env.path();
+  r.tracks.push_back(std::move(t));
+  r.average = AverageMetrics(r.tracks);
+  SummariseTiming(&r);
+  return r;
+}
+
+}  // namespace pf

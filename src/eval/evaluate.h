@@ -1,0 +1,78 @@
+// The evaluation harness (SPEC section 5): drives any Controller over test
+// tracks and computes the paper's Table I metrics per track and on average.
+//
+// Test tracks are generated from seeds kTestSeedBase, kTestSeedBase + 1, ...;
+// training derives its episode seeds below kTestSeedBase (see
+// agent/trainer.h), so no test track is ever seen in training.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "control/controller.h"
+#include "env/env.h"
+
+namespace pf {
+
+constexpr std::uint64_t kTestSeedBase = 1'000'000'000'000ULL;
+
+struct EvalParams {
+  int tracks = 10;                            // number of test tracks, 1..10000
+  std::uint64_t first_seed = kTestSeedBase;   // seed of the first test track
+
+  std::string Validate() const;
+};
+
+// One row of a per-step log: the state after the step and the clipped
+// normalised action that produced it.
+struct StepRecord {
+  double t, x, y, theta, v, delta, a0, a1, cte, v_ref, s, reward;
+};
+
+struct TrackMetrics {
+  std::uint64_t seed = 0;
+  double avg_cte = 0.0;         // [m] mean over steps
+  double max_cte = 0.0;         // [m]
+  double avg_abs_dv = 0.0;      // [m/s] mean |v - v_ref| over steps
+  double max_abs_dv = 0.0;      // [m/s]
+  double completion_pct = 0.0;  // [%] of the path's length reached
+  int steps = 0;
+  EndReason end_reason = EndReason::kNone;
+};
+
+struct TrackResult {
+  TrackMetrics metrics;
+  Path path;
+  std::vector<StepRecord> log;        // empty unless requested
+  double act_seconds_sum = 0.0;       // wall time spent in Controller::Act
+  double act_seconds_max = 0.0;
+  std::vector<double> act_seconds;    // per step
+};
+
+struct EvalResult {
+  std::string controller;
+  std::vector<TrackResult> tracks;
+  TrackMetrics average;               // seed and end_reason unused; steps = mean
+  // Compute time of Controller::Act over all steps of all tracks [s].
+  double act_seconds_mean = 0.0, act_seconds_median = 0.0, act_seconds_max = 0.0;
+};
+
+// Runs one episode on the env's current path (the env must be freshly Reset).
+TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log);
+
+// Metrics of one finished episode from its per-step cte and |dv|.
+TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<double>& abs_dv,
+                            double final_progress, EndReason reason);
+
+// Mean of every metric over the tracks (the Table I "Avg" row).
+TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks);
+
+// Evaluates on test tracks params.first_seed .. + params.tracks - 1.
+EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
+                           bool keep_log);
+
+// Evaluates on one given path (e.g. loaded from a user's CSV); its seed is 0.
+EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log);
+
+}  // namespace pf

@@ -1,0 +1,44 @@
+// Kinematic bicycle model with actuator limits (SPEC section 1).
+//
+// The state is the rear-axle position, heading, speed and steering angle. A
+// step takes a requested steering angle and acceleration, limits the steering
+// rate and the acceleration, and integrates one explicit-Euler step of length
+// dt. The same model drives the reference-path generator, the environment and
+// the model-based controllers, so a reference path is always feasible.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+namespace pf {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+struct VehicleParams {
+  double dt = 0.1;                   // [s] control and integration step, > 0
+  double wheelbase = 2.7;            // [m] rear axle to front axle, > 0
+  double max_steer_deg = 30.0;       // [deg] steering limit; also the action scale
+  double max_steer_rate_deg = 40.0;  // [deg/s] steering-rate limit (paper: delta-delta_max)
+  double max_accel = 5.0;            // [m/s^2] acceleration limit; also the action scale
+
+  double max_steer() const { return max_steer_deg * kDegToRad; }
+  double max_steer_rate() const { return max_steer_rate_deg * kDegToRad; }
+
+  // Empty if valid, else a message naming the bad field and why.
+  std::string Validate() const;
+};
+
+struct VehicleState {
+  double x = 0.0;      // [m] rear axle
+  double y = 0.0;      // [m]
+  double theta = 0.0;  // [rad] heading
+  double v = 0.0;      // [m/s] speed
+  double delta = 0.0;  // [rad] steering angle
+};
+
+// One model step from the requested steering angle [rad] and acceleration
+// [m/s^2]. Requests outside the limits are clipped as in SPEC section 1.
+VehicleState StepVehicle(const VehicleParams& p, const VehicleState& s, double delta_req,
+                         double a_req);
+
+}  // namespace pf

@@ -1,0 +1,250 @@
+#include "track/path.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "common/error.h"
+#include "common/io.h"
+#include "common/rng.h"
+
+namespace pf {
+
+std::string PathGenParams::Validate() const {
+  auto bad = [](const char* field, double v, const char* why) {
+    return std::string("path.") + field + " = " + std::to_string(v) + ": " + why;
+  };
+  if (!(length > 0.0 && length <= 1e6)) return bad("length", length, "must be in (0, 1e6] m");
+  if (!(waypoint_spacing > 0.0 && waypoint_spacing <= length))
+    return bad("waypoint_spacing", waypoint_spacing, "must be in (0, path.length] m");
+  if (!(v_avg_min > 0.0 && v_avg_min <= 100.0)) return bad("v_avg_min", v_avg_min, "must be in (0, 100] m/s");
+  if (!(v_avg_max >= v_avg_min && v_avg_max <= 100.0))
+    return bad("v_avg_max", v_avg_max, "must be in [path.v_avg_min, 100] m/s");
+  if (!(steer_req_max_deg >= 0.0 && steer_req_max_deg < 90.0))
+    return bad("steer_req_max_deg", steer_req_max_deg, "must be in [0, 90) deg");
+  if (!(accel_req_max >= 0.0 && accel_req_max <= 100.0))
+    return bad("accel_req_max", accel_req_max, "must be in [0, 100] m/s^2");
+  return {};
+}
+
+void Path::ComputeArcLength() {
+  s.assign(x.size(), 0.0);
+  for (std::size_t i = 1; i < x.size(); ++i) s[i] = s[i - 1] + std::hypot(x[i] - x[i - 1], y[i] - y[i - 1]);
+}
+
+std::size_t Path::SegmentAt(double at) const {
+  if (segments() == 0) return 0;
+  // upper_bound gives the first waypoint beyond `at`; its segment starts one before.
+  auto it = std::upper_bound(s.begin(), s.end(), at);
+  std::size_t i = it == s.begin() ? 0 : static_cast<std::size_t>(it - s.begin()) - 1;
+  return std::min(i, segments() - 1);
+}
+
+double Path::VRefAt(double at) const {
+  if (size() == 1) return v_ref[0];
+  const std::size_t i = SegmentAt(at);
+  const double len = s[i + 1] - s[i];
+  const double t = std::clamp((at - s[i]) / len, 0.0, 1.0);
+  return v_ref[i] + t * (v_ref[i + 1] - v_ref[i]);
+}
+
+void Path::PointAt(double at, double* px, double* py) const {
+  const std::size_t i = SegmentAt(at);
+  const double len = s[i + 1] - s[i];
+  const double t = std::clamp((at - s[i]) / len, 0.0, 1.0);
+  *px = x[i] + t * (x[i + 1] - x[i]);
+  *py = y[i] + t * (y[i + 1] - y[i]);
+}
+
+double Path::HeadingAt(double at) const {
+  const std::size_t i = SegmentAt(at);
+  return std::atan2(y[i + 1] - y[i], x[i + 1] - x[i]);
+}
+
+double Path::ReferenceTime() const {
+  double t = 0.0;
+  for (std::size_t i = 0; i + 1 < size(); ++i) t += (s[i + 1] - s[i]) / (0.5 * (v_ref[i] + v_ref[i + 1]));
+  return t;
+}
+
+std::string Path::Validate() const {
+  if (x.size() != y.size() || x.size() != v_ref.size() || s.size() != x.size())
+    return "inconsistent waypoint arrays";
+  if (size() < 2) return "a path needs at least 2 waypoints, got " + std::to_string(size());
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(v_ref[i]))
+      return "waypoint " + std::to_string(i) + " has a non-finite value";
+    if (!(v_ref[i] > 0.0)) return "waypoint " + std::to_string(i) + ": v_ref must be > 0";
+    if (i > 0 && !(s[i] - s[i - 1] > 1e-9))
+      return "waypoint " + std::to_string(i) + " repeats the previous one (zero-length segment)";
+  }
+  return {};
+}
+
+Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle) {
+  Rng rng(seed);
+  const double v_avg = rng.Uniform(params.v_avg_min, params.v_avg_max);
+  const double steer_max = params.steer_req_max_deg * kDegToRad;
+  VehicleState st;
+  st.v = v_avg;
+  Path dense;
+  dense.x.push_back(st.x);
+  dense.y.push_back(st.y);
+  dense.v_ref.push_back(st.v);
+  dense.s.push_back(0.0);
+  // A bound that no valid parameters reach: the speed never falls below
+  // v_avg - accel_req_max * dt, so the length grows every step.
+  const std::size_t max_steps = 100'000'000;
+  for (std::size_t k = 0; dense.s.back() < params.length; ++k) {
+    if (k >= max_steps) throw Error("path generation did not reach path.length");
+    const double delta_req = rng.Uniform(-steer_max, steer_max);
+    const double a_req = st.v > v_avg ? rng.Uniform(-params.accel_req_max, params.accel_req_max)
+                                      : rng.Uniform(0.0, params.accel_req_max);
+    st = StepVehicle(vehicle, st, delta_req, a_req);
+    const double ds = std::hypot(st.x - dense.x.back(), st.y - dense.y.back());
+    dense.x.push_back(st.x);
+    dense.y.push_back(st.y);
+    dense.v_ref.push_back(st.v);
+    dense.s.push_back(dense.s.back() + ds);
+  }
+  // Waypoints sit at arc lengths 0, spacing, ..., length of the driven
+  // (dense) trajectory; the last step's overshoot beyond `length` is dropped.
+  return ResampleByArcLength(dense, params.waypoint_spacing, params.length);
+}
+
+Path ResampleByArcLength(const Path& dense, double spacing, double max_length) {
+  Path out;
+  const double total = std::min(dense.length(), max_length);
+  const std::size_t n = static_cast<std::size_t>(std::floor(total / spacing + 1e-9)) + 1;
+  out.x.reserve(n);
+  out.y.reserve(n);
+  out.v_ref.reserve(n);
+  std::size_t seg = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double at = std::min(static_cast<double>(k) * spacing, total);
+    while (seg + 2 < dense.size() && dense.s[seg + 1] < at) ++seg;
+    const double len = dense.s[seg + 1] - dense.s[seg];
+    const double t = len > 0.0 ? std::clamp((at - dense.s[seg]) / len, 0.0, 1.0) : 0.0;
+    out.x.push_back(dense.x[seg] + t * (dense.x[seg + 1] - dense.x[seg]));
+    out.y.push_back(dense.y[seg] + t * (dense.y[seg + 1] - dense.y[seg]));
+    out.v_ref.push_back(dense.v_ref[seg] + t * (dense.v_ref[seg + 1] - dense.v_ref[seg]));
+  }
+  out.ComputeArcLength();
+  return out;
+}
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+}  // namespace
+
+Path LoadPathCsv(const std::string& file) {
+  const std::string text = ReadFile(file);
+  std::istringstream in(text);
+  std::string line;
+  Path p;
+  int lineno = 0;
+  bool header_seen = false;
+  auto fail = [&](const std::string& why) {
+    throw Error(file + ":" + std::to_string(lineno) + ": " + why);
+  };
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string t = Trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    if (!header_seen) {
+      std::string h;
+      for (char c : t) if (c != ' ' && c != '\t') h += c;
+      if (h != "x,y,v_ref") fail("expected the header 'x,y,v_ref', got '" + t + "'");
+      header_seen = true;
+      continue;
+    }
+    double vals[3];
+    std::size_t start = 0;
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t comma = t.find(',', start);
+      if (c < 2 && comma == std::string::npos)
+        fail("expected 3 comma-separated values (x,y,v_ref), got " + std::to_string(c + 1));
+      const std::string field = Trim(t.substr(start, c < 2 ? comma - start : std::string::npos));
+      if (c == 2 && field.find(',') != std::string::npos) fail("expected 3 values (x,y,v_ref), got more");
+      if (field.empty()) fail("column " + std::to_string(c + 1) + " is empty");
+      char* end = nullptr;
+      errno = 0;
+      vals[c] = std::strtod(field.c_str(), &end);
+      if (end != field.c_str() + field.size()) fail("column " + std::to_string(c + 1) + " '" + field + "' is not a number");
+      if (errno == ERANGE || !std::isfinite(vals[c])) fail("column " + std::to_string(c + 1) + " '" + field + "' is not finite");
+      start = comma + 1;
+    }
+    if (!(vals[2] > 0.0)) fail("v_ref must be > 0, got " + Trim(t.substr(t.rfind(',') + 1)));
+    if (!p.x.empty() && std::hypot(vals[0] - p.x.back(), vals[1] - p.y.back()) <= 1e-9)
+      fail("waypoint repeats the previous one (zero-length segment)");
+    p.x.push_back(vals[0]);
+    p.y.push_back(vals[1]);
+    p.v_ref.push_back(vals[2]);
+  }
+  if (!header_seen) throw Error(file + ": empty file, expected the header 'x,y,v_ref'");
+  if (p.size() < 2) throw Error(file + ": a path needs at least 2 waypoints, got " + std::to_string(p.size()));
+  p.ComputeArcLength();
+  return p;
+}
+
+std::string PathToCsv(const Path& path) {
+  std::string out = "x,y,v_ref\n";
+  for (std::size_t i = 0; i < path.size(); ++i)
+    out += FormatExact(path.x[i]) + "," + FormatExact(path.y[i]) + "," + FormatExact(path.v_ref[i]) + "\n";
+  return out;
+}
+
+void SavePathCsv(const Path& path, const std::string& file) { WriteFileAtomic(file, PathToCsv(path)); }
+
+Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
+  const double ax = path.x[i], ay = path.y[i];
+  const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
+  const double len2 = dx * dx + dy * dy;
+  const double t = std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0);
+  Projection p;
+  p.segment = i;
+  p.t = t;
+  p.s = path.s[i] + t * (path.s[i + 1] - path.s[i]);
+  p.cte = std::hypot(px - (ax + t * dx), py - (ay + t * dy));
+  p.v_ref = path.v_ref[i] + t * (path.v_ref[i + 1] - path.v_ref[i]);
+  p.last_segment = i + 2 == path.size();
+  return p;
+}
+
+void PathTracker::Reset(const Path* path) {
+  path_ = path;
+  proj_ = ProjectOnSegment(*path, 0, path->x[0], path->y[0]);
+  last_px_ = path->x[0];
+  last_py_ = path->y[0];
+}
+
+const Projection& PathTracker::Update(double px, double py) {
+  const Path& p = *path_;
+  const std::size_t nseg = p.segments();
+  // Window: how far the point moved, plus the previous error (the nearest
+  // point can run ahead of the car by about that much in a curve), plus slack.
+  const double moved = std::hypot(px - last_px_, py - last_py_);
+  const double window_end = proj_.s + 2.0 * moved + proj_.cte + 2.0;
+  const std::size_t first = proj_.segment;
+  Projection best = ProjectOnSegment(p, first, px, py);
+  for (std::size_t i = first + 1; i < nseg; ++i) {
+    if (i > first + 2 && p.s[i] > window_end) break;
+    const Projection cand = ProjectOnSegment(p, i, px, py);
+    if (cand.cte < best.cte) best = cand;
+  }
+  proj_ = best;
+  last_px_ = px;
+  last_py_ = py;
+  return proj_;
+}
+
+}  // namespace pf

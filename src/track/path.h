@@ -1,0 +1,108 @@
+// Reference paths (SPEC section 2): generation from a seed, resampling to
+// waypoints, CSV load/save, and the polyline projection the environment and
+// the controllers use.
+//
+// A path is a polyline through waypoints, each with a reference speed v_ref.
+// Generated paths drive the vehicle model with random requests, so they are
+// feasible for it; user paths come from CSV files of `x,y,v_ref` rows.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/vehicle.h"
+
+namespace pf {
+
+struct PathGenParams {
+  double length = 400.0;           // [m] driven length of a generated path, > 0
+  double waypoint_spacing = 1.0;   // [m] arc-length spacing of the waypoints, > 0
+  double v_avg_min = 3.0;          // [m/s] v_avg ~ U(v_avg_min, v_avg_max), sampled once per path
+  double v_avg_max = 20.0;         // [m/s]
+  double steer_req_max_deg = 30.0; // [deg] delta_req ~ U(-this, this) every step
+  double accel_req_max = 2.0;      // [m/s^2] a_req ~ U(-this, this) above v_avg, U(0, this) below
+
+  std::string Validate() const;
+};
+
+struct Path {
+  std::vector<double> x, y, v_ref;  // waypoints
+  std::vector<double> s;            // cumulative arc length at each waypoint, s[0] = 0
+
+  std::size_t size() const { return x.size(); }
+  std::size_t segments() const { return x.empty() ? 0 : x.size() - 1; }
+  double length() const { return s.empty() ? 0.0 : s.back(); }
+
+  // Recomputes s from x, y. Call after editing the waypoints.
+  void ComputeArcLength();
+
+  // Reference speed interpolated linearly at arc length `at` (clamped).
+  double VRefAt(double at) const;
+  // Position interpolated at arc length `at` (clamped to the path).
+  void PointAt(double at, double* px, double* py) const;
+  // Tangent heading of the segment containing arc length `at`.
+  double HeadingAt(double at) const;
+  // Index of the segment that contains arc length `at` (clamped).
+  std::size_t SegmentAt(double at) const;
+
+  // Time the reference takes to drive the path: sum of segment length over
+  // the mean of its two v_ref values.
+  double ReferenceTime() const;
+
+  // Empty if usable, else what is wrong (fewer than 2 waypoints, non-finite
+  // values, v_ref <= 0, zero-length segments), naming the waypoint.
+  std::string Validate() const;
+};
+
+// Generates the path of `seed`: a pure function of (seed, params, vehicle).
+Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle);
+
+// Resamples a densely sampled polyline to waypoints every `spacing` metres of
+// arc length (0, spacing, 2 spacing, ..., up to min(length, max_length)),
+// interpolating position and v_ref linearly.
+Path ResampleByArcLength(const Path& dense, double spacing, double max_length = 1e300);
+
+// CSV with header `x,y,v_ref`. Errors name the file and line.
+Path LoadPathCsv(const std::string& file);
+std::string PathToCsv(const Path& path);
+void SavePathCsv(const Path& path, const std::string& file);
+
+// The projection of a point onto the path.
+struct Projection {
+  std::size_t segment = 0;  // segment index i (between waypoints i and i+1)
+  double t = 0.0;           // position along the segment, in [0, 1]
+  double s = 0.0;           // arc length of the projected point
+  double cte = 0.0;         // unsigned distance from the point to the polyline
+  double v_ref = 0.0;       // v_ref interpolated at s
+  bool at_end() const { return t >= 1.0 && last_segment; }
+  bool last_segment = false;
+};
+
+// Projects points that move forward along a path. Each call searches forward
+// from the previous projection over a window of arc length (at least three
+// segments), so a step costs O(1) amortised and never scans the whole path;
+// it also keeps the projection from jumping to a distant part of a path that
+// comes back near itself.
+class PathTracker {
+ public:
+  PathTracker() = default;
+  explicit PathTracker(const Path* path) { Reset(path); }
+
+  // Starts at the first waypoint.
+  void Reset(const Path* path);
+  // Projects (px, py), searching forward from the previous projection.
+  const Projection& Update(double px, double py);
+  const Projection& projection() const { return proj_; }
+
+  // Projection of a point onto one segment (also used by the brute-force test).
+  static Projection ProjectOnSegment(const Path& path, std::size_t i, double px, double py);
+
+ private:
+  const Path* path_ = nullptr;
+  Projection proj_;
+  double last_px_ = 0.0, last_py_ = 0.0;
+};
+
+}  // namespace pf
