@@ -1,0 +1,53 @@
+// ENV workload (SPEC section 6): one environment step (model, projection,
+// reward, observation), averaged over whole episodes driven by a fixed simple
+// controller that reads only the observation. Paths are generated before
+// timing; episodes start with Reset(path), which is timed with the steps.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "env/env.h"
+
+namespace {
+
+// Steers toward the 4th waypoint ahead and corrects speed toward its v_ref.
+pf::Action SimpleController(const pf::Observation& o) {
+  const double heading_err = std::atan2(o[7], o[6]);
+  const double dv = o[2 * pf::kLookaheadWaypoints + 3];
+  return {std::clamp(1.5 * heading_err, -1.0, 1.0), std::clamp(-0.3 * dv, -1.0, 1.0)};
+}
+
+void BM_EnvStep(benchmark::State& state) {
+  const pf::VehicleParams vp;
+  const pf::EnvParams ep;
+  const pf::PathGenParams gp;
+  std::vector<pf::Path> paths;
+  for (std::uint64_t seed = 0; seed < 16; ++seed) paths.push_back(pf::GeneratePath(seed, gp, vp));
+  pf::PathFollowEnv env(vp, ep, gp);
+  std::size_t k = 0;
+  env.Reset(paths[0]);
+  std::int64_t steps = 0;
+  double reward_sum = 0.0;
+  for (auto _ : state) {
+    if (env.done()) env.Reset(paths[++k % paths.size()]);
+    const pf::StepResult r = env.Step(SimpleController(env.observation()));
+    reward_sum += r.reward;
+    ++steps;
+  }
+  benchmark::DoNotOptimize(reward_sum);
+  state.SetItemsProcessed(steps);
+  state.counters["episodes"] = static_cast<double>(k + 1);
+}
+BENCHMARK(BM_EnvStep)->MinTime(1.0);
+
+void BM_PathGenerate(benchmark::State& state) {
+  const pf::VehicleParams vp;
+  const pf::PathGenParams gp;
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(pf::GeneratePath(seed++, gp, vp));
+}
+BENCHMARK(BM_PathGenerate);
+
+}  // namespace

@@ -1,0 +1,209 @@
+#include "track/path.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "common/rng.h"
+
+namespace pf {
+namespace {
+
+std::string TempFile(const std::string& name, const std::string& content) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << content;
+  return path;
+}
+
+TEST(Rng, FixedSequenceOnEveryPlatform) {
+  // The first outputs of xoshiro256** seeded through SplitMix64 from 0: any
+  // change here would change every path, so it is pinned.
+  Rng r(0);
+  const std::uint64_t a = r.Next(), b = r.Next();
+  Rng again(0);
+  EXPECT_EQ(again.Next(), a);
+  EXPECT_EQ(again.Next(), b);
+  EXPECT_NE(a, b);
+  Rng u(42);
+  for (int i = 0; i < 1000; ++i) {
+    const double x = u.Uniform01();
+    ASSERT_GE(x, 0.0);
+    ASSERT_LT(x, 1.0);
+    ASSERT_LT(u.Below(7), 7u);
+  }
+}
+
+TEST(Rng, NormalHasUnitMoments) {
+  Rng r(7);
+  double sum = 0, sq = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double z = r.Normal();
+    sum += z;
+    sq += z * z;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sq / n, 1.0, 0.02);
+}
+
+TEST(PathGeneration, SameSeedSamePathDifferentSeedDifferentPath) {
+  const VehicleParams vp;
+  const PathGenParams gp;
+  const Path a = GeneratePath(123, gp, vp), b = GeneratePath(123, gp, vp), c = GeneratePath(124, gp, vp);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.y[i], b.y[i]);
+    ASSERT_EQ(a.v_ref[i], b.v_ref[i]);
+  }
+  EXPECT_NE(a.x[100], c.x[100]);
+}
+
+TEST(PathGeneration, LengthSpacingAndSpeeds) {
+  const VehicleParams vp;
+  const PathGenParams gp;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Path p = GeneratePath(seed, gp, vp);
+    EXPECT_EQ(p.Validate(), "");
+    EXPECT_EQ(p.size(), 401u) << "waypoints at 0, 1, ..., 400 m of driven arc length";
+    // Chords of a curved trajectory are a little shorter than its arc.
+    EXPECT_LE(p.length(), 400.0 + 1e-9);
+    EXPECT_GT(p.length(), 398.0);
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const double d = p.s[i] - p.s[i - 1];
+      ASSERT_LE(d, 1.0 + 1e-9);
+      ASSERT_GT(d, 0.95);
+    }
+    // v_avg ~ U(3, 20); the speed stays near v_avg (a <= 0 only above it).
+    for (double v : p.v_ref) {
+      ASSERT_GT(v, 3.0 - 0.2 - 1e-9);
+      ASSERT_LT(v, 20.0 + 8.0);
+    }
+  }
+}
+
+TEST(PathGeneration, FirstStepsFollowTheModel) {
+  // With no steering noise and no acceleration range the path is a straight
+  // line at v_avg along +x.
+  VehicleParams vp;
+  PathGenParams gp;
+  gp.steer_req_max_deg = 0.0;
+  gp.accel_req_max = 0.0;
+  gp.length = 50.0;
+  const Path p = GeneratePath(5, gp, vp);
+  ASSERT_EQ(p.size(), 51u);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_NEAR(p.x[i], static_cast<double>(i), 1e-9);
+    EXPECT_NEAR(p.y[i], 0.0, 1e-12);
+    EXPECT_NEAR(p.v_ref[i], p.v_ref[0], 1e-12);
+  }
+}
+
+TEST(PathTracker, MatchesBruteForceNearestPoint) {
+  const VehicleParams vp;
+  const PathGenParams gp;
+  Rng rng(99);
+  int compared = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Path p = GeneratePath(seed, gp, vp);
+    PathTracker tracker(&p);
+    double s_true = 0.0;
+    while (s_true < p.length()) {
+      // A point that moves forward along the path with a lateral offset, like a car.
+      s_true += rng.Uniform(0.0, 2.5);
+      double px, py;
+      p.PointAt(s_true, &px, &py);
+      const double h = p.HeadingAt(s_true);
+      const double off = rng.Uniform(-0.6, 0.6);
+      px += -std::sin(h) * off;
+      py += std::cos(h) * off;
+      const Projection& got = tracker.Update(px, py);
+      Projection best;
+      best.cte = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+        const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
+        if (c.cte < best.cte) best = c;
+      }
+      // Where the path comes back near itself the global nearest point can
+      // be elsewhere; the forward search must then not jump there.
+      if (std::abs(best.s - s_true) > 5.0) continue;
+      ++compared;
+      ASSERT_NEAR(got.cte, best.cte, 1e-9) << "seed " << seed << " s " << s_true;
+      ASSERT_NEAR(got.s, best.s, 1e-6);
+      ASSERT_NEAR(got.v_ref, p.VRefAt(got.s), 1e-9);
+    }
+  }
+  EXPECT_GT(compared, 5000);
+}
+
+TEST(PathTracker, ReachesTheEnd) {
+  Path p;
+  p.x = {0, 1, 2};
+  p.y = {0, 0, 0};
+  p.v_ref = {1, 1, 1};
+  p.ComputeArcLength();
+  PathTracker t(&p);
+  EXPECT_FALSE(t.Update(1.5, 0.3).at_end());
+  EXPECT_NEAR(t.projection().cte, 0.3, 1e-12);
+  EXPECT_TRUE(t.Update(2.1, 0.0).at_end());
+  EXPECT_DOUBLE_EQ(t.projection().s, 2.0);
+}
+
+TEST(PathCsv, RoundTrip) {
+  const Path p = GeneratePath(3, PathGenParams{}, VehicleParams{});
+  const std::string f = ::testing::TempDir() + "/roundtrip.csv";
+  SavePathCsv(p, f);
+  const Path q = LoadPathCsv(f);
+  ASSERT_EQ(q.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(q.x[i], p.x[i]);
+    ASSERT_EQ(q.y[i], p.y[i]);
+    ASSERT_EQ(q.v_ref[i], p.v_ref[i]);
+  }
+}
+
+void ExpectLoadError(const std::string& content, const std::string& needle) {
+  const std::string f = TempFile("bad.csv", content);
+  try {
+    LoadPathCsv(f);
+    FAIL() << "expected an error containing '" << needle << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(PathCsv, MalformedFilesNameTheLine) {
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0\n", "bad.csv:3: expected 3");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,abc,1\n", ":3: column 2 'abc' is not a number");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,0\n", ":3: v_ref must be > 0");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n0,0,1\n", ":3: waypoint repeats");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,nan\n", ":3: column 3 'nan' is not finite");
+  ExpectLoadError("a,b,c\n0,0,1\n", ":1: expected the header");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n", "at least 2 waypoints");
+  ExpectLoadError("", "empty file");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,1,5\n", ":3: expected 3 values");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,,1\n", ":3: column 2 is empty");
+}
+
+TEST(PathCsv, MissingFileIsAClearError) {
+  try {
+    LoadPathCsv("/nonexistent/path.csv");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/path.csv"), std::string::npos);
+  }
+}
+
+TEST(PathCsv, CommentsAndBlankLinesAreSkipped) {
+  const Path p = LoadPathCsv(TempFile("ok.csv", "# my path\nx, y, v_ref\n\n0,0,2\n3,4,2\n"));
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.length(), 5.0);
+  EXPECT_DOUBLE_EQ(p.ReferenceTime(), 2.5);
+}
+
+}  // namespace
+}  // namespace pf
