@@ -1,0 +1,101 @@
+#include "config/config.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+
+namespace pf {
+namespace {
+
+std::string Write(const std::string& name, const std::string& content) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << content;
+  return path;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Config, DefaultsAreValid) { EXPECT_EQ(Config{}.Validate(), ""); }
+
+TEST(Config, FileOverridesDefaults) {
+  const std::string f = Write("ok.toml", "[vehicle]\ndt = 0.05\nmax_accel = 4\n[ddpg]\nbatch_norm = false\n");
+  const Config c = ResolveConfig(f, {});
+  EXPECT_DOUBLE_EQ(c.vehicle.dt, 0.05);
+  EXPECT_DOUBLE_EQ(c.vehicle.max_accel, 4.0);  // an integer is accepted for a number
+  EXPECT_FALSE(c.train.batch_norm);
+  EXPECT_DOUBLE_EQ(c.vehicle.wheelbase, 2.7);
+}
+
+TEST(Config, SetOverridesTheFile) {
+  const std::string f = Write("ok2.toml", "[vehicle]\ndt = 0.05\n");
+  const Config c = ResolveConfig(f, {"vehicle.dt=0.02", "train.epochs=3", "eval.first_seed=1000000000005"});
+  EXPECT_DOUBLE_EQ(c.vehicle.dt, 0.02);
+  EXPECT_EQ(c.train.epochs, 3);
+  EXPECT_EQ(c.eval.first_seed, 1000000000005ULL);
+}
+
+TEST(Config, UnknownKeyNamesFileLineAndKey) {
+  const std::string f = Write("bad_key.toml", "[vehicle]\ndt = 0.1\n\nwheel_base = 3\n");
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":4: unknown key 'vehicle.wheel_base'");
+}
+
+TEST(Config, UnknownSection) {
+  const std::string f = Write("bad_sec.toml", "[vehicel]\ndt = 0.1\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig(f, {}); }).find(f + ":1: unknown section [vehicel]"), std::string::npos);
+}
+
+TEST(Config, WrongTypeAndOutOfRange) {
+  const std::string f = Write("bad_type.toml", "[train]\nepochs = \"ten\"\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig(f, {}); }).find(":2: train.epochs expects an integer"), std::string::npos);
+  const std::string g = Write("bad_range.toml", "[vehicle]\ndt = -0.1\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig(g, {}); }).find("vehicle.dt"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"ddpg.gamma=1.5"}); }).find("ddpg.gamma"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"eval.first_seed=5"}); }).find("eval.first_seed"), std::string::npos);
+}
+
+TEST(Config, TomlSyntaxErrorNamesTheLine) {
+  const std::string f = Write("syntax.toml", "[vehicle]\ndt = = 0.1\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig(f, {}); }).find(f + ":2:"), std::string::npos);
+}
+
+TEST(Config, BadOverrides) {
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt"}); }).find("expected section.key=value"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.foo=1"}); }).find("unknown key 'vehicle.foo'"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt=abc"}); }).find("expects a finite number"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt=nan"}); }).find("expects a finite number"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"ddpg.batch_norm=yes"}); }).find("true or false"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"train.epochs=2.5"}); }).find("an integer"), std::string::npos);
+}
+
+TEST(Config, MissingFile) {
+  EXPECT_NE(ErrorOf([] { ResolveConfig("/no/such/config.toml", {}); }).find("/no/such/config.toml"),
+            std::string::npos);
+}
+
+TEST(Config, ResolvedTomlRoundTrips) {
+  Config c = ResolveConfig("", {"vehicle.dt=0.05", "ddpg.batch_norm=false", "train.seed=7", "ddpg.tau=0.001"});
+  const std::string text = ConfigToToml(c);
+  const std::string f = Write("resolved.toml", text);
+  const Config d = ResolveConfig(f, {});
+  EXPECT_EQ(ConfigToToml(d), text);
+  EXPECT_DOUBLE_EQ(d.vehicle.dt, 0.05);
+  EXPECT_FALSE(d.train.batch_norm);
+  EXPECT_EQ(d.train.seed, 7u);
+  // Every field appears, with its help.
+  for (const ConfigField& field : ConfigFields()) {
+    EXPECT_NE(text.find("\n" + field.key + " = "), std::string::npos) << field.name();
+    EXPECT_NE(text.find("# " + field.help), std::string::npos) << field.name();
+  }
+}
+
+}  // namespace
+}  // namespace pf
