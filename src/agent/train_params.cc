@@ -29,6 +29,7 @@ std::string TrainParams::Validate() const {
       Range("ddpg.replay_capacity", replay_capacity, 1, 10000000),
       Range("ddpg.batch_size", batch_size, 1, 4096),
       Range("ddpg.learning_starts", learning_starts, 1, 100000000),
+      Range("ddpg.update_every", update_every, 1, 1000),
       Range("ddpg.updates_per_step", updates_per_step, 0, 100),
       Range("ddpg.gamma", gamma, 0.0, 1.0),
       Range("ddpg.tau", tau, 0.0, 1.0),

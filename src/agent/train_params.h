@@ -27,7 +27,8 @@ struct TrainParams {
   int replay_capacity = 100000;    // transitions (paper: 100,000)
   int batch_size = 64;             // minibatch per update
   int learning_starts = 1000;      // transitions in the buffer before updates start
-  int updates_per_step = 1;        // gradient steps per environment step
+  int update_every = 1;            // environment steps between rounds of updates
+  int updates_per_step = 1;        // gradient steps per round (per update_every env steps)
   double gamma = 0.99;             // discount
   double tau = 0.005;              // Polyak rate rho: target <- (1 - rho) target + rho online
   double actor_lr = 1e-4;          // Adam learning rate of the actor in epoch 0

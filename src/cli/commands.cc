@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "agent/policy.h"
 #include "cli/args.h"
 #include "common/error.h"
 #include "common/io.h"
@@ -42,7 +43,14 @@ void SaveConfig(const Config& cfg, const std::string& dir) {
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg) {
   if (policy_file.empty()) return MakeController(name, cfg);
-  throw Error("eval --policy: policy files are not supported by this build yet");
+  auto policy = std::make_unique<PolicyController>(policy_file);
+  const VehicleParams& pv = policy->settings().vehicle;
+  if (pv.dt != cfg.vehicle.dt || pv.max_steer_deg != cfg.vehicle.max_steer_deg ||
+      pv.max_accel != cfg.vehicle.max_accel || pv.wheelbase != cfg.vehicle.wheelbase ||
+      pv.max_steer_rate_deg != cfg.vehicle.max_steer_rate_deg)
+    std::fprintf(stderr, "pathfollow: warning: %s was trained on another vehicle than the one configured\n",
+                 policy_file.c_str());
+  return policy;
 }
 
 int Compare(int argc, char** argv) {

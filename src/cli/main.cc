@@ -20,6 +20,7 @@ const char* kTopHelp =
     "commands:\n"
     "  eval           evaluate a controller or a policy on the test tracks or a path file\n"
     "  compare        evaluate several controllers on the same tracks, one table\n"
+    "  train          train a DDPG agent (resumable; Ctrl-C saves a checkpoint)\n"
     "  path generate  generate a reference path from a seed and save it as CSV\n"
     "  config         print the default (or resolved) configuration as TOML\n";
 
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "eval") return pf::cli::Eval(argc, argv);
     if (cmd == "compare") return pf::cli::Compare(argc, argv);
+    if (cmd == "train") return pf::cli::Train(argc, argv);
     if (cmd == "path") return pf::cli::PathCmd(argc, argv);
     if (cmd == "config") return pf::cli::ConfigCmd(argc, argv);
     std::fprintf(stderr, "pathfollow: unknown command '%s' (see pathfollow --help)\n", cmd.c_str());

@@ -1,0 +1,56 @@
+// The learned policy as a Controller: the actor network (running BatchNorm
+// statistics, no noise) behind the fixed observation scaling, loaded from a
+// policy file (agent/policy_file.h). This is what `pathfollow eval --policy`
+// drives, and what a C++ user deploys.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "agent/obs_scaling.h"
+#include "agent/policy_file.h"
+#include "control/controller.h"
+#include "nn/networks.h"
+#include "nn/policy.h"
+#include "sim/vehicle.h"
+
+namespace pf {
+
+// What a policy file records besides the weights.
+struct PolicySettings {
+  nn::ActorSettings actor;
+  ObsScaling scaling;
+  VehicleParams vehicle;  // the vehicle it was trained on
+};
+
+// Packs an actor's tensors (parameters and BatchNorm buffers, e.g. from
+// DdpgLearner::ActorTensors) and its settings into a policy file.
+TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
+                        const std::string& config_toml);
+
+// Reads the settings from a policy file's metadata; throws pf::Error naming `where`.
+PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where);
+
+class PolicyController : public Controller {
+ public:
+  // Loads and checks a policy file.
+  explicit PolicyController(const std::string& policy_file);
+  // From tensors in memory, e.g. during training.
+  PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings);
+
+  std::string name() const override { return "ddpg"; }
+  void Reset(const PathFollowEnv&) override {}
+  Action Act(const PathFollowEnv& env) override;
+
+  // The policy's action for a raw (unscaled) observation.
+  Action ActOnObservation(const Observation& obs);
+  const PolicySettings& settings() const { return settings_; }
+
+ private:
+  PolicySettings settings_;
+  std::unique_ptr<nn::Policy> policy_;
+  std::array<float, kObsSize> obs_{};
+};
+
+}  // namespace pf

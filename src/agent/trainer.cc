@@ -1,0 +1,291 @@
+#include "agent/trainer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <vector>
+
+#include "agent/ddpg_learner.h"
+#include "agent/exploration.h"
+#include "agent/obs_scaling.h"
+#include "agent/policy.h"
+#include "agent/replay_buffer.h"
+#include "common/error.h"
+#include "common/io.h"
+#include "env/env.h"
+#include "eval/evaluate.h"
+
+namespace pf {
+
+std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode) {
+  return run_seed * 1'000'000ULL + static_cast<std::uint64_t>(episode);
+}
+
+namespace {
+
+constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '1'};
+constexpr const char* kProgressHeader =
+    "episode,epoch,steps,total_steps,return,reward_per_step,avg_cte,avg_abs_dv,cte_per_m,abs_dv_per_m,"
+    "distance_m,completion_pct,end_reason,phase,noise_amplitude,actor_lr,critic_lr,critic_loss,actor_loss,"
+    "mean_q,wall_s\n";
+
+DdpgLearnerParams LearnerParams(const TrainParams& t) {
+  DdpgLearnerParams p;
+  p.gamma = t.gamma;
+  p.tau = t.tau;
+  p.actor_lr = t.actor_lr;
+  p.critic_lr = t.critic_lr;
+  p.batch_size = t.batch_size;
+  p.batch_norm = t.batch_norm;
+  p.actor_hidden = t.hidden;
+  p.actor_head_hidden = t.hidden;
+  p.critic_hidden = t.hidden;
+  p.obs_dim = kObsSize;
+  return p;
+}
+
+ObsScaling Scaling(const Config& cfg) {
+  ObsScaling s;
+  s.position = static_cast<float>(cfg.train.obs_scale_position);
+  s.speed = static_cast<float>(cfg.train.obs_scale_speed);
+  s.v = static_cast<float>(cfg.train.obs_scale_v);
+  s.delta = static_cast<float>(1.0 / cfg.vehicle.max_steer());
+  return s;
+}
+
+template <typename T>
+void Put(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <typename T>
+void Get(std::istream& in, T* v, const std::string& where) {
+  in.read(reinterpret_cast<char*>(v), sizeof *v);
+  if (!in) throw Error(where + ": checkpoint is truncated");
+}
+
+// Everything that changes during a run, beside the learner and the buffer.
+struct RunState {
+  int next_episode = 0;
+  long total_steps = 0;
+  double wall_before = 0.0;  // wall seconds of earlier processes
+  Rng rng_explore, rng_replay;
+  std::string progress_rows;  // CSV rows without the header
+};
+
+// `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
+void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_total, const DdpgLearner& learner,
+                    const ReplayBuffer& buffer) {
+  std::ostringstream out(std::ios::binary);
+  out.write(kCheckpointMagic, 8);
+  Put(out, static_cast<std::int64_t>(st.next_episode));
+  Put(out, static_cast<std::int64_t>(st.total_steps));
+  Put(out, wall_total);
+  for (auto w : st.rng_explore.state()) Put(out, w);
+  for (auto w : st.rng_replay.state()) Put(out, w);
+  Put(out, static_cast<std::uint64_t>(st.progress_rows.size()));
+  out.write(st.progress_rows.data(), static_cast<std::streamsize>(st.progress_rows.size()));
+  learner.Save(out);
+  buffer.Save(out);
+  WriteFileAtomic(dir + "/checkpoint.bin", out.str());
+  WriteFileAtomic(dir + "/progress.csv", kProgressHeader + st.progress_rows);
+}
+
+void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, ReplayBuffer* buffer) {
+  const std::string where = dir + "/checkpoint.bin";
+  std::istringstream in(ReadFile(where), std::ios::binary);
+  char magic[8];
+  in.read(magic, 8);
+  if (!in || std::string(magic, 8) != std::string(kCheckpointMagic, 8))
+    throw Error(where + ": not a pathfollow checkpoint");
+  std::int64_t ep, steps;
+  Get(in, &ep, where);
+  Get(in, &steps, where);
+  Get(in, &st->wall_before, where);
+  st->next_episode = static_cast<int>(ep);
+  st->total_steps = static_cast<long>(steps);
+  Rng::State a, b;
+  for (auto& w : a) Get(in, &w, where);
+  for (auto& w : b) Get(in, &w, where);
+  st->rng_explore.set_state(a);
+  st->rng_replay.set_state(b);
+  std::uint64_t n;
+  Get(in, &n, where);
+  if (n > (1ULL << 32)) throw Error(where + ": checkpoint is corrupt");
+  st->progress_rows.resize(n);
+  in.read(st->progress_rows.data(), static_cast<std::streamsize>(n));
+  if (!in) throw Error(where + ": checkpoint is truncated");
+  try {
+    learner->Load(in);
+    buffer->Load(in);
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+}
+
+std::string Fmt(double v, int decimals) { return FormatFixed(v, decimals); }
+
+// Running means over the last `n` episodes, for the live line.
+struct Recent {
+  explicit Recent(std::size_t n) : n_(n) {}
+  void Add(double ret, double cte, double compl_pct) {
+    ret_.push_back(ret);
+    cte_.push_back(cte);
+    compl_.push_back(compl_pct);
+    if (ret_.size() > n_) {
+      ret_.erase(ret_.begin());
+      cte_.erase(cte_.begin());
+      compl_.erase(compl_.begin());
+    }
+  }
+  static double Mean(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+  }
+  std::size_t n_;
+  std::vector<double> ret_, cte_, compl_;
+};
+
+}  // namespace
+
+Config LoadRunConfig(const std::string& run_dir) {
+  const std::string file = run_dir + "/config.toml";
+  if (!FileExists(file)) throw Error(run_dir + ": not a training run (no config.toml)");
+  return ResolveConfig(file, {});
+}
+
+TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  if (const std::string err = cfg.Validate(); !err.empty()) throw Error("config: " + err);
+  const TrainParams& tp = cfg.train;
+  const int total_episodes = tp.epochs * tp.episodes_per_epoch;
+  if (total_episodes > 1'000'000) throw Error("train: at most 1000000 episodes per run");
+  MakeDirs(opts.run_dir);
+  const std::string config_toml = ConfigToToml(cfg);
+
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  std::uint64_t seed_stream = tp.seed;
+  DdpgLearner learner(LearnerParams(tp), Rng::SplitMix64(seed_stream));
+  ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), kObsSize, kActionSize);
+  Exploration exploration(tp);
+  const ObsScaling scaling = Scaling(cfg);
+
+  RunState st;
+  st.rng_explore.Seed(Rng::SplitMix64(seed_stream));
+  st.rng_replay.Seed(Rng::SplitMix64(seed_stream));
+  if (opts.resume) {
+    LoadCheckpoint(opts.run_dir, &st, &learner, &buffer);
+  } else {
+    if (FileExists(opts.run_dir + "/checkpoint.bin"))
+      throw Error(opts.run_dir + " already holds a run; use --resume to continue it or choose another --out");
+    WriteFileAtomic(opts.run_dir + "/config.toml", config_toml);
+  }
+
+  const bool tty = ::isatty(2);
+  TrainSummary summary;
+  Recent recent(50);
+  std::array<float, kObsSize> obs{}, next_obs{};
+  float act_f[kActionSize];
+  int episodes_this_process = 0;
+  const long steps_at_start = st.total_steps;
+  auto last_print = Clock::now() - std::chrono::hours(1);
+  auto wall = [&] { return st.wall_before + std::chrono::duration<double>(Clock::now() - t_start).count(); };
+
+  while (st.next_episode < total_episodes) {
+    const int episode = st.next_episode;
+    const int epoch = episode / tp.episodes_per_epoch;
+    const double lr_scale = std::pow(tp.lr_decay, epoch);
+    learner.SetLearningRates(tp.actor_lr * lr_scale, tp.critic_lr * lr_scale);
+
+    env.Reset(TrainEpisodeSeed(tp.seed, episode));
+    exploration.BeginEpisode(episode, st.rng_explore);
+    scaling.Apply(env.observation(), obs.data());
+    double ret = 0.0, cte_sum = 0.0, dv_sum = 0.0, progress = 0.0;
+    StepResult r;
+    while (!r.done()) {
+      Action policy_action{0.0, 0.0};
+      if (!exploration.uniform_phase()) {
+        learner.Act(obs.data(), act_f);
+        policy_action = {act_f[0], act_f[1]};
+      }
+      const Action a = exploration.Explore(policy_action, env.time(), st.rng_explore);
+      r = env.Step(a);
+      scaling.Apply(env.observation(), next_obs.data());
+      const float a_stored[kActionSize] = {static_cast<float>(env.last_action()[0]),
+                                           static_cast<float>(env.last_action()[1])};
+      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward), next_obs.data(), r.terminated);
+      obs = next_obs;
+      ++st.total_steps;
+      ret += r.reward;
+      cte_sum += r.info.cte;
+      dv_sum += std::abs(env.state().v - r.info.v_ref);
+      progress = std::max(progress, r.info.progress);
+      if (static_cast<long>(buffer.size()) >= tp.learning_starts && st.total_steps % tp.update_every == 0)
+        for (int u = 0; u < tp.updates_per_step; ++u) learner.Update(buffer, st.rng_replay);
+    }
+
+    const int steps = env.steps();
+    const double distance = std::max(r.info.s, 1e-9);
+    const DdpgStats& ds = learner.stats();
+    std::string row = std::to_string(episode) + "," + std::to_string(epoch) + "," + std::to_string(steps) + "," +
+                      std::to_string(st.total_steps) + "," + Fmt(ret, 4) + "," + Fmt(ret / steps, 6) + "," +
+                      Fmt(cte_sum / steps, 6) + "," + Fmt(dv_sum / steps, 6) + "," + Fmt(cte_sum / distance, 6) +
+                      "," + Fmt(dv_sum / distance, 6) + "," + Fmt(r.info.s, 3) + "," + Fmt(100.0 * progress, 3) +
+                      "," + EndReasonName(r.info.end_reason) + "," +
+                      (exploration.uniform_phase() ? "uniform" : "sinusoidal") + "," +
+                      Fmt(exploration.amplitude(), 6) + "," + FormatExact(tp.actor_lr * lr_scale) + "," +
+                      FormatExact(tp.critic_lr * lr_scale) + "," + Fmt(ds.critic_loss, 6) + "," +
+                      Fmt(ds.actor_loss, 6) + "," + Fmt(ds.mean_q, 6) + "," + Fmt(wall(), 1) + "\n";
+    st.progress_rows += row;
+    recent.Add(ret, cte_sum / steps, 100.0 * progress);
+    ++st.next_episode;
+    ++episodes_this_process;
+
+    const bool last = st.next_episode == total_episodes;
+    const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
+                          (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
+    if (opts.progress_line) {
+      const auto now = Clock::now();
+      if (last || stop_now || now - last_print > std::chrono::seconds(tty ? 1 : 30)) {
+        last_print = now;
+        const double secs = std::chrono::duration<double>(now - t_start).count();
+        const double sps = static_cast<double>(st.total_steps - steps_at_start) / std::max(secs, 1e-9);
+        const double eta = secs / episodes_this_process * (total_episodes - st.next_episode);
+        std::fprintf(stderr,
+                     "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
+                     "completed %.1f %%%s",
+                     tty ? "\r\033[K" : "", st.next_episode, total_episodes, epoch,
+                     exploration.uniform_phase() ? "uniform" : "noise", sps, static_cast<int>(eta) / 60,
+                     static_cast<int>(eta) % 60, recent.ret_.size(), Recent::Mean(recent.ret_),
+                     Recent::Mean(recent.cte_), Recent::Mean(recent.compl_), tty ? "" : "\n");
+      }
+    }
+    const bool periodic = tp.checkpoint_every > 0 && st.next_episode % tp.checkpoint_every == 0;
+    if (periodic || last || stop_now) SaveCheckpoint(opts.run_dir, st, wall(), learner, buffer);
+    if (stop_now && !last) {
+      summary.interrupted = true;
+      break;
+    }
+  }
+  if (opts.progress_line && tty) std::fputc('\n', stderr);
+
+  summary.episodes_done = st.next_episode;
+  summary.total_steps = st.total_steps;
+  summary.finished = st.next_episode == total_episodes;
+  summary.wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (summary.finished) {
+    PolicySettings ps;
+    ps.actor = LearnerParams(tp).actor_settings();
+    ps.scaling = scaling;
+    ps.vehicle = cfg.vehicle;
+    summary.policy_file = opts.run_dir + "/policy.safetensors";
+    SaveTensorFile(ExportPolicy(learner.ActorTensors(), ps, config_toml), summary.policy_file);
+  }
+  return summary;
+}
+
+}  // namespace pf

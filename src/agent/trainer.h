@@ -1,0 +1,59 @@
+// DDPG training run (SPEC section 4), top to bottom:
+//
+//   for epoch in 0..epochs-1:                       learning rates x lr_decay per epoch
+//     for each of episodes_per_epoch episodes:
+//       path   <- GeneratePath(TrainEpisodeSeed(seed, episode))
+//       noise  <- new sinusoid parameters; amplitude m = noise_decay^episode
+//       repeat until terminated or truncated:
+//         a  <- uniform in [-1,1]^2            during the initial exploration phase
+//               clip(mu(s) + m * noise(t))     afterwards
+//         s', r, terminated, truncated <- env.step(a)
+//         store (s, a, r, s', d = terminated)  never d = 1 for a truncation
+//         after learning_starts transitions: updates_per_step DDPG updates
+//       log a progress row; checkpoint every checkpoint_every episodes
+//
+// A run folder holds config.toml (resolved), progress.csv (a row per
+// episode), checkpoint.bin (everything needed to continue: networks, Adam
+// moments, replay buffer, generator states), and at the end policy.safetensors.
+// All files are written atomically. Resuming from a checkpoint continues
+// exactly as the uninterrupted run would have: the same seed gives
+// bit-identical networks and progress numbers (except wall times).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "config/config.h"
+
+namespace pf {
+
+// Training never uses test seeds (>= kTestSeedBase): seed < 1e6 and
+// episode < 1e6 keep this below 1e12.
+std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode);
+
+struct TrainOptions {
+  std::string run_dir;
+  bool resume = false;           // continue from run_dir/checkpoint.bin
+  bool progress_line = true;     // live line on stderr
+  int stop_after_episodes = -1;  // stop (with a checkpoint) after this many episodes of this process; tests
+  const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: checkpoint and stop
+};
+
+struct TrainSummary {
+  int episodes_done = 0;   // in the whole run
+  long total_steps = 0;
+  bool finished = false;   // the whole schedule ran
+  bool interrupted = false;
+  double wall_seconds = 0; // of this process
+  std::string policy_file; // when finished
+};
+
+// Runs (or resumes) a training run. Throws pf::Error on bad input.
+TrainSummary Train(const Config& cfg, const TrainOptions& opts);
+
+// Reads the resolved config of an existing run (for --resume).
+Config LoadRunConfig(const std::string& run_dir);
+
+}  // namespace pf
