@@ -1,0 +1,257 @@
+#include "agent/ddpg_learner.h"
+
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <type_traits>
+
+#include "common/error.h"
+#include "nn/policy.h"
+
+namespace pf {
+
+namespace {
+
+constexpr char kMagic[8] = {'P', 'F', 'D', 'D', 'P', 'G', '0', '1'};
+constexpr int kActionDim = 2;
+
+std::string Bad(const std::string& field, const std::string& why) { return "ddpg." + field + " " + why; }
+
+bool Finite(double v) { return std::isfinite(v); }
+
+template <typename V>
+void Put(std::ostream& out, V v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(v));
+}
+template <typename V>
+V Get(std::istream& in) {
+  V v{};
+  in.read(reinterpret_cast<char*>(&v), sizeof(v));
+  if (!in) throw Error("ddpg: truncated learner checkpoint");
+  return v;
+}
+template <typename T>
+void PutArray(std::ostream& out, const nn::Vec<T>& a) {
+  Put<std::uint64_t>(out, static_cast<std::uint64_t>(a.size()));
+  out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(sizeof(T) * a.size()));
+}
+template <typename T>
+void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
+  const auto n = Get<std::uint64_t>(in);
+  if (n != size) throw Error(std::string("ddpg: learner checkpoint does not match this architecture (") + what + ")");
+  in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(sizeof(T) * size));
+  if (!in) throw Error("ddpg: truncated learner checkpoint");
+}
+
+const DdpgLearnerParams& Checked(const DdpgLearnerParams& p) {
+  const std::string err = p.Validate();
+  if (!err.empty()) throw Error(err);
+  return p;
+}
+
+}  // namespace
+
+std::string DdpgLearnerParams::Validate() const {
+  if (!Finite(gamma) || gamma < 0 || gamma > 1) return Bad("gamma", "must be in [0, 1]");
+  if (!Finite(tau) || tau <= 0 || tau > 1) return Bad("tau", "must be in (0, 1]");
+  if (!Finite(actor_lr) || actor_lr <= 0) return Bad("actor_lr", "must be > 0");
+  if (!Finite(critic_lr) || critic_lr <= 0) return Bad("critic_lr", "must be > 0");
+  if (batch_size < 1 || batch_size > 65536) return Bad("batch_size", "must be in [1, 65536]");
+  if (batch_norm && batch_size < 2) return Bad("batch_size", "must be >= 2 with batch_norm (batch statistics)");
+  if (!Finite(critic_weight_decay) || critic_weight_decay < 0) return Bad("critic_weight_decay", "must be >= 0");
+  for (auto [field, v] : {std::pair{"actor_hidden", actor_hidden},
+                          {"actor_head_hidden", actor_head_hidden},
+                          {"critic_hidden", critic_hidden},
+                          {"obs_dim", obs_dim}})
+    if (v < 1 || v > 65536) return Bad(field, "must be in [1, 65536], got " + std::to_string(v));
+  return "";
+}
+
+nn::ActorSettings DdpgLearnerParams::actor_settings() const {
+  nn::ActorSettings s;
+  s.obs_dim = obs_dim;
+  s.hidden = actor_hidden;
+  s.head_hidden = actor_head_hidden;
+  s.batch_norm = batch_norm;
+  return s;
+}
+
+nn::CriticSettings DdpgLearnerParams::critic_settings() const {
+  nn::CriticSettings s;
+  s.obs_dim = obs_dim;
+  s.action_dim = kActionDim;
+  s.hidden = critic_hidden;
+  return s;
+}
+
+template <typename T>
+DdpgLearnerT<T>::DdpgLearnerT(const DdpgLearnerParams& params, std::uint64_t seed)
+    : p_(Checked(params)),
+      actor_(p_.actor_settings(), p_.batch_size),
+      actor_targ_(p_.actor_settings(), p_.batch_size),
+      critic_(p_.critic_settings(), p_.batch_size),
+      critic_targ_(p_.critic_settings(), p_.batch_size),
+      actor_adam_(actor_.params_size(), nn::AdamParams{p_.actor_lr}),
+      critic_adam_(critic_.params_size(), nn::AdamParams{p_.critic_lr, 0.9, 0.999, 1e-8, p_.critic_weight_decay}),
+      sampled_(p_.obs_dim, kActionDim, p_.batch_size) {
+  if constexpr (!std::is_same_v<T, float>) batch_.Resize(p_.obs_dim, kActionDim, p_.batch_size);
+  y_.setZero(1, p_.batch_size);
+  dq_.setZero(1, p_.batch_size);
+  act_obs_.setZero(p_.obs_dim, 1);
+  std::uint64_t s = seed;
+  Rng actor_rng(Rng::SplitMix64(s));
+  Rng critic_rng(Rng::SplitMix64(s));
+  actor_.Init(actor_rng);
+  critic_.Init(critic_rng);
+  actor_targ_.CopyFrom(actor_);
+  critic_targ_.CopyFrom(critic_);
+}
+
+template <typename T>
+void DdpgLearnerT<T>::Act(const float* obs, float* action) {
+  if constexpr (std::is_same_v<T, float>) {
+    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, p_.obs_dim, 1), nn::BnMode::kEval);
+  } else {
+    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, p_.obs_dim, 1).cast<T>();
+    actor_.Forward(act_obs_, nn::BnMode::kEval);
+  }
+  action[0] = static_cast<float>(actor_.output(1)(0, 0));
+  action[1] = static_cast<float>(actor_.output(1)(1, 0));
+}
+
+template <typename T>
+void DdpgLearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
+  buffer.Sample(rng, p_.batch_size, &sampled_);
+  if constexpr (std::is_same_v<T, float>) {
+    UpdateOnBatch(sampled_);
+  } else {
+    batch_.obs = sampled_.obs.template cast<T>();
+    batch_.action = sampled_.action.template cast<T>();
+    batch_.reward = sampled_.reward.template cast<T>();
+    batch_.next_obs = sampled_.next_obs.template cast<T>();
+    batch_.done = sampled_.done.template cast<T>();
+    batch_.size = sampled_.size;
+    UpdateOnBatch(batch_);
+  }
+}
+
+template <typename T>
+void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
+  const int n = b.size;
+  if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
+  const auto s = b.obs.leftCols(n);
+  const auto a = b.action.leftCols(n);
+  const auto r = b.reward.leftCols(n);
+  const auto s_next = b.next_obs.leftCols(n);
+  const auto d = b.done.leftCols(n);
+  auto y = y_.leftCols(n);
+  auto dq = dq_.leftCols(n);
+  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
+
+  // Critic target: y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), target actor in eval mode.
+  actor_targ_.Forward(s_next, nn::BnMode::kEval);
+  critic_targ_.Forward(s_next, actor_targ_.output(n));
+  y = r.array() + gamma * (T(1) - d.array()) * critic_targ_.q(n).array();
+
+  // Critic: minimise mean (Q(s, a) - y)^2.
+  critic_.Forward(s, a);
+  dq = critic_.q(n) - y;
+  stats_.critic_loss = static_cast<double>(dq.squaredNorm()) / n;
+  stats_.mean_q = static_cast<double>(critic_.q(n).sum()) / n;
+  dq *= T(2) / T(n);
+  critic_.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
+  critic_adam_.Step(critic_.params(), critic_.grads());
+
+  // Actor: minimise -mean Q(s, mu(s)), actor in train mode; only the actor steps.
+  actor_.Forward(s, nn::BnMode::kTrain);
+  critic_.Forward(s, actor_.output(n));
+  stats_.actor_loss = -static_cast<double>(critic_.q(n).sum()) / n;
+  dq.setConstant(T(-1) / T(n));
+  critic_.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
+  actor_.Backward(critic_.d_action(n));
+  actor_adam_.Step(actor_.params(), actor_.grads());
+
+  // Polyak averaging of both targets, BatchNorm running statistics included.
+  actor_targ_.PolyakFrom(actor_, tau);
+  critic_targ_.PolyakFrom(critic_, tau);
+}
+
+template <typename T>
+void DdpgLearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
+  if (!Finite(actor_lr) || actor_lr <= 0 || !Finite(critic_lr) || critic_lr <= 0)
+    throw Error("ddpg: learning rates must be finite and > 0");
+  actor_adam_.set_lr(actor_lr);
+  critic_adam_.set_lr(critic_lr);
+}
+
+template <typename T>
+void DdpgLearnerT<T>::Save(std::ostream& out) const {
+  out.write(kMagic, sizeof(kMagic));
+  Put<std::uint32_t>(out, sizeof(T));
+  for (int v : {p_.obs_dim, p_.actor_hidden, p_.actor_head_hidden, p_.critic_hidden, p_.batch_norm ? 1 : 0})
+    Put<std::int32_t>(out, v);
+  for (const nn::Network<T>* net :
+       {static_cast<const nn::Network<T>*>(&actor_), static_cast<const nn::Network<T>*>(&actor_targ_),
+        static_cast<const nn::Network<T>*>(&critic_), static_cast<const nn::Network<T>*>(&critic_targ_)}) {
+    PutArray<T>(out, Eigen::Map<const nn::Vec<T>>(net->params(), net->params_size()));
+    PutArray<T>(out, Eigen::Map<const nn::Vec<T>>(net->buffers(), net->buffers_size()));
+  }
+  for (const nn::Adam<T>* adam : {&actor_adam_, &critic_adam_}) {
+    PutArray<T>(out, adam->exp_avg());
+    PutArray<T>(out, adam->exp_avg_sq());
+    Put<std::int64_t>(out, adam->step_count());
+    Put<double>(out, adam->params().lr);
+  }
+  if (!out) throw Error("ddpg: writing the learner checkpoint failed");
+}
+
+template <typename T>
+void DdpgLearnerT<T>::Load(std::istream& in) {
+  char magic[sizeof(kMagic)];
+  in.read(magic, sizeof(magic));
+  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
+    throw Error("ddpg: not a learner checkpoint (bad magic)");
+  if (Get<std::uint32_t>(in) != sizeof(T)) throw Error("ddpg: learner checkpoint has another number type");
+  for (int v : {p_.obs_dim, p_.actor_hidden, p_.actor_head_hidden, p_.critic_hidden, p_.batch_norm ? 1 : 0})
+    if (Get<std::int32_t>(in) != v)
+      throw Error("ddpg: learner checkpoint was made with another architecture (obs_dim / widths / batch_norm)");
+  for (nn::Network<T>* net : {static_cast<nn::Network<T>*>(&actor_), static_cast<nn::Network<T>*>(&actor_targ_),
+                              static_cast<nn::Network<T>*>(&critic_), static_cast<nn::Network<T>*>(&critic_targ_)}) {
+    GetArray<T>(in, net->params(), net->params_size(), "parameters");
+    GetArray<T>(in, net->buffers(), net->buffers_size(), "buffers");
+  }
+  for (nn::Adam<T>* adam : {&actor_adam_, &critic_adam_}) {
+    GetArray<T>(in, adam->exp_avg().data(), adam->exp_avg().size(), "adam");
+    GetArray<T>(in, adam->exp_avg_sq().data(), adam->exp_avg_sq().size(), "adam");
+    adam->set_step_count(Get<std::int64_t>(in));
+    adam->set_lr(Get<double>(in));
+  }
+}
+
+template <typename T>
+std::vector<nn::Tensor> DdpgLearnerT<T>::ActorTensors() const {
+  return nn::ToTensors(actor_);
+}
+
+template <typename T>
+std::vector<nn::TensorView<T>> DdpgLearnerT<T>::StateTensors() {
+  std::vector<nn::TensorView<T>> out;
+  auto add = [&](std::vector<nn::TensorView<T>> v) {
+    for (auto& t : v) out.push_back(std::move(t));
+  };
+  add(actor_.Tensors("actor/"));
+  add(actor_targ_.Tensors("actor_target/"));
+  add(critic_.Tensors("critic/"));
+  add(critic_targ_.Tensors("critic_target/"));
+  add(nn::Views<T>(actor_.param_layout(), actor_adam_.exp_avg().data(), "actor_adam/exp_avg/"));
+  add(nn::Views<T>(actor_.param_layout(), actor_adam_.exp_avg_sq().data(), "actor_adam/exp_avg_sq/"));
+  add(nn::Views<T>(critic_.param_layout(), critic_adam_.exp_avg().data(), "critic_adam/exp_avg/"));
+  add(nn::Views<T>(critic_.param_layout(), critic_adam_.exp_avg_sq().data(), "critic_adam/exp_avg_sq/"));
+  return out;
+}
+
+template class DdpgLearnerT<float>;
+template class DdpgLearnerT<double>;
+
+}  // namespace pf

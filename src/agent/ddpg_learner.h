@@ -1,0 +1,130 @@
+// The DDPG learner of SPEC section 4: actor, critic, their target networks
+// and the two Adam optimisers, and the training step.
+//
+// One Update (SPEC section 6 "P64" is exactly this call):
+//   1. sample a batch (s, a, r, s', d) uniformly from the replay buffer;
+//   2. critic target  y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), the
+//      target actor in evaluation mode (running BatchNorm statistics);
+//   3. critic step: minimise mean_batch (Q(s, a) - y)^2 with Adam;
+//   4. actor step: minimise -mean_batch Q(s, mu(s)) (deterministic policy
+//      gradient through the just-updated critic), the actor in training mode
+//      (batch statistics; its running statistics are updated), Adam on the
+//      actor only;
+//   5. Polyak: theta_targ <- (1 - tau) theta_targ + tau theta for both target
+//      networks, INCLUDING the BatchNorm running statistics. (A PyTorch soft
+//      update over parameters() alone would leave the target actor's running
+//      mean / var at their initial 0 / 1 forever while the target acts in
+//      evaluation mode; averaging them like the weights keeps the target's
+//      normalisation consistent with its weights.)
+// Targets start as copies of the online networks.
+//
+// Observations are used as given (the learner applies no scaling of its own).
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "agent/replay_buffer.h"
+#include "common/rng.h"
+#include "nn/adam.h"
+#include "nn/networks.h"
+#include "nn/tensor.h"
+
+namespace pf {
+
+struct DdpgLearnerParams {
+  double gamma = 0.99;       // discount factor
+  double tau = 0.005;        // Polyak rate rho of the target networks
+  double actor_lr = 1e-4;    // Adam learning rate of the actor (DDPG paper)
+  double critic_lr = 1e-3;   // Adam learning rate of the critic (DDPG paper)
+  int batch_size = 64;       // transitions per update (DDPG paper)
+  bool batch_norm = true;    // BatchNorm in the actor (SPEC section 4)
+  int actor_hidden = 128;        // width of the actor's two trunk layers
+  int actor_head_hidden = 128;   // width of each actor head's hidden layer
+  int critic_hidden = 128;       // width of the critic's three hidden layers
+  double critic_weight_decay = 0.0;  // L2 on all critic parameters, torch Adam style
+  int obs_dim = 77;          // observation size (SPEC section 3); the action size is 2
+
+  // "" if valid, else a message naming the bad field as "ddpg.<field>".
+  std::string Validate() const;
+
+  nn::ActorSettings actor_settings() const;
+  nn::CriticSettings critic_settings() const;
+};
+
+// Values of the last Update, for logging.
+struct DdpgStats {
+  double critic_loss = 0.0;  // mean_batch (Q(s, a) - y)^2 before the critic step
+  double actor_loss = 0.0;   // -mean_batch Q(s, mu(s)) before the actor step
+  double mean_q = 0.0;       // mean_batch Q(s, a) before the critic step
+};
+
+// T is the arithmetic type of the networks: float to train, double for the
+// PyTorch reference test. The replay buffer always holds floats.
+template <typename T>
+class DdpgLearnerT {
+ public:
+  // Throws pf::Error on invalid params. Initialises the networks from `seed`
+  // (actor then critic, each from its own stream derived by SplitMix64).
+  DdpgLearnerT(const DdpgLearnerParams& params, std::uint64_t seed);
+
+  // The online actor on one observation (obs_dim floats), running BatchNorm
+  // statistics; writes 2 actions in [-1, 1]. Allocates nothing.
+  void Act(const float* obs, float* action);
+
+  // One training step on a batch sampled from `buffer` with `rng` (see the
+  // top of this file). Allocates nothing. Throws pf::Error if the buffer is
+  // empty or its dimensions differ.
+  void Update(const ReplayBuffer& buffer, Rng& rng);
+  // Steps 2-5 on a given batch (batch.size columns; >= 2 with BatchNorm).
+  void UpdateOnBatch(const ReplayBatchT<T>& batch);
+
+  void SetLearningRates(double actor_lr, double critic_lr);
+  const DdpgStats& stats() const { return stats_; }
+  const DdpgLearnerParams& params() const { return p_; }
+
+  // Full state (all networks incl. targets and BN statistics, both Adams'
+  // moments, step counts and learning rates) as a binary stream:
+  //   "PFDDPG01", u32 sizeof(T), the architecture (obs_dim, widths,
+  //   batch_norm), then each flat array as u64 length + raw values, then the
+  //   Adam step counts and learning rates; native byte order. Load into a
+  //   learner built with the same architecture resumes bit-identically;
+  //   otherwise it throws pf::Error.
+  void Save(std::ostream& out) const;
+  void Load(std::istream& in);
+
+  // The online actor's tensors (float copies, state_dict names) for a policy
+  // file; nn::Policy builds a standalone actor from them.
+  std::vector<nn::Tensor> ActorTensors() const;
+
+  // Views of every state tensor, named "actor/fc1.weight",
+  // "actor_target/...", "critic/...", "critic_target/...",
+  // "actor_adam/exp_avg/...", "actor_adam/exp_avg_sq/...", "critic_adam/...".
+  std::vector<nn::TensorView<T>> StateTensors();
+
+  nn::Actor<T>& actor() { return actor_; }
+  nn::Actor<T>& actor_target() { return actor_targ_; }
+  nn::Critic<T>& critic() { return critic_; }
+  nn::Critic<T>& critic_target() { return critic_targ_; }
+  nn::Adam<T>& actor_adam() { return actor_adam_; }
+  nn::Adam<T>& critic_adam() { return critic_adam_; }
+
+ private:
+  DdpgLearnerParams p_;
+  nn::Actor<T> actor_, actor_targ_;
+  nn::Critic<T> critic_, critic_targ_;
+  nn::Adam<T> actor_adam_, critic_adam_;
+  ReplayBatch sampled_;           // what the buffer fills (float)
+  ReplayBatchT<T> batch_;         // the same in T (used only when T != float)
+  nn::Mat<T> y_, dq_, act_obs_;   // [1, B] target and loss gradient; [obs_dim, 1]
+  DdpgStats stats_;
+};
+
+using DdpgLearner = DdpgLearnerT<float>;
+
+extern template class DdpgLearnerT<float>;
+extern template class DdpgLearnerT<double>;
+
+}  // namespace pf

@@ -1,0 +1,99 @@
+// Replay buffer of transitions (s, a, r, s', d) for DDPG (SPEC section 4).
+//
+// One preallocated row-major float block, one row per transition:
+//   [ obs (obs_dim) | action (action_dim) | reward | next_obs (obs_dim) | done ]
+// with a strided view per field. Adding past the capacity overwrites the
+// oldest transition (ring). Sampling draws batch_size indices uniformly from
+// the stored transitions, with replacement, by pf::Rng::Below (one draw per
+// sample, in order), and gathers them into a preallocated feature-major
+// ReplayBatch (column j = sample j), which is what the networks consume.
+// `done` is 1 only for terminations (never for truncations).
+//
+// Serialisation (checkpoints): Save/Load write/read a binary stream:
+//   "PFRB0001" (8 bytes), then u64 capacity, u32 obs_dim, u32 action_dim,
+//   u64 size, u64 next (ring write position), then size * row_size floats
+//   (rows 0 .. size-1), all in native (little-endian) byte order.
+// Load requires the same capacity and dimensions and throws pf::Error
+// otherwise or on a truncated / foreign stream.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+#include "common/rng.h"
+#include "nn/tensor.h"
+
+namespace pf {
+
+// A batch of transitions, feature-major: obs [obs_dim, n], action
+// [action_dim, n], reward / done [1, n], next_obs [obs_dim, n]. Allocated
+// once for max_batch columns; `size` columns are in use.
+template <typename T>
+struct ReplayBatchT {
+  nn::Mat<T> obs, action, reward, next_obs, done;
+  int size = 0;
+
+  ReplayBatchT() = default;
+  ReplayBatchT(int obs_dim, int action_dim, int max_batch) { Resize(obs_dim, action_dim, max_batch); }
+  void Resize(int obs_dim, int action_dim, int max_batch) {
+    obs.setZero(obs_dim, max_batch);
+    action.setZero(action_dim, max_batch);
+    reward.setZero(1, max_batch);
+    next_obs.setZero(obs_dim, max_batch);
+    done.setZero(1, max_batch);
+    size = 0;
+  }
+  int max_batch() const { return static_cast<int>(obs.cols()); }
+};
+using ReplayBatch = ReplayBatchT<float>;
+
+class ReplayBuffer {
+ public:
+  static constexpr std::size_t kDefaultCapacity = 100000;
+  using FieldView = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                               Eigen::OuterStride<>>;
+
+  // Throws pf::Error unless capacity >= 1 and the dimensions are >= 1.
+  explicit ReplayBuffer(std::size_t capacity = kDefaultCapacity, int obs_dim = 77, int action_dim = 2);
+
+  // Stores one transition (copies). Throws pf::Error on a non-finite value.
+  void Add(const float* obs, const float* action, float reward, const float* next_obs, bool done);
+
+  // Fills batch->{obs, action, ...} columns 0..batch_size-1 and sets
+  // batch->size. Throws pf::Error if the buffer is empty or batch_size is
+  // not in [1, batch->max_batch()] or the batch has other dimensions.
+  void Sample(Rng& rng, int batch_size, ReplayBatch* batch) const;
+
+  void Clear() { size_ = next_ = 0; }
+  std::size_t size() const { return size_; }
+  std::size_t capacity() const { return capacity_; }
+  bool full() const { return size_ == capacity_; }
+  int obs_dim() const { return obs_dim_; }
+  int action_dim() const { return action_dim_; }
+  int row_size() const { return row_; }
+  std::size_t next_index() const { return next_; }  // where the next Add writes
+
+  // Views over the stored rows [0, size()), one row per transition.
+  FieldView obs() const { return Field(0, obs_dim_); }
+  FieldView action() const { return Field(obs_dim_, action_dim_); }
+  FieldView reward() const { return Field(obs_dim_ + action_dim_, 1); }
+  FieldView next_obs() const { return Field(obs_dim_ + action_dim_ + 1, obs_dim_); }
+  FieldView done() const { return Field(2 * obs_dim_ + action_dim_ + 1, 1); }
+
+  void Save(std::ostream& out) const;
+  void Load(std::istream& in);
+
+ private:
+  FieldView Field(int col, int width) const {
+    return FieldView(data_.data() + col, static_cast<Eigen::Index>(size_), width, Eigen::OuterStride<>(row_));
+  }
+
+  std::size_t capacity_;
+  int obs_dim_, action_dim_, row_;
+  std::vector<float> data_;  // capacity_ * row_
+  std::size_t size_ = 0, next_ = 0;
+};
+
+}  // namespace pf
