@@ -1,0 +1,186 @@
+#include "agent/trainer.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "agent/policy.h"
+#include "common/error.h"
+#include "common/io.h"
+#include "eval/evaluate.h"
+
+namespace pf {
+namespace {
+
+Config SmallRun() {
+  Config c;
+  c.train.epochs = 2;
+  c.train.episodes_per_epoch = 6;
+  c.train.initial_explore_episodes = 4;
+  c.train.learning_starts = 64;
+  c.train.checkpoint_every = 3;
+  c.train.seed = 11;
+  return c;
+}
+
+std::string Dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/trainer_" + name;
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+// progress.csv without the wall-time column (the last one).
+std::string ProgressWithoutWall(const std::string& dir) {
+  std::istringstream in(ReadFile(dir + "/progress.csv"));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+TEST(Trainer, EpisodeSeedsNeverReachTestSeeds) {
+  EXPECT_LT(TrainEpisodeSeed(999'999, 999'999), kTestSeedBase);
+  EXPECT_NE(TrainEpisodeSeed(1, 0), TrainEpisodeSeed(2, 0));
+  EXPECT_NE(TrainEpisodeSeed(1, 0), TrainEpisodeSeed(1, 1));
+}
+
+TEST(Trainer, ResumeIsBitIdenticalToAnUninterruptedRun) {
+  const Config cfg = SmallRun();
+  TrainOptions a;
+  a.run_dir = Dir("full");
+  a.progress_line = false;
+  const TrainSummary sa = Train(cfg, a);
+  ASSERT_TRUE(sa.finished);
+  EXPECT_EQ(sa.episodes_done, 12);
+
+  TrainOptions b = a;
+  b.run_dir = Dir("resumed");
+  b.stop_after_episodes = 5;  // stops between two periodic checkpoints
+  const TrainSummary first = Train(cfg, b);
+  EXPECT_FALSE(first.finished);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_EQ(first.episodes_done, 5);
+  EXPECT_FALSE(FileExists(b.run_dir + "/policy.safetensors"));
+  b.resume = true;
+  b.stop_after_episodes = -1;
+  const TrainSummary second = Train(LoadRunConfig(b.run_dir), b);
+  ASSERT_TRUE(second.finished);
+  EXPECT_EQ(second.total_steps, sa.total_steps);
+  EXPECT_EQ(ReadFile(a.run_dir + "/policy.safetensors"), ReadFile(b.run_dir + "/policy.safetensors"));
+  EXPECT_EQ(ProgressWithoutWall(a.run_dir), ProgressWithoutWall(b.run_dir));
+  EXPECT_EQ(ReadFile(a.run_dir + "/config.toml"), ReadFile(b.run_dir + "/config.toml"));
+}
+
+TEST(Trainer, RefusesToOverwriteARun) {
+  const Config cfg = SmallRun();
+  TrainOptions o;
+  o.run_dir = Dir("twice");
+  o.progress_line = false;
+  o.stop_after_episodes = 1;
+  Train(cfg, o);
+  EXPECT_THROW(Train(cfg, o), Error);
+}
+
+TEST(Trainer, CorruptCheckpointIsAClearError) {
+  const Config cfg = SmallRun();
+  TrainOptions o;
+  o.run_dir = Dir("corrupt");
+  o.progress_line = false;
+  o.stop_after_episodes = 1;
+  Train(cfg, o);
+  const std::string ck = ReadFile(o.run_dir + "/checkpoint.bin");
+  WriteFileAtomic(o.run_dir + "/checkpoint.bin", ck.substr(0, ck.size() / 2));
+  o.resume = true;
+  try {
+    Train(cfg, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.bin"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Trainer, PolicyFileRoundTripsAndActsLikeTheLearner) {
+  const Config cfg = SmallRun();
+  TrainOptions o;
+  o.run_dir = Dir("policy");
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  ASSERT_TRUE(s.finished);
+  PolicyController p(s.policy_file);
+  EXPECT_EQ(p.settings().actor.hidden, 128);
+  EXPECT_TRUE(p.settings().actor.batch_norm);
+  // The policy acts deterministically on the test tracks.
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  EvalParams ep;
+  ep.tracks = 2;
+  const EvalResult r1 = EvaluateOnSeeds(p, env, ep, false);
+  const EvalResult r2 = EvaluateOnSeeds(p, env, ep, false);
+  EXPECT_EQ(r1.average.avg_cte, r2.average.avg_cte);
+  for (const TrackResult& t : r1.tracks) EXPECT_GT(t.metrics.steps, 0);
+}
+
+TEST(PolicyFile, CorruptOrMismatchedFilesAreClearErrors) {
+  const Config cfg = SmallRun();
+  TrainOptions o;
+  o.run_dir = Dir("policy_bad");
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  const std::string good = ReadFile(s.policy_file);
+  auto expect_error = [&](const std::string& bytes, const std::string& needle) {
+    const std::string f = o.run_dir + "/bad.safetensors";
+    WriteFileAtomic(f, bytes);
+    try {
+      PolicyController p(f);
+      FAIL() << "expected: " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    }
+  };
+  expect_error(good.substr(0, 4), "shorter than");
+  expect_error(good.substr(0, good.size() - 100), "outside the file");
+  std::string bad_len = good;
+  bad_len[7] = '\x7f';
+  expect_error(bad_len, "exceeds the file size");
+  std::string bad_json = good;
+  bad_json[8] = '#';
+  expect_error(bad_json, "not JSON");
+  // A tensor removed from an otherwise valid file.
+  TensorFile tf = DecodeSafetensors(good, "x");
+  tf.tensors.erase(tf.tensors.begin());
+  expect_error(EncodeSafetensors(tf), "missing");
+  // Not a policy (no metadata).
+  TensorFile nometa = DecodeSafetensors(good, "x");
+  nometa.metadata.clear();
+  expect_error(EncodeSafetensors(nometa), "not a pathfollow policy");
+  // A NaN weight.
+  TensorFile nan = DecodeSafetensors(good, "x");
+  nan.tensors[0].data[0] = std::nanf("");
+  expect_error(EncodeSafetensors(nan), "non-finite");
+  try {
+    PolicyController p("/no/such/policy.safetensors");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/policy.safetensors"), std::string::npos);
+  }
+}
+
+TEST(PolicyFile, ReadableAsPlainSafetensors) {
+  TensorFile f;
+  f.tensors.push_back({"w", {2, 3}, {1, 2, 3, 4, 5, 6}});
+  f.tensors.push_back({"b", {3}, {-1, 0.5f, 7}});
+  f.metadata["k"] = "v";
+  const std::string bytes = EncodeSafetensors(f);
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  EXPECT_EQ((8 + n) % 8, 0u);
+  EXPECT_EQ(bytes.size(), 8 + n + 9 * 4);
+  const TensorFile g = DecodeSafetensors(bytes, "mem");
+  ASSERT_NE(g.Find("w"), nullptr);
+  EXPECT_EQ(g.Find("w")->data, f.tensors[0].data);
+  EXPECT_EQ(g.Find("b")->shape, (std::vector<std::int64_t>{3}));
+  EXPECT_EQ(g.metadata.at("k"), "v");
+}
+
+}  // namespace
+}  // namespace pf
