@@ -12,6 +12,7 @@
 #include "config/controller_factory.h"
 #include "eval/evaluate.h"
 #include "eval/results_io.h"
+#include "report/report.h"
 #include "track/path.h"
 
 namespace pf::cli {
@@ -154,6 +155,18 @@ int PathCmd(int argc, char** argv) {
   const Path p = GeneratePath(args.GetU64("seed", 0), cfg.path, cfg.vehicle);
   SavePathCsv(p, args.Get("out"));
   std::fprintf(stderr, "pathfollow: wrote %s (%zu waypoints, %.1f m)\n", args.Get("out").c_str(), p.size(), p.length());
+  return 0;
+}
+
+int Report(int argc, char** argv) {
+  Args args("pathfollow report RUN [--track K]  (writes RUN/report.html and RUN/figures/*.svg)",
+            {{"track", "K", "test track shown as the paper's Figure 4 (default 6)"}});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  if (args.positional().size() != 1) throw Error("report: expected one run folder, e.g. pathfollow report runs/default");
+  ReportOptions o;
+  o.run_dir = args.positional()[0];
+  o.figure_track = static_cast<int>(args.GetInt("track", 6, 1, 10000));
+  std::fprintf(stderr, "pathfollow: wrote %s\n", WriteReport(o).c_str());
   return 0;
 }
 

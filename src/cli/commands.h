@@ -7,6 +7,7 @@ namespace pf::cli {
 int Eval(int argc, char** argv);
 int Compare(int argc, char** argv);
 int Train(int argc, char** argv);
+int Report(int argc, char** argv);
 int PathCmd(int argc, char** argv);
 int ConfigCmd(int argc, char** argv);
 

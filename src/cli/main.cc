@@ -21,6 +21,7 @@ const char* kTopHelp =
     "  eval           evaluate a controller or a policy on the test tracks or a path file\n"
     "  compare        evaluate several controllers on the same tracks, one table\n"
     "  train          train a DDPG agent (resumable; Ctrl-C saves a checkpoint)\n"
+    "  report         write report.html (Table I vs the paper, figures, config) for a run\n"
     "  path generate  generate a reference path from a seed and save it as CSV\n"
     "  config         print the default (or resolved) configuration as TOML\n";
 
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
     if (cmd == "eval") return pf::cli::Eval(argc, argv);
     if (cmd == "compare") return pf::cli::Compare(argc, argv);
     if (cmd == "train") return pf::cli::Train(argc, argv);
+    if (cmd == "report") return pf::cli::Report(argc, argv);
     if (cmd == "path") return pf::cli::PathCmd(argc, argv);
     if (cmd == "config") return pf::cli::ConfigCmd(argc, argv);
     std::fprintf(stderr, "pathfollow: unknown command '%s' (see pathfollow --help)\n", cmd.c_str());

@@ -1,0 +1,273 @@
+#include "report/report.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "common/io.h"
+#include "report/svg_plot.h"
+
+namespace pf {
+
+const std::vector<PaperRow>& PaperTable1() {
+  static const std::vector<PaperRow> rows = {
+      {0.103, 0.264, 0.473, 1.466, 100.0}, {0.141, 0.32, 0.465, 1.813, 100.0},  {0.101, 0.299, 0.608, 2.523, 100.0},
+      {0.119, 0.335, 0.658, 2.519, 100.0}, {0.113, 0.641, 0.62, 2.34, 100.0},   {0.114, 0.464, 0.752, 2.623, 100.0},
+      {0.141, 0.54, 0.65, 2.28, 100.0},    {0.107, 0.31, 0.609, 1.937, 100.0},  {0.111, 0.385, 0.496, 1.84, 100.0},
+      {0.105, 0.336, 0.626, 2.076, 100.0}};
+  return rows;
+}
+
+PaperRow PaperTable1Average() { return {0.115, 0.39, 0.596, 2.142, 100.0}; }
+
+namespace {
+
+// A CSV with a header, read into named numeric columns (non-numeric cells
+// become NaN, the text is kept too).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<double> Column(const std::string& name, const std::string& file) const {
+    std::size_t c = 0;
+    while (c < header.size() && header[c] != name) ++c;
+    if (c == header.size()) throw Error(file + ": no column '" + name + "'");
+    std::vector<double> out;
+    out.reserve(rows.size());
+    for (const auto& r : rows) {
+      char* end = nullptr;
+      const double v = c < r.size() ? std::strtod(r[c].c_str(), &end) : NAN;
+      out.push_back(c < r.size() && end != r[c].c_str() ? v : NAN);
+    }
+    return out;
+  }
+};
+
+Csv ReadCsv(const std::string& file) {
+  std::istringstream in(ReadFile(file));
+  std::string line;
+  Csv csv;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cur;
+    for (char ch : l) {
+      if (ch == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else if (ch != '\r') {
+        cur += ch;
+      }
+    }
+    f.push_back(cur);
+    return f;
+  };
+  if (!std::getline(in, line)) throw Error(file + ": empty file");
+  csv.header = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) csv.rows.push_back(split(line));
+  return csv;
+}
+
+std::string Esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string F(double v, int d) { return FormatFixed(v, d); }
+
+// Minimal Markdown table to HTML (for comparison.md).
+std::string MarkdownTableToHtml(const std::string& md) {
+  std::istringstream in(md);
+  std::string line, out = "<table class=\"results\">\n";
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '|') continue;
+    if (line.find("---") != std::string::npos) continue;
+    std::vector<std::string> cells;
+    std::string cur;
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      if (line[i] == '\\' && i + 1 < line.size() && line[i + 1] == '|') {
+        cur += '|';
+        ++i;
+      } else if (line[i] == '|') {
+        cells.push_back(cur);
+        cur.clear();
+      } else {
+        cur += line[i];
+      }
+    }
+    out += "<tr>";
+    for (std::string c : cells) {
+      while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+      while (!c.empty() && c.back() == ' ') c.pop_back();
+      out += (header ? "<th>" : "<td>") + Esc(c) + (header ? "</th>" : "</td>");
+    }
+    out += "</tr>\n";
+    header = false;
+  }
+  return out + "</table>\n";
+}
+
+}  // namespace
+
+std::string WriteReport(const ReportOptions& opts) {
+  const std::string& run = opts.run_dir;
+  const std::string progress_file = run + "/progress.csv";
+  const std::string results_file = run + "/eval/results.json";
+  const Csv progress = ReadCsv(progress_file);
+  nlohmann::json results;
+  try {
+    results = nlohmann::json::parse(ReadFile(results_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(results_file + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  const std::string config = FileExists(run + "/config.toml") ? ReadFile(run + "/config.toml") : "";
+  MakeDirs(run + "/figures");
+
+  // --- Figure 3: training curves -------------------------------------------
+  const std::vector<double> ep = progress.Column("episode", progress_file);
+  const std::vector<std::string> phase_col = [&] {
+    std::vector<std::string> v;
+    std::size_t c = 0;
+    while (c < progress.header.size() && progress.header[c] != "phase") ++c;
+    for (const auto& r : progress.rows) v.push_back(c < r.size() ? r[c] : "");
+    return v;
+  }();
+  double explore_end = -1;
+  for (std::size_t i = 0; i < phase_col.size(); ++i)
+    if (phase_col[i] != "uniform") {
+      explore_end = ep[i];
+      break;
+    }
+  struct Curve {
+    const char* column;
+    const char* title;
+    const char* y;
+    const char* file;
+  };
+  const Curve curves[] = {
+      {"cte_per_m", "Cross-track error per metre travelled", "sum cte / distance", "training_cte_per_m"},
+      {"abs_dv_per_m", "Velocity error per metre travelled", "sum |dv| / distance [1/s]", "training_dv_per_m"},
+      {"reward_per_step", "Average reward per step", "reward / step", "training_reward_per_step"},
+      {"completion_pct", "Completed part of the path", "% of path", "training_completion"},
+  };
+  std::string figures_html;
+  for (const Curve& c : curves) {
+    const std::vector<double> y = progress.Column(c.column, progress_file);
+    PlotSpec p;
+    p.title = c.title;
+    p.x_label = "episode";
+    p.y_label = c.y;
+    p.series.push_back({"per episode", ep, y, "#9ecae1", 0.8, 0.6});
+    p.series.push_back({"moving average (" + std::to_string(opts.smoothing_window) + ")", ep,
+                        MovingAverage(y, opts.smoothing_window), "#08519c", 2.0});
+    if (explore_end >= 0) p.markers.push_back({explore_end, "end of uniform exploration"});
+    WriteFileAtomic(run + "/figures/" + c.file + ".svg", SvgFile(p));
+    figures_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
+  }
+
+  // --- Figure 4: one test track --------------------------------------------
+  const auto& tracks = results.at("tracks");
+  int k = std::min<int>(opts.figure_track, static_cast<int>(tracks.size()));
+  if (k < 1) throw Error(results_file + ": no tracks");
+  char name[32];
+  std::snprintf(name, sizeof name, "track_%02d", k);
+  const std::string track_file = run + "/eval/" + name + ".csv";
+  const std::string path_file = run + "/eval/" + name + "_path.csv";
+  const Csv log = ReadCsv(track_file), ref = ReadCsv(path_file);
+  std::string track_html;
+  {
+    PlotSpec p;
+    p.title = std::string("Test track ") + std::to_string(k) + ": reference and driven path";
+    p.x_label = "x [m]";
+    p.y_label = "y [m]";
+    p.equal_aspect = true;
+    p.height = 420;
+    p.series.push_back({"reference", ref.Column("x", path_file), ref.Column("y", path_file), "#555555", 1.5, 1.0, true});
+    p.series.push_back({"driven", log.Column("x", track_file), log.Column("y", track_file), "#d62728", 1.5});
+    WriteFileAtomic(run + "/figures/" + name + "_path.svg", SvgFile(p));
+    track_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
+    const std::vector<double> t = log.Column("t", track_file);
+    PlotSpec c;
+    c.title = "Cross-track error";
+    c.x_label = "time [s]";
+    c.y_label = "cte [m]";
+    c.series.push_back({"", t, log.Column("cte", track_file), "#08519c", 1.5});
+    WriteFileAtomic(run + "/figures/" + name + "_cte.svg", SvgFile(c));
+    track_html += "<figure class=\"fig\">" + RenderSvg(c) + "</figure>\n";
+    std::vector<double> dv = log.Column("v", track_file);
+    const std::vector<double> vref = log.Column("v_ref", track_file);
+    for (std::size_t i = 0; i < dv.size(); ++i) dv[i] -= vref[i];
+    PlotSpec d;
+    d.title = "Velocity error v - v_ref";
+    d.x_label = "time [s]";
+    d.y_label = "dv [m/s]";
+    d.series.push_back({"", t, dv, "#31a354", 1.5});
+    WriteFileAtomic(run + "/figures/" + name + "_dv.svg", SvgFile(d));
+    track_html += "<figure class=\"fig\">" + RenderSvg(d) + "</figure>\n";
+  }
+
+  // --- Table I next to the paper's -----------------------------------------
+  std::string table =
+      "<table class=\"results\" id=\"table1\">\n<tr><th rowspan=\"2\">Track</th><th colspan=\"5\">pathfollow</th>"
+      "<th colspan=\"5\">paper (Table I)</th></tr>\n<tr><th>Avg cte</th><th>Max cte</th><th>Avg |Δv|</th>"
+      "<th>Max |Δv|</th><th>% of path</th><th>Avg cte</th><th>Max cte</th><th>Avg |Δv|</th><th>Max |Δv|</th>"
+      "<th>% of path</th></tr>\n";
+  const auto& paper = PaperTable1();
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const auto& t = tracks[i];
+    table += "<tr><td>" + std::to_string(i + 1) + "</td><td>" + F(t.at("avg_cte"), 3) + "</td><td>" +
+             F(t.at("max_cte"), 3) + "</td><td>" + F(t.at("avg_abs_dv"), 3) + "</td><td>" + F(t.at("max_abs_dv"), 3) +
+             "</td><td>" + F(t.at("completion_pct"), 1) + "</td>";
+    if (i < paper.size())
+      table += "<td>" + F(paper[i].avg_cte, 3) + "</td><td>" + F(paper[i].max_cte, 3) + "</td><td>" +
+               F(paper[i].avg_dv, 3) + "</td><td>" + F(paper[i].max_dv, 3) + "</td><td>" + F(paper[i].pct, 1) +
+               "</td>";
+    else
+      table += "<td colspan=\"5\"></td>";
+    table += "</tr>\n";
+  }
+  const auto& a = results.at("average");
+  const PaperRow pa = PaperTable1Average();
+  table += "<tr class=\"avg\"><td>Avg</td><td>" + F(a.at("avg_cte"), 3) + "</td><td>" + F(a.at("max_cte"), 3) +
+           "</td><td>" + F(a.at("avg_abs_dv"), 3) + "</td><td>" + F(a.at("max_abs_dv"), 3) + "</td><td>" +
+           F(a.at("completion_pct"), 1) + "</td><td>" + F(pa.avg_cte, 3) + "</td><td>" + F(pa.max_cte, 3) +
+           "</td><td>" + F(pa.avg_dv, 3) + "</td><td>" + F(pa.max_dv, 3) + "</td><td>" + F(pa.pct, 1) +
+           "</td></tr>\n</table>\n";
+
+  std::string comparison;
+  if (FileExists(run + "/compare/comparison.md"))
+    comparison = "<h2>Comparison with classical controllers</h2>\n" +
+                 MarkdownTableToHtml(ReadFile(run + "/compare/comparison.md"));
+
+  const std::string last_wall = progress.rows.empty() ? "" : progress.rows.back().back();
+  std::string html =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>pathfollow report: " + Esc(run) +
+      "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+      "table.results{border-collapse:collapse;margin:1em 0;font-size:13px}"
+      "table.results td,table.results th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+      "tr.avg{font-weight:bold;background:#f3f3f3}figure.fig{margin:0.5em 0}"
+      "pre{background:#f6f6f6;padding:1em;font-size:12px;overflow:auto}</style></head><body>\n"
+      "<h1>Deep Deterministic Path Following: reproduction report</h1>\n<p>Run <code>" + Esc(run) + "</code>: " +
+      std::to_string(progress.rows.size()) + " training episodes, wall time " + Esc(last_wall) +
+      " s. Test tracks: " + std::to_string(tracks.size()) +
+      ", policy without noise. Paper: Hess &amp; Ljungbergh, arXiv 2104.06014.</p>\n"
+      "<h2>Results on the test tracks (Table I)</h2>\n" + table + comparison +
+      "<h2>Training (Figure 3)</h2>\n" + figures_html + "<h2>Test track " + std::to_string(k) +
+      " (Figure 4)</h2>\n" + track_html + "<h2>Configuration</h2>\n<pre id=\"config\">" + Esc(config) +
+      "</pre>\n</body></html>\n";
+  const std::string out = run + "/report.html";
+  WriteFileAtomic(out, html);
+  return out;
+}
+
+}  // namespace pf

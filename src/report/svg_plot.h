@@ -1,0 +1,43 @@
+// Minimal, dependency-free SVG line charts for the report's figures: axes
+// with "nice" ticks, several series, optional vertical markers and a legend.
+// Output is deterministic text (fixed number formatting), so the same data
+// gives the same file.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace pf {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  std::string color = "#1f77b4";
+  double width = 1.5;
+  double opacity = 1.0;
+  bool dashed = false;
+};
+
+struct VMarker {
+  double x;
+  std::string label;
+};
+
+struct PlotSpec {
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  std::vector<VMarker> markers;
+  int width = 720, height = 240;
+  bool equal_aspect = false;  // same scale on both axes (paths in x-y)
+  bool legend = true;
+};
+
+// The chart as an <svg> element (no XML prolog), for inlining in HTML.
+std::string RenderSvg(const PlotSpec& spec);
+// A standalone SVG file's content.
+std::string SvgFile(const PlotSpec& spec);
+
+// Centred moving average over `window` points (shrinking at the ends).
+std::vector<double> MovingAverage(const std::vector<double>& v, int window);
+
+}  // namespace pf
