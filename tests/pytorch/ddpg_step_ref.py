@@ -141,12 +141,12 @@ def main(in_path, out_path):
                           (critic_t, "critic_target")]:
             for tname, value in net.state_dict().items():
                 if not tname.endswith("num_batches_tracked"):
-                    out[p + name + "/" + tname] = value.detach().numpy()
+                    out[p + name + "/" + tname] = value.detach().numpy().copy()
         for net, opt, name in [(actor, actor_opt, "actor_adam"), (critic, critic_opt, "critic_adam")]:
             for tname, param in net.named_parameters():
                 state = opt.state[param]
-                out[p + name + "/exp_avg/" + tname] = state["exp_avg"].numpy()
-                out[p + name + "/exp_avg_sq/" + tname] = state["exp_avg_sq"].numpy()
+                out[p + name + "/exp_avg/" + tname] = state["exp_avg"].numpy().copy()
+                out[p + name + "/exp_avg_sq/" + tname] = state["exp_avg_sq"].numpy().copy()
     write_tensors(out_path, out)
 
 
