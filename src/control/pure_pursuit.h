@@ -14,9 +14,15 @@
 namespace pf {
 
 struct PurePursuitParams {
-  double k = 0.1;    // [s] look-ahead per m/s of speed (textbook 0.1)
-  double lfc = 2.0;  // [m] constant look-ahead (textbook 2)
-  SpeedControlParams speed;
+  // Tuned on training seeds 0..99, checked on 100..399 (docs/controllers.md,
+  // scripts/tune_controllers.sh): the textbook k = 0.1 s, lfc = 2 m leaves
+  // 93 % of the training tracks, whose 6-9 m curves at 12-20 m/s need the
+  // look-ahead to grow faster with speed.
+  double k = 0.5;    // [s] look-ahead per m/s of speed (textbook 0.1)
+  double lfc = 0.5;  // [m] constant look-ahead (textbook 2)
+  // Shared speed controller: no preview, the reference's acceleration fed
+  // forward exactly (|dv| 0.14 -> 0.002 m/s on the training tracks).
+  SpeedControlParams speed{2.0, 0.0, 1.0};
 
   std::string Validate() const;
 };

@@ -1,0 +1,65 @@
+#include "control/stanley.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.h"
+#include "control/mpc_path.h"
+
+namespace pf {
+
+std::string StanleyParams::Validate() const {
+  auto bad = [](const char* key, double v, const char* why) {
+    return std::string("stanley.") + key + " = " + std::to_string(v) + ": " + why;
+  };
+  if (!(k >= 0.0 && k <= 100.0)) return bad("k", k, "must be in [0, 100] 1/s");
+  if (!(k_soft >= 0.0 && k_soft <= 100.0)) return bad("k_soft", k_soft, "must be in [0, 100] m/s");
+  if (!(k_heading >= 0.0 && k_heading <= 10.0)) return bad("k_heading", k_heading, "must be in [0, 10]");
+  if (!(offset_compensation >= 0.0 && offset_compensation <= 2.0))
+    return bad("offset_compensation", offset_compensation, "must be in [0, 2]");
+  if (!(k_ff >= 0.0 && k_ff <= 5.0)) return bad("k_ff", k_ff, "must be in [0, 5]");
+  if (!(preview_time >= 0.0 && preview_time <= 5.0))
+    return bad("preview_time", preview_time, "must be in [0, 5] s");
+  if (!(curvature_window >= 0.5 && curvature_window <= 20.0))
+    return bad("curvature_window", curvature_window, "must be in [0.5, 20] m");
+  return speed.Validate("stanley");
+}
+
+StanleyController::StanleyController(const StanleyParams& p) : p_(p) {
+  const std::string err = p.Validate();
+  if (!err.empty()) throw Error(err);
+}
+
+Action StanleyController::Act(const PathFollowEnv& env) {
+  const VehicleState& st = env.state();
+  const VehicleParams& vp = env.vehicle_params();
+  const Path& path = env.path();
+  const Projection& rear = env.projection();
+  const double L = vp.wheelbase;
+  const double v = std::max(st.v, 0.0);
+
+  const double fx = st.x + L * std::cos(st.theta);
+  const double fy = st.y + L * std::sin(st.theta);
+  const LocalProjection front =
+      ProjectLocal(path, fx, fy, rear.segment, rear.s + L + rear.cte + 3.0);
+
+  const double kappa = PathCurvature(path, front.s, p_.curvature_window);
+  // Steady state on a circle of curvature kappa with the rear axle on it and
+  // tangent to it: the front axle is e_ss left of the path (outside the
+  // curve) and the heading error at the front axle equals the steering angle
+  // atan(L kappa).
+  const double e_ss = -kappa * L * L / (1.0 + std::sqrt(1.0 + kappa * kappa * L * L));
+  const double theta_ss = std::atan(L * kappa);
+  const double e = front.lateral - p_.offset_compensation * e_ss;
+  const double theta_e = WrapAngle(front.heading_smooth - st.theta);
+
+  // Textbook Stanley when k_heading = 1, k_ff = 0, offset_compensation = 0.
+  double delta = p_.k_heading * (theta_e - theta_ss) + theta_ss + std::atan2(-p_.k * e, p_.k_soft + v);
+  if (p_.k_ff > 0.0) {
+    const double kappa_ahead = PathCurvature(path, rear.s + v * p_.preview_time, p_.curvature_window);
+    delta += p_.k_ff * (std::atan(L * kappa_ahead) - theta_ss);
+  }
+  return {std::clamp(delta / vp.max_steer(), -1.0, 1.0), SpeedCommand(p_.speed, env)};
+}
+
+}  // namespace pf
