@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Reads a pathfollow policy file with numpy alone and runs the actor.
+
+    python3 python/read_policy.py POLICY.safetensors [OBS.csv]
+
+The file is in the safetensors layout: an 8-byte little-endian header length
+N, a JSON header of N bytes, then raw little-endian float32 tensors. The
+header's "__metadata__" holds "settings" (JSON: actor settings, observation
+scaling, vehicle) and "config" (the training run's TOML).
+
+Without OBS.csv it prints the tensors and settings. With OBS.csv (rows of 77
+raw observations, SI units, as the environment returns them) it prints one
+"steer,accel" action per row, computed here in numpy: the same numbers the
+C++ PolicyController gives (the test suite checks this).
+"""
+import json
+import sys
+
+import numpy as np
+
+
+def load_policy(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    n = int.from_bytes(data[:8], "little")
+    header = json.loads(data[8:8 + n])
+    meta = header.pop("__metadata__", {})
+    base = 8 + n
+    tensors = {}
+    for name, info in header.items():
+        if info["dtype"] != "F32":
+            raise ValueError(f"{path}: tensor {name} has dtype {info['dtype']}")
+        b, e = info["data_offsets"]
+        tensors[name] = np.frombuffer(data[base + b:base + e], dtype="<f4").reshape(info["shape"])
+    return tensors, meta
+
+
+def scale_observation(obs, scaling):
+    obs = np.asarray(obs, dtype=np.float32)
+    out = np.empty(77, dtype=np.float32)
+    out[:50] = obs[:50] * np.float32(scaling["position"])
+    out[50:75] = obs[50:75] * np.float32(scaling["speed"])
+    out[75] = obs[75] * np.float32(scaling["v"])
+    out[76] = obs[76] * np.float32(scaling["delta"])
+    return out
+
+
+def actor_forward(t, x, batch_norm, eps=1e-5):
+    """The actor of SPEC section 4 in evaluation mode (running BN statistics)."""
+    def linear(prefix, h):
+        return t[prefix + ".weight"] @ h + t[prefix + ".bias"]
+
+    def bn(prefix, h):
+        if not batch_norm:
+            return h
+        return (h - t[prefix + ".running_mean"]) / np.sqrt(t[prefix + ".running_var"] + eps) * \
+            t[prefix + ".weight"] + t[prefix + ".bias"]
+
+    relu = lambda h: np.maximum(h, 0)
+    h = bn("bn1", relu(linear("fc1", x)))
+    h = bn("bn2", relu(linear("fc2", h)))
+    out = []
+    for head in ("steer", "accel"):
+        g = bn(head + ".bn", relu(linear(head + ".fc", h)))
+        out.append(np.tanh(linear(head + ".out", g))[0])
+    return np.array(out)
+
+
+def main():
+    if len(sys.argv) not in (2, 3):
+        print(__doc__, file=sys.stderr)
+        return 2
+    tensors, meta = load_policy(sys.argv[1])
+    settings = json.loads(meta["settings"])
+    if len(sys.argv) == 2:
+        for name, arr in sorted(tensors.items()):
+            print(f"{name} {list(arr.shape)}")
+        print(json.dumps(settings, indent=2))
+        return 0
+    obs_rows = np.loadtxt(sys.argv[2], delimiter=",", ndmin=2)
+    for row in obs_rows:
+        a = actor_forward(tensors, scale_observation(row, settings["obs_scaling"]),
+                          settings["actor"]["batch_norm"])
+        print(f"{a[0]:.9g},{a[1]:.9g}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
