@@ -130,15 +130,22 @@ std::string Fmt(double v, int decimals) { return FormatFixed(v, decimals); }
 // Running means over the last `n` episodes, for the live line.
 struct Recent {
   explicit Recent(std::size_t n) : n_(n) {}
-  void Add(double ret, double cte, double compl_pct) {
+  void Add(double ret, double cte, double compl_pct, double wall_s) {
     ret_.push_back(ret);
     cte_.push_back(cte);
     compl_.push_back(compl_pct);
+    wall_.push_back(wall_s);
     if (ret_.size() > n_) {
       ret_.erase(ret_.begin());
       cte_.erase(cte_.begin());
       compl_.erase(compl_.begin());
+      wall_.erase(wall_.begin());
     }
+  }
+  // Seconds per episode over the window (episodes get longer as the agent
+  // learns to drive, so the whole run's mean would underestimate).
+  double SecondsPerEpisode() const {
+    return wall_.size() < 2 ? 0.0 : (wall_.back() - wall_.front()) / static_cast<double>(wall_.size() - 1);
   }
   static double Mean(const std::vector<double>& v) {
     double s = 0;
@@ -146,7 +153,7 @@ struct Recent {
     return v.empty() ? 0.0 : s / static_cast<double>(v.size());
   }
   std::size_t n_;
-  std::vector<double> ret_, cte_, compl_;
+  std::vector<double> ret_, cte_, compl_, wall_;
 };
 
 }  // namespace
@@ -241,7 +248,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
                       FormatExact(tp.critic_lr * lr_scale) + "," + Fmt(ds.critic_loss, 6) + "," +
                       Fmt(ds.actor_loss, 6) + "," + Fmt(ds.mean_q, 6) + "," + Fmt(wall(), 1) + "\n";
     st.progress_rows += row;
-    recent.Add(ret, cte_sum / steps, 100.0 * progress);
+    recent.Add(ret, cte_sum / steps, 100.0 * progress, wall());
     ++st.next_episode;
     ++episodes_this_process;
 
@@ -254,7 +261,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
         last_print = now;
         const double secs = std::chrono::duration<double>(now - t_start).count();
         const double sps = static_cast<double>(st.total_steps - steps_at_start) / std::max(secs, 1e-9);
-        const double eta = secs / episodes_this_process * (total_episodes - st.next_episode);
+        const double eta = recent.SecondsPerEpisode() * (total_episodes - st.next_episode);
         std::fprintf(stderr,
                      "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
                      "completed %.1f %%%s",
