@@ -69,6 +69,7 @@ std::map<std::string, std::function<double*(AllParams&)>> Keys(const std::string
     m["k_ff"] = [](AllParams& a) { return &a.st.k_ff; };
     m["preview_time"] = [](AllParams& a) { return &a.st.preview_time; };
     m["curvature_window"] = [](AllParams& a) { return &a.st.curvature_window; };
+    m["discrete_heading"] = [](AllParams& a) { return &a.st.discrete_heading; };
     speed([](AllParams& a) -> SpeedControlParams& { return a.st.speed; });
   } else if (ctrl == "mpc") {
     m["tolerance"] = [](AllParams& a) { return &a.mpc.tolerance; };
@@ -116,6 +117,7 @@ double TrackObjective(const TrackMetrics& m) {
 Summary Run(const std::string& ctrl, const AllParams& a, std::uint64_t first, int n, int threads) {
   if (first + static_cast<std::uint64_t>(n) > kTestSeedBase)
     throw Error("tuning and eval use training seeds only (below 1e12)");
+  Make(ctrl, a);  // throws here, not in a worker, if the parameters are invalid
   std::vector<TrackResult> results(n);
   std::atomic<int> next{0};
   auto worker = [&]() {

@@ -20,6 +20,8 @@ std::string StanleyParams::Validate() const {
   if (!(k_ff >= 0.0 && k_ff <= 5.0)) return bad("k_ff", k_ff, "must be in [0, 5]");
   if (!(preview_time >= 0.0 && preview_time <= 5.0))
     return bad("preview_time", preview_time, "must be in [0, 5] s");
+  if (!(discrete_heading >= 0.0 && discrete_heading <= 1.0))
+    return bad("discrete_heading", discrete_heading, "must be in [0, 1]");
   if (!(curvature_window >= 0.5 && curvature_window <= 20.0))
     return bad("curvature_window", curvature_window, "must be in [0.5, 20] m");
   return speed.Validate("stanley");
@@ -38,8 +40,13 @@ Action StanleyController::Act(const PathFollowEnv& env) {
   const double L = vp.wheelbase;
   const double v = std::max(st.v, 0.0);
 
-  const double fx = st.x + L * std::cos(st.theta);
-  const double fy = st.y + L * std::sin(st.theta);
+  // In the Euler model the heading theta_t is the direction of the next
+  // step's chord; the direction of travel at the sample itself lies half a
+  // step's turn behind it. The front axle is placed along that direction.
+  const double turn = v * std::tan(st.delta) / L * vp.dt;
+  const double heading = st.theta - 0.5 * p_.discrete_heading * turn;
+  const double fx = st.x + L * std::cos(heading);
+  const double fy = st.y + L * std::sin(heading);
   const LocalProjection front =
       ProjectLocal(path, fx, fy, rear.segment, rear.s + L + rear.cte + 3.0);
 
@@ -51,7 +58,7 @@ Action StanleyController::Act(const PathFollowEnv& env) {
   const double e_ss = -kappa * L * L / (1.0 + std::sqrt(1.0 + kappa * kappa * L * L));
   const double theta_ss = std::atan(L * kappa);
   const double e = front.lateral - p_.offset_compensation * e_ss;
-  const double theta_e = WrapAngle(front.heading_smooth - st.theta);
+  const double theta_e = WrapAngle(front.heading_smooth - heading);
 
   // Textbook Stanley when k_heading = 1, k_ff = 0, offset_compensation = 0.
   double delta = p_.k_heading * (theta_e - theta_ss) + theta_ss + std::atan2(-p_.k * e, p_.k_soft + v);

@@ -23,9 +23,12 @@
 // (the wheel has to start turning before the curve arrives); with
 // offset_compensation = 1 the fixed point is the rear axle on the path, with
 // 0 the front axle (textbook), which runs the rear axle L^2 kappa / 2 inside
-// the curve (tuning chose 0: cutting curves slightly offsets the lag).
+// the curve (tuning chose 0.9).
+// theta is taken as the direction of travel at the sample, half a step's
+// turn behind the Euler model's heading (discrete_heading = 1), which on a
+// 20 m radius circle at 8 m/s otherwise biases the rear axle 0.1 m outwards.
 // Textbook Stanley is k_heading = 1, k_ff = 0, offset_compensation = 0,
-// k_soft = 0. Curvatures are those of the polyline (mpc_path.h,
+// discrete_heading = 0, k_soft = 0. Curvatures are those of the polyline (mpc_path.h,
 // PathCurvature) over a window of +/- curvature_window metres; the heading
 // is the path's heading interpolated between segment middles.
 #pragma once
@@ -40,13 +43,17 @@ namespace pf {
 struct StanleyParams {
   // Defaults from scripts/tune_controllers.sh on training seeds 0..99,
   // checked on 0..399 (docs/controllers.md).
-  double k = 2.5;                  // [1/s] cross-track gain, in [0, 100]
-  double k_soft = 20.0;            // [m/s] softening speed, in [0, 100]
-  double k_heading = 0.35;         // heading-error gain about the steady state, in [0, 10]
-  double offset_compensation = 0.0;  // weight of e_ss, in [0, 2] (0 = textbook)
+  double k = 0.7;                  // [1/s] cross-track gain, in [0, 100]
+  double k_soft = 4.4;             // [m/s] softening speed, in [0, 100]
+  double k_heading = 0.4;          // heading-error gain about the steady state, in [0, 10]
+  double offset_compensation = 0.9;  // weight of e_ss, in [0, 2] (0 = textbook)
   double k_ff = 0.5;               // weight of the previewed curvature feed-forward, in [0, 5]
   double preview_time = 0.28;      // [s] preview of the feed-forward, in [0, 5]
-  double curvature_window = 1.4;   // [m] half window of the curvature estimate, in [0.5, 20]
+  double curvature_window = 2.3;   // [m] half window of the curvature estimate, in [0.5, 20]
+  // Weight of the discrete-time heading correction: the Euler model's theta
+  // is the direction of the next step, the direction of travel at the sample
+  // is theta - v tan(delta) dt / (2 L); 0 = textbook (continuous time).
+  double discrete_heading = 1.0;   // in [0, 1]
   // Shared speed controller (speed_kp, speed_preview_time, speed_feedforward):
   // no preview, the reference's acceleration fed forward exactly.
   SpeedControlParams speed{2.0, 0.0, 1.0};

@@ -1,0 +1,203 @@
+#include "control/mpc.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "control/mpc_test_paths.h"
+#include "sim/vehicle.h"
+
+namespace pf {
+namespace {
+
+PathFollowEnv MakeEnv() { return PathFollowEnv(VehicleParams{}, EnvParams{}, PathGenParams{}); }
+
+// Drives an episode with the MPC and checks, at every step, that the plan
+// respects the limits and is exactly the SPEC model, and that the env then
+// does what the plan predicted. Counts the plan steps at each limit.
+struct PlanCheck {
+  int at_rate_limit = 0, at_accel_limit = 0, at_steer_limit = 0, steps = 0;
+};
+
+PlanCheck DriveAndCheckPlans(PathFollowEnv& env, MpcController& c, int max_steps) {
+  PlanCheck pc;
+  const VehicleParams& vp = env.vehicle_params();
+  c.Reset(env);
+  for (int k = 0; k < max_steps && !env.done(); ++k) {
+    const Action a = c.Act(env);
+    EXPECT_LE(std::abs(a[0]), 1.0);
+    EXPECT_LE(std::abs(a[1]), 1.0);
+    const MpcSolver& s = c.solver();
+    // After Act the plan has been shifted; states()[0] is the state the env
+    // is about to reach. Check the shifted plan's remaining steps.
+    const std::vector<MpcControl>& u = s.plan();
+    const std::vector<VehicleState>& x = s.states();
+    EXPECT_EQ(static_cast<int>(u.size()), s.params().horizon);
+    for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+      EXPECT_LE(std::abs(u[i].steer_rate), vp.max_steer_rate() * (1 + 1e-12)) << k << "/" << i;
+      EXPECT_LE(std::abs(u[i].accel), vp.max_accel) << k << "/" << i;
+      EXPECT_LE(std::abs(x[i].delta), vp.max_steer() * (1 + 1e-12)) << k << "/" << i;
+      const VehicleState n = StepVehicle(vp, x[i], x[i].delta + u[i].steer_rate * vp.dt, u[i].accel);
+      EXPECT_NEAR(n.x, x[i + 1].x, 1e-9);
+      EXPECT_NEAR(n.y, x[i + 1].y, 1e-9);
+      EXPECT_NEAR(n.theta, x[i + 1].theta, 1e-9);
+      EXPECT_NEAR(n.v, x[i + 1].v, 1e-9);
+      EXPECT_NEAR(n.delta, x[i + 1].delta, 1e-9);
+      pc.at_rate_limit += std::abs(u[i].steer_rate) >= vp.max_steer_rate() * (1 - 1e-9);
+      pc.at_accel_limit += std::abs(u[i].accel) >= vp.max_accel * (1 - 1e-9);
+      pc.at_steer_limit += std::abs(x[i + 1].delta) >= vp.max_steer() * (1 - 1e-9);
+    }
+    const VehicleState predicted = x[0];
+    env.Step(a);
+    EXPECT_NEAR(env.state().x, predicted.x, 1e-9) << k;
+    EXPECT_NEAR(env.state().y, predicted.y, 1e-9) << k;
+    EXPECT_NEAR(env.state().delta, predicted.delta, 1e-9) << k;
+    EXPECT_NEAR(env.state().v, predicted.v, 1e-9) << k;
+    ++pc.steps;
+  }
+  return pc;
+}
+
+TEST(Mpc, StraightPathGivesZeroSteering) {
+  PathFollowEnv env = MakeEnv();
+  env.Reset(testpaths::Straight(200, 10.0));
+  MpcController c(MpcParams{});
+  const testpaths::Drive d = testpaths::Run(env, c);
+  EXPECT_EQ(d.end, EndReason::kPathCompleted);
+  for (std::size_t k = 0; k < d.actions.size(); ++k) {
+    ASSERT_NEAR(d.actions[k][0], 0.0, 1e-12) << k;
+    ASSERT_NEAR(d.actions[k][1], 0.0, 1e-12) << k;
+    ASSERT_LT(d.cte[k], 1e-9) << k;
+  }
+}
+
+TEST(Mpc, CircleConvergesToTheSteadyState) {
+  for (double kappa : {0.05, -0.05, 0.1, -0.1, 1.0 / 7.0}) {
+    PathFollowEnv env = MakeEnv();
+    env.Reset(testpaths::Circle(kappa, 300.0, 8.0));
+    MpcController c(MpcParams{});
+    const testpaths::Drive d = testpaths::Run(env, c, 300);
+    ASSERT_EQ(d.states.size(), 300u);
+    const double want = std::atan(2.7 * kappa);
+    // The MPC minimises the distance to the polyline at the sampled
+    // positions, so the steering ripples a little with the phase of the
+    // samples against the 1 m chords; on average it is the circle's.
+    double mean = 0.0;
+    for (std::size_t k = 100; k < 300; ++k) {
+      mean += d.states[k].delta / 200.0;
+      EXPECT_NEAR(d.states[k].delta, want, 0.35 * std::abs(want)) << kappa << " step " << k;
+      // The polyline's chords lie up to 1/(8R) inside the circle.
+      EXPECT_LT(d.cte[k], 0.02) << kappa << " step " << k;
+    }
+    EXPECT_NEAR(mean, want, 0.01 * std::abs(want)) << kappa;
+  }
+}
+
+TEST(Mpc, SteersIntoATurnBeforeItStarts) {
+  // Straight for 40 m, then a 20 m radius arc left or right, at 10 m/s: the
+  // plan sees the arc coming and steers towards it (positive = left) before
+  // the car reaches it, and never the other way.
+  for (double kappa : {0.05, -0.05}) {
+    PathFollowEnv env = MakeEnv();
+    env.Reset(testpaths::StraightThenArc(40.0, kappa, 60.0, 10.0));
+    MpcController c(MpcParams{});
+    c.Reset(env);
+    double first_turn_x = 1e9;
+    while (!env.done() && env.state().x < 40.0) {
+      const Action a = c.Act(env);
+      EXPECT_GE(a[0] * kappa, -1e-4) << kappa << " x " << env.state().x;
+      if (a[0] * kappa > 0.01 && first_turn_x > 1e8) first_turn_x = env.state().x;
+      env.Step(a);
+    }
+    EXPECT_LT(first_turn_x, 40.0) << kappa;
+    EXPECT_GT(first_turn_x, 30.0) << kappa;
+  }
+}
+
+TEST(Mpc, PlansRespectTheLimitsAndAreTheModel) {
+  // A 3 m lane change at 15 m/s drives the steering rate to its limit; a
+  // jump of v_ref the acceleration; a 3 m radius circle (needs 42 deg) the
+  // steering angle.
+  MpcParams p;
+  {
+    PathFollowEnv env = MakeEnv();
+    env.Reset(testpaths::StepAside(3.0, 15.0));
+    MpcController c(p);
+    const PlanCheck pc = DriveAndCheckPlans(env, c, 1000);
+    EXPECT_GT(pc.at_rate_limit, 0);
+  }
+  {
+    PathFollowEnv env = MakeEnv();
+    Path path = testpaths::Straight(300, 5.0);
+    for (std::size_t i = 40; i < path.size(); ++i) path.v_ref[i] = 15.0;
+    env.Reset(path);
+    MpcController c(p);
+    const PlanCheck pc = DriveAndCheckPlans(env, c, 1000);
+    EXPECT_GT(pc.at_accel_limit, 0);
+  }
+  {
+    PathFollowEnv env = MakeEnv();
+    env.Reset(testpaths::Circle(1.0 / 3.0, 60.0, 4.0, 0.5));
+    MpcController c(p);
+    const PlanCheck pc = DriveAndCheckPlans(env, c, 40);
+    EXPECT_GT(pc.at_steer_limit, 0);
+  }
+}
+
+TEST(Mpc, CompletesGeneratedTrainingTracksWithSmallCte) {
+  // Training seeds only: two of the fastest of 0..49 (about 20.7 and
+  // 20.6 m/s on average, 6-9 m curves), a medium and a slow one.
+  PathFollowEnv env = MakeEnv();
+  MpcController c(MpcParams{});
+  for (std::uint64_t seed : {22u, 48u, 0u, 9u}) {
+    env.Reset(seed);
+    const testpaths::Drive d = testpaths::Run(env, c);
+    EXPECT_EQ(d.end, EndReason::kPathCompleted) << "seed " << seed;
+    EXPECT_EQ(d.progress, 1.0) << "seed " << seed;
+    EXPECT_LT(testpaths::Mean(d.cte, 0, d.cte.size()), 0.02) << "seed " << seed;
+    // The final step ends beyond the last waypoint (the env's cte there is
+    // the distance to it); before that the car stays within a few cm.
+    EXPECT_LT(*std::max_element(d.cte.begin(), d.cte.end() - 1), 0.1) << "seed " << seed;
+  }
+}
+
+TEST(Mpc, SolveIsWarmStartedAndFast) {
+  PathFollowEnv env = MakeEnv();
+  env.Reset(std::uint64_t{22});
+  MpcController c(MpcParams{});
+  c.Reset(env);
+  std::vector<double> secs;
+  for (int k = 0; k < 100 && !env.done(); ++k) {
+    env.Step(c.Act(env));
+    if (k > 0) {
+      // The shifted plan is already nearly optimal.
+      EXPECT_LE(c.solver().stats().cost, c.solver().stats().initial_cost + 1e-12);
+      EXPECT_LE(c.solver().stats().iterations, MpcParams{}.max_iterations);
+    }
+    secs.push_back(c.solver().stats().solve_seconds);
+  }
+  std::nth_element(secs.begin(), secs.begin() + secs.size() / 2, secs.end());
+  EXPECT_LT(secs[secs.size() / 2], 0.010);  // the real-time bound, with a wide margin here
+}
+
+TEST(Mpc, ValidateNamesTheKey) {
+  MpcParams p;
+  EXPECT_EQ(p.Validate(), "");
+  p.horizon = 0;
+  EXPECT_EQ(p.Validate(), "mpc.horizon = 0: must be in [1, 200]");
+  p = MpcParams{};
+  p.w_cte = 0.0;
+  EXPECT_NE(p.Validate().find("mpc.w_cte"), std::string::npos);
+  p = MpcParams{};
+  p.w_speed = -1.0;
+  EXPECT_NE(p.Validate().find("mpc.w_speed"), std::string::npos);
+  p = MpcParams{};
+  p.max_iterations = 0;
+  EXPECT_NE(p.Validate().find("mpc.max_iterations"), std::string::npos);
+  EXPECT_THROW(MpcController{p}, Error);
+}
+
+}  // namespace
+}  // namespace pf
