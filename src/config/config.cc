@@ -92,6 +92,32 @@ std::vector<ConfigField> MakeFields() {
                "[s] v_ref read this far ahead"),
       PF_FIELD("pure_pursuit", "speed_feedforward", pure_pursuit.speed.feedforward,
                "weight of the reference acceleration feed-forward"),
+
+      PF_FIELD("stanley", "k", stanley.k, "[1/s] cross-track gain"),
+      PF_FIELD("stanley", "k_soft", stanley.k_soft, "[m/s] softening speed of atan(k e / (k_soft + v))"),
+      PF_FIELD("stanley", "k_heading", stanley.k_heading, "heading-error gain about the steady state (1: textbook)"),
+      PF_FIELD("stanley", "offset_compensation", stanley.offset_compensation,
+               "weight of the steady-state front-axle offset (0: textbook)"),
+      PF_FIELD("stanley", "k_ff", stanley.k_ff, "weight of the previewed curvature feed-forward (0: textbook)"),
+      PF_FIELD("stanley", "preview_time", stanley.preview_time, "[s] preview of the curvature feed-forward"),
+      PF_FIELD("stanley", "curvature_window", stanley.curvature_window, "[m] half window of the curvature estimate"),
+      PF_FIELD("stanley", "discrete_heading", stanley.discrete_heading,
+               "weight of the discrete-time heading correction (0: textbook)"),
+      PF_FIELD("stanley", "speed_kp", stanley.speed.kp, "[1/s] speed P gain"),
+      PF_FIELD("stanley", "speed_preview_time", stanley.speed.preview_time, "[s] v_ref read this far ahead"),
+      PF_FIELD("stanley", "speed_feedforward", stanley.speed.feedforward,
+               "weight of the reference acceleration feed-forward"),
+
+      PF_FIELD("mpc", "horizon", mpc.horizon, "[steps] prediction horizon"),
+      PF_FIELD("mpc", "max_iterations", mpc.max_iterations, "iLQR iterations per control step (warm start)"),
+      PF_FIELD("mpc", "cold_iterations", mpc.cold_iterations, "iLQR iterations of an episode's first step"),
+      PF_FIELD("mpc", "tolerance", mpc.tolerance, "stop when the relative cost decrease is below this"),
+      PF_FIELD("mpc", "w_cte", mpc.w_cte, "[1/m^2] weight of the squared cross-track error"),
+      PF_FIELD("mpc", "w_speed", mpc.w_speed, "[s^2/m^2] weight of the squared speed error"),
+      PF_FIELD("mpc", "w_heading", mpc.w_heading, "[1/rad^2] weight of the squared heading error"),
+      PF_FIELD("mpc", "w_steer_rate", mpc.w_steer_rate, "weight of (steering rate / max rate)^2"),
+      PF_FIELD("mpc", "w_accel", mpc.w_accel, "weight of (a / max_accel)^2"),
+      PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
   };
 }
 
@@ -222,7 +248,8 @@ const std::vector<ConfigField>& ConfigFields() {
 
 std::string Config::Validate() const {
   for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), eval.Validate(),
-                               train.Validate(), pure_pursuit.Validate()})
+                               train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
+                               mpc.Validate()})
     if (!e.empty()) return e;
   return {};
 }

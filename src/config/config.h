@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "agent/train_params.h"
+#include "control/mpc.h"
 #include "control/pure_pursuit.h"
+#include "control/stanley.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
 #include "sim/vehicle.h"
@@ -32,6 +34,8 @@ struct Config {
   EvalParams eval;                 // [eval]
   TrainParams train;               // [train] and [ddpg]
   PurePursuitParams pure_pursuit;  // [pure_pursuit]
+  StanleyParams stanley;           // [stanley]
+  MpcParams mpc;                   // [mpc]
 
   // Empty if valid, else the first problem, naming section.key.
   std::string Validate() const;

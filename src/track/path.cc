@@ -209,14 +209,22 @@ Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double
   const double ax = path.x[i], ay = path.y[i];
   const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
   const double len2 = dx * dx + dy * dy;
-  const double t = std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0);
+  const double t_line = ((px - ax) * dx + (py - ay) * dy) / len2;
+  const double t = std::clamp(t_line, 0.0, 1.0);
   Projection p;
   p.segment = i;
   p.t = t;
   p.s = path.s[i] + t * (path.s[i + 1] - path.s[i]);
-  p.cte = std::hypot(px - (ax + t * dx), py - (ay + t * dy));
-  p.v_ref = path.v_ref[i] + t * (path.v_ref[i + 1] - path.v_ref[i]);
   p.last_segment = i + 2 == path.size();
+  if (p.last_segment && t_line > 1.0) {
+    // Past the path's end (the step that reaches it overshoots by up to
+    // v * dt): the error is measured across the last segment's direction,
+    // so the overshoot along the path is not counted as cross-track error.
+    p.cte = std::abs((px - ax) * dy - (py - ay) * dx) / std::sqrt(len2);
+  } else {
+    p.cte = std::hypot(px - (ax + t * dx), py - (ay + t * dy));
+  }
+  p.v_ref = path.v_ref[i] + t * (path.v_ref[i + 1] - path.v_ref[i]);
   return p;
 }
 

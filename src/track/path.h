@@ -74,7 +74,10 @@ struct Projection {
   std::size_t segment = 0;  // segment index i (between waypoints i and i+1)
   double t = 0.0;           // position along the segment, in [0, 1]
   double s = 0.0;           // arc length of the projected point
-  double cte = 0.0;         // unsigned distance from the point to the polyline
+  // Unsigned distance from the point to the polyline; past the end of the
+  // last segment, the distance to that segment's line (the overshoot of the
+  // step that reaches the end is along the path, not across it).
+  double cte = 0.0;
   double v_ref = 0.0;       // v_ref interpolated at s
   bool at_end() const { return t >= 1.0 && last_segment; }
   bool last_segment = false;

@@ -153,6 +153,25 @@ TEST(PathTracker, ReachesTheEnd) {
   EXPECT_DOUBLE_EQ(t.projection().s, 2.0);
 }
 
+// The step that reaches the end overshoots it; the overshoot along the path
+// is not cross-track error: past the end, cte is the distance to the last
+// segment's line (here 0.2 m, not hypot(1.5, 0.2)).
+TEST(PathTracker, OvershootPastTheEndIsNotCrossTrackError) {
+  Path p;
+  p.x = {0, 1, 2};
+  p.y = {0, 0, 0};
+  p.v_ref = {1, 1, 1};
+  p.ComputeArcLength();
+  PathTracker t(&p);
+  t.Update(1.5, 0.0);
+  const Projection& end = t.Update(3.5, -0.2);
+  EXPECT_TRUE(end.at_end());
+  EXPECT_NEAR(end.cte, 0.2, 1e-12);
+  EXPECT_DOUBLE_EQ(end.s, 2.0);
+  // Before the first waypoint the distance is still to the polyline.
+  EXPECT_NEAR(PathTracker::ProjectOnSegment(p, 0, -0.3, 0.4).cte, 0.5, 1e-12);
+}
+
 TEST(PathCsv, RoundTrip) {
   const Path p = GeneratePath(3, PathGenParams{}, VehicleParams{});
   const std::string f = ::testing::TempDir() + "/roundtrip.csv";
