@@ -48,6 +48,11 @@ target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOUR
 add_executable(pathfollow src/cli/main.cc)
 target_link_libraries(pathfollow PRIVATE pathfollow_core)
 
+# Tuning tool of the classical controllers (docs/controllers.md); run it
+# through scripts/tune_controllers.sh.
+add_executable(tune_controllers scripts/tune_controllers.cc)
+target_link_libraries(tune_controllers PRIVATE pathfollow_core Threads::Threads)
+
 if(PATHFOLLOW_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB PF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
