@@ -13,6 +13,7 @@
 #include "eval/evaluate.h"
 #include "eval/results_io.h"
 #include "report/report.h"
+#include "report/summary.h"
 #include "track/path.h"
 
 namespace pf::cli {
@@ -167,6 +168,27 @@ int Report(int argc, char** argv) {
   o.run_dir = args.positional()[0];
   o.figure_track = static_cast<int>(args.GetInt("track", 6, 1, 10000));
   std::fprintf(stderr, "pathfollow: wrote %s\n", WriteReport(o).c_str());
+  return 0;
+}
+
+int Summarize(int argc, char** argv) {
+  Args args("pathfollow summarize RUN [RUN...] [--out FILE.md]  (one table over runs: mean and spread)",
+            {{"out", "FILE.md", "also write the table there (and FILE.json beside it)"}});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  if (args.positional().empty()) throw Error("summarize: expected run folders, e.g. pathfollow summarize runs/s0 runs/s1");
+  std::vector<RunSummary> runs;
+  for (const std::string& dir : args.positional()) runs.push_back(SummarizeRun(dir));
+  const std::string md = SummaryMarkdown(runs);
+  std::fputs(md.c_str(), stdout);
+  if (args.Has("out")) {
+    const std::string out = args.Get("out");
+    const std::size_t dot = out.rfind('.');
+    const std::size_t slash = out.rfind('/');
+    const std::string stem = (dot != std::string::npos && (slash == std::string::npos || dot > slash)) ? out.substr(0, dot) : out;
+    if (slash != std::string::npos) MakeDirs(out.substr(0, slash));
+    WriteFileAtomic(out, md);
+    WriteFileAtomic(stem + ".json", SummaryJson(runs));
+  }
   return 0;
 }
 

@@ -8,6 +8,7 @@ int Eval(int argc, char** argv);
 int Compare(int argc, char** argv);
 int Train(int argc, char** argv);
 int Report(int argc, char** argv);
+int Summarize(int argc, char** argv);
 int PathCmd(int argc, char** argv);
 int ConfigCmd(int argc, char** argv);
 

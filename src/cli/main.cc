@@ -22,6 +22,7 @@ const char* kTopHelp =
     "  compare        evaluate several controllers on the same tracks, one table\n"
     "  train          train a DDPG agent (resumable; Ctrl-C saves a checkpoint)\n"
     "  report         write report.html (Table I vs the paper, figures, config) for a run\n"
+    "  summarize      one table over several runs (seeds, ablations): mean and spread\n"
     "  path generate  generate a reference path from a seed and save it as CSV\n"
     "  config         print the default (or resolved) configuration as TOML\n";
 
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
     if (cmd == "compare") return pf::cli::Compare(argc, argv);
     if (cmd == "train") return pf::cli::Train(argc, argv);
     if (cmd == "report") return pf::cli::Report(argc, argv);
+    if (cmd == "summarize") return pf::cli::Summarize(argc, argv);
     if (cmd == "path") return pf::cli::PathCmd(argc, argv);
     if (cmd == "config") return pf::cli::ConfigCmd(argc, argv);
     std::fprintf(stderr, "pathfollow: unknown command '%s' (see pathfollow --help)\n", cmd.c_str());
