@@ -33,6 +33,7 @@ struct TrainParams {
   double tau = 0.005;              // Polyak rate rho: target <- (1 - rho) target + rho online
   double actor_lr = 1e-4;          // Adam learning rate of the actor in epoch 0
   double critic_lr = 1e-3;         // Adam learning rate of the critic in epoch 0
+  double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)

@@ -38,6 +38,7 @@ DdpgLearnerParams LearnerParams(const TrainParams& t) {
   p.tau = t.tau;
   p.actor_lr = t.actor_lr;
   p.critic_lr = t.critic_lr;
+  p.critic_weight_decay = t.critic_weight_decay;
   p.batch_size = t.batch_size;
   p.batch_norm = t.batch_norm;
   p.actor_hidden = t.hidden;

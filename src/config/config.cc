@@ -78,6 +78,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("ddpg", "tau", train.tau, "Polyak rate rho of the target networks"),
       PF_FIELD("ddpg", "actor_lr", train.actor_lr, "actor Adam learning rate in epoch 0"),
       PF_FIELD("ddpg", "critic_lr", train.critic_lr, "critic Adam learning rate in epoch 0"),
+      PF_FIELD("ddpg", "critic_weight_decay", train.critic_weight_decay,
+               "L2 weight decay of the critic's Adam (original DDPG: 0.01)"),
       PF_FIELD("ddpg", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
       PF_FIELD("ddpg", "hidden", train.hidden, "width of every hidden layer (paper: 128)"),
       PF_FIELD("ddpg", "batch_norm", train.batch_norm, "BatchNorm in the actor (paper: true)"),

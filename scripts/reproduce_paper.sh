@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The seed study and the ablation of issue 4 (docs/training.md):
+#   - the default config with train.seed = 0, 1, 2;
+#   - the same without the initial uniform-exploration phase
+#     (train.initial_explore_episodes = 0), seeds 0, 1, 2;
+# each trained on the full schedule and evaluated on the 10 test tracks, then
+# one table per group (`pathfollow summarize`: per run, mean and spread).
+# Runs JOBS trainings at a time (default 2, one per core of this machine).
+# Interrupted runs are resumed; finished ones are kept.
+#
+#   scripts/reproduce_paper.sh [OUT_DIR, default runs/paper] [extra train options]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/build.sh
+out="${1:-runs/paper}"
+shift || true
+jobs="${JOBS:-2}"
+mkdir -p "$out"
+
+train_one() {  # RUN_DIR [train options]
+  local run=$1
+  shift
+  if [ -f "$run/eval/results.json" ]; then
+    echo "reproduce_paper: $run done"
+  elif [ -f "$run/checkpoint.bin" ]; then
+    build/pathfollow train --resume "$run" --quiet
+  else
+    build/pathfollow train --out "$run" --quiet "$@"
+  fi
+}
+
+pids=()
+launch() {
+  train_one "$@" > "$1.log" 2>&1 &
+  pids+=($!)
+  if [ "${#pids[@]}" -ge "$jobs" ]; then
+    wait "${pids[0]}"
+    pids=("${pids[@]:1}")
+  fi
+}
+for seed in 0 1 2; do
+  launch "$out/default_s$seed" --set train.seed=$seed "$@"
+  launch "$out/no_uniform_s$seed" --set train.seed=$seed --set train.initial_explore_episodes=0 "$@"
+done
+for p in "${pids[@]}"; do wait "$p"; done
+
+build/pathfollow summarize "$out"/default_s{0,1,2} --out "$out/seeds.md"
+build/pathfollow summarize "$out"/no_uniform_s{0,1,2} --out "$out/no_uniform.md"
+echo "reproduce_paper: tables in $out/seeds.md and $out/no_uniform.md"
