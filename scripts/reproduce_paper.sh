@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The seed study and the ablation of issue 4 (docs/training.md):
-#   - the default config with train.seed = 0, 1, 2;
+#   - the default config with train.seed = 1 (the default), 2, 3;
 #   - the same without the initial uniform-exploration phase
-#     (train.initial_explore_episodes = 0), seeds 0, 1, 2;
+#     (train.initial_explore_episodes = 0), seeds 1, 2, 3;
 # each trained on the full schedule and evaluated on the 10 test tracks, then
 # one table per group (`pathfollow summarize`: per run, mean and spread).
 # Runs JOBS trainings at a time (default 2, one per core of this machine).
@@ -38,12 +38,12 @@ launch() {
     pids=("${pids[@]:1}")
   fi
 }
-for seed in 0 1 2; do
+for seed in 1 2 3; do
   launch "$out/default_s$seed" --set train.seed=$seed "$@"
   launch "$out/no_uniform_s$seed" --set train.seed=$seed --set train.initial_explore_episodes=0 "$@"
 done
 for p in "${pids[@]}"; do wait "$p"; done
 
-build/pathfollow summarize "$out"/default_s{0,1,2} --out "$out/seeds.md"
-build/pathfollow summarize "$out"/no_uniform_s{0,1,2} --out "$out/no_uniform.md"
+build/pathfollow summarize "$out"/default_s{1,2,3} --out "$out/seeds.md"
+build/pathfollow summarize "$out"/no_uniform_s{1,2,3} --out "$out/no_uniform.md"
 echo "reproduce_paper: tables in $out/seeds.md and $out/no_uniform.md"

@@ -74,8 +74,9 @@ std::string RenderSvg(const PlotSpec& p) {
   const double ml = 62, mr = 16, mt = p.title.empty() ? 14 : 30, mb = 42;
   const double pw = p.width - ml - mr, ph = p.height - mt - mb;
   if (p.equal_aspect) {
-    // Widen the smaller span so one metre is the same on both axes.
-    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = std::max(sx, sy);
+    // Widen the smaller span so one metre is the same on both axes, with a
+    // margin so the line never touches the frame.
+    const double sx = (x1 - x0) / pw, sy = (y1 - y0) / ph, s = 1.06 * std::max(sx, sy);
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
     x0 = cx - 0.5 * s * pw, x1 = cx + 0.5 * s * pw;
     y0 = cy - 0.5 * s * ph, y1 = cy + 0.5 * s * ph;
@@ -132,10 +133,17 @@ std::string RenderSvg(const PlotSpec& p) {
     if (m.x < x0 || m.x > x1) continue;
     o += "<line x1=\"" + N(X(m.x)) + "\" y1=\"" + N(mt) + "\" x2=\"" + N(X(m.x)) + "\" y2=\"" + N(mt + ph) +
          "\" stroke=\"#d62728\" stroke-dasharray=\"4,3\"/>\n";
-    o += "<text x=\"" + N(X(m.x) + 4) + "\" y=\"" + N(mt + 12) + "\" fill=\"#d62728\">" + Escape(m.label) +
+    // Label at mid-height, clear of the legend (top right) and of curves
+    // that saturate at the top of the plot.
+    o += "<text x=\"" + N(X(m.x) + 4) + "\" y=\"" + N(mt + 0.55 * ph) + "\" fill=\"#d62728\">" + Escape(m.label) +
          "</text>\n";
   }
   if (p.legend) {
+    int entries = 0;
+    for (const Series& s : p.series) entries += s.label.empty() ? 0 : 1;
+    if (entries > 0)
+      o += "<rect x=\"" + N(ml + pw - 156) + "\" y=\"" + N(mt + 1) + "\" width=\"155\" height=\"" +
+           N(14.0 * entries + 4) + "\" fill=\"white\" fill-opacity=\"0.85\"/>\n";
     double ly = mt + 8;
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
