@@ -44,6 +44,8 @@ std::string TrainParams::Validate() const {
   };
   for (const std::string& c : checks)
     if (!c.empty()) return c;
+  if (end_bootstrap != "next" && end_bootstrap != "last")
+    return "ddpg.end_bootstrap = \"" + end_bootstrap + "\": must be \"next\" or \"last\"";
   if (learning_starts < batch_size)
     return "ddpg.learning_starts = " + std::to_string(learning_starts) + ": must be >= ddpg.batch_size";
   if (replay_capacity < batch_size)

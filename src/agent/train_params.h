@@ -27,16 +27,32 @@ struct TrainParams {
   int replay_capacity = 100000;    // transitions (paper: 100,000)
   int batch_size = 64;             // minibatch per update
   int learning_starts = 1000;      // transitions in the buffer before updates start
-  int update_every = 1;            // environment steps between rounds of updates
+  // One gradient step per 2 environment steps: on seed 1 the same quality
+  // as one per step, in half the time (8 vs 15 min; docs/training.md).
+  int update_every = 2;            // environment steps between rounds of updates
   int updates_per_step = 1;        // gradient steps per round (per update_every env steps)
-  double gamma = 0.99;             // discount
+  // 0.99 with critic_lr 1e-3 diverged (Q far above the largest possible
+  // return); 0.98 with 3e-4 is stable and tracks better (docs/training.md).
+  double gamma = 0.98;             // discount
   double tau = 0.005;              // Polyak rate rho: target <- (1 - rho) target + rho online
   double actor_lr = 1e-4;          // Adam learning rate of the actor in epoch 0
-  double critic_lr = 1e-3;         // Adam learning rate of the critic in epoch 0
+  double critic_lr = 3e-4;         // Adam learning rate of the critic in epoch 0
   double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
+  // What the critic's target bootstraps from on the step that reaches the
+  // path's end (a truncation, so it bootstraps either way):
+  //   "next": the observation after that step (SPEC section 4 literally);
+  //           all 25 waypoints then repeat the last one, behind the car, a
+  //           state the critic is never trained on, so its value there is
+  //           pure extrapolation;
+  //   "last": the observation before that step, the last one the critic is
+  //           trained on (the path treated as going on like its last metres).
+  // docs/training.md has the comparison.
+  // Default "last": with "next" seed 2 failed 8 of the 10 test tracks in
+  // their last metres, with "last" it finished all ten.
+  std::string end_bootstrap = "last";
 
   // --- observation scaling (fixed, part of the policy file) ---------------
   double obs_scale_position = 0.1;  // waypoint x', y' [m] multiplied by this

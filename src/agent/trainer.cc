@@ -194,6 +194,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   }
 
   const bool tty = ::isatty(2);
+  const bool end_from_last = tp.end_bootstrap == "last";
   TrainSummary summary;
   Recent recent(50);
   std::array<float, kObsSize> obs{}, next_obs{};
@@ -225,7 +226,9 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
       scaling.Apply(env.observation(), next_obs.data());
       const float a_stored[kActionSize] = {static_cast<float>(env.last_action()[0]),
                                            static_cast<float>(env.last_action()[1])};
-      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward), next_obs.data(), r.terminated);
+      const bool from_last = end_from_last && r.info.end_reason == EndReason::kPathCompleted;
+      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward), from_last ? obs.data() : next_obs.data(),
+                 r.terminated);
       obs = next_obs;
       ++st.total_steps;
       ret += r.reward;

@@ -83,6 +83,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("ddpg", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
       PF_FIELD("ddpg", "hidden", train.hidden, "width of every hidden layer (paper: 128)"),
       PF_FIELD("ddpg", "batch_norm", train.batch_norm, "BatchNorm in the actor (paper: true)"),
+      PF_FIELD("ddpg", "end_bootstrap", train.end_bootstrap,
+               "critic target on the step reaching the path's end bootstraps from the \"next\" or \"last\" observation"),
       PF_FIELD("ddpg", "obs_scale_position", train.obs_scale_position, "waypoint x', y' [m] scaled by this"),
       PF_FIELD("ddpg", "obs_scale_speed", train.obs_scale_speed, "v - v_ref_i [m/s] scaled by this"),
       PF_FIELD("ddpg", "obs_scale_v", train.obs_scale_v, "v [m/s] scaled by this"),
