@@ -159,6 +159,11 @@ struct Recent {
 
 }  // namespace
 
+const float* BootstrapObservation(const std::string& end_bootstrap, EndReason reason, const float* obs,
+                                  const float* next_obs) {
+  return end_bootstrap == "last" && reason == EndReason::kPathCompleted ? obs : next_obs;
+}
+
 Config LoadRunConfig(const std::string& run_dir) {
   const std::string file = run_dir + "/config.toml";
   if (!FileExists(file)) throw Error(run_dir + ": not a training run (no config.toml)");
@@ -194,7 +199,6 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   }
 
   const bool tty = ::isatty(2);
-  const bool end_from_last = tp.end_bootstrap == "last";
   TrainSummary summary;
   Recent recent(50);
   std::array<float, kObsSize> obs{}, next_obs{};
@@ -226,8 +230,8 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
       scaling.Apply(env.observation(), next_obs.data());
       const float a_stored[kActionSize] = {static_cast<float>(env.last_action()[0]),
                                            static_cast<float>(env.last_action()[1])};
-      const bool from_last = end_from_last && r.info.end_reason == EndReason::kPathCompleted;
-      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward), from_last ? obs.data() : next_obs.data(),
+      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward),
+                 BootstrapObservation(tp.end_bootstrap, r.info.end_reason, obs.data(), next_obs.data()),
                  r.terminated);
       obs = next_obs;
       ++st.total_steps;

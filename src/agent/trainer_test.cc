@@ -44,6 +44,16 @@ TEST(Trainer, EpisodeSeedsNeverReachTestSeeds) {
   EXPECT_NE(TrainEpisodeSeed(1, 0), TrainEpisodeSeed(1, 1));
 }
 
+TEST(Trainer, EndBootstrapChangesOnlyThePathCompletingStep) {
+  const float obs[1] = {1.0f}, next_obs[1] = {2.0f};
+  for (EndReason r : {EndReason::kNone, EndReason::kCteExceeded, EndReason::kStopped, EndReason::kTimeLimit}) {
+    EXPECT_EQ(BootstrapObservation("last", r, obs, next_obs), next_obs) << EndReasonName(r);
+    EXPECT_EQ(BootstrapObservation("next", r, obs, next_obs), next_obs) << EndReasonName(r);
+  }
+  EXPECT_EQ(BootstrapObservation("last", EndReason::kPathCompleted, obs, next_obs), obs);
+  EXPECT_EQ(BootstrapObservation("next", EndReason::kPathCompleted, obs, next_obs), next_obs);
+}
+
 TEST(Trainer, ResumeIsBitIdenticalToAnUninterruptedRun) {
   const Config cfg = SmallRun();
   TrainOptions a;
