@@ -140,12 +140,18 @@ TEST(PathTracker, MatchesBruteForceNearestPoint) {
   EXPECT_GT(compared, 5000);
 }
 
-TEST(PathTracker, ReachesTheEnd) {
+// Waypoints (0,0), (1,0), (2,0) at 1 m/s.
+Path TwoMetreLine() {
   Path p;
   p.x = {0, 1, 2};
   p.y = {0, 0, 0};
   p.v_ref = {1, 1, 1};
   p.ComputeArcLength();
+  return p;
+}
+
+TEST(PathTracker, ReachesTheEnd) {
+  const Path p = TwoMetreLine();
   PathTracker t(&p);
   EXPECT_FALSE(t.Update(1.5, 0.3).at_end());
   EXPECT_NEAR(t.projection().cte, 0.3, 1e-12);
@@ -157,11 +163,7 @@ TEST(PathTracker, ReachesTheEnd) {
 // is not cross-track error: past the end, cte is the distance to the last
 // segment's line (here 0.2 m, not hypot(1.5, 0.2)).
 TEST(PathTracker, OvershootPastTheEndIsNotCrossTrackError) {
-  Path p;
-  p.x = {0, 1, 2};
-  p.y = {0, 0, 0};
-  p.v_ref = {1, 1, 1};
-  p.ComputeArcLength();
+  const Path p = TwoMetreLine();
   PathTracker t(&p);
   t.Update(1.5, 0.0);
   const Projection& end = t.Update(3.5, -0.2);
