@@ -18,8 +18,11 @@
 namespace pf {
 namespace {
 
+// A folder per test: ctest runs the tests of this file in parallel
+// processes, which must not share (and delete) one run folder.
 std::string SmallRunWithEval() {
-  const std::string dir = ::testing::TempDir() + "/report_run";
+  const std::string dir =
+      ::testing::TempDir() + "/report_run_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::filesystem::remove_all(dir);
   Config cfg;
   cfg.train.epochs = 1;
