@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
 #include "common/io.h"
+#include "report/csv.h"
 
 namespace pf {
 
@@ -19,35 +19,15 @@ double Num(const nlohmann::json& j, const char* key, const std::string& where) {
   return j[key].get<double>();
 }
 
-// The last data row of progress.csv: wall_s and total_steps.
+// The last row of progress.csv: wall_s and total_steps.
 void ReadProgressEnd(const std::string& file, RunSummary* r) {
-  std::istringstream in(ReadFile(file));
-  std::string header, line, last;
-  if (!std::getline(in, header)) throw Error(file + ":1: empty file");
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  if (last.empty()) throw Error(file + ": no episode rows");
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::string cell;
-    std::istringstream ss(s);
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    return out;
-  };
-  const std::vector<std::string> h = split(header), v = split(last);
-  auto col = [&](const std::string& name) -> const std::string& {
-    const auto it = std::find(h.begin(), h.end(), name);
-    if (it == h.end()) throw Error(file + ":1: no column '" + name + "'");
-    const std::size_t i = static_cast<std::size_t>(it - h.begin());
-    if (i >= v.size()) throw Error(file + ": last row is short");
-    return v[i];
-  };
-  try {
-    r->wall_s = std::stod(col("wall_s"));
-    r->total_steps = std::stoll(col("total_steps"));
-  } catch (const std::logic_error&) {
+  const Csv csv = ReadCsv(file);
+  if (csv.rows.empty()) throw Error(file + ": no episode rows");
+  const double wall = csv.Column("wall_s", file).back(), steps = csv.Column("total_steps", file).back();
+  if (!std::isfinite(wall) || !std::isfinite(steps))
     throw Error(file + ": last row: wall_s or total_steps is not a number");
-  }
+  r->wall_s = wall;
+  r->total_steps = static_cast<long long>(steps);
 }
 
 std::string F3(double v) { return FormatFixed(v, 3); }
