@@ -25,8 +25,19 @@ ConfigField F(const char* section, const char* key, const char* help, Member mem
 
 #define PF_FIELD(section, key, expr, help) F(section, key, help, [](Config& c) { return &(c.expr); })
 
+// The keys of the shared speed controller (control/speed_control.h), the
+// same in every controller section that uses it.
+template <typename GetSpeed>
+void AddSpeedFields(std::vector<ConfigField>* f, const char* section, GetSpeed speed) {
+  f->push_back(F(section, "speed_kp", "[1/s] speed P gain", [speed](Config& c) { return &speed(c).kp; }));
+  f->push_back(F(section, "speed_preview_time", "[s] v_ref read this far ahead",
+                 [speed](Config& c) { return &speed(c).preview_time; }));
+  f->push_back(F(section, "speed_feedforward", "weight of the reference acceleration feed-forward",
+                 [speed](Config& c) { return &speed(c).feedforward; }));
+}
+
 std::vector<ConfigField> MakeFields() {
-  return {
+  std::vector<ConfigField> f = {
       PF_FIELD("vehicle", "dt", vehicle.dt, "[s] control and integration step"),
       PF_FIELD("vehicle", "wheelbase", vehicle.wheelbase, "[m] rear axle to front axle"),
       PF_FIELD("vehicle", "max_steer_deg", vehicle.max_steer_deg, "[deg] steering limit, also the action scale"),
@@ -91,12 +102,9 @@ std::vector<ConfigField> MakeFields() {
 
       PF_FIELD("pure_pursuit", "k", pure_pursuit.k, "[s] look-ahead per m/s of speed"),
       PF_FIELD("pure_pursuit", "lfc", pure_pursuit.lfc, "[m] constant look-ahead"),
-      PF_FIELD("pure_pursuit", "speed_kp", pure_pursuit.speed.kp, "[1/s] speed P gain"),
-      PF_FIELD("pure_pursuit", "speed_preview_time", pure_pursuit.speed.preview_time,
-               "[s] v_ref read this far ahead"),
-      PF_FIELD("pure_pursuit", "speed_feedforward", pure_pursuit.speed.feedforward,
-               "weight of the reference acceleration feed-forward"),
-
+  };
+  AddSpeedFields(&f, "pure_pursuit", [](Config& c) -> SpeedControlParams& { return c.pure_pursuit.speed; });
+  f.insert(f.end(), {
       PF_FIELD("stanley", "k", stanley.k, "[1/s] cross-track gain"),
       PF_FIELD("stanley", "k_soft", stanley.k_soft, "[m/s] softening speed of atan(k e / (k_soft + v))"),
       PF_FIELD("stanley", "k_heading", stanley.k_heading, "heading-error gain about the steady state (1: textbook)"),
@@ -107,11 +115,9 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("stanley", "curvature_window", stanley.curvature_window, "[m] half window of the curvature estimate"),
       PF_FIELD("stanley", "discrete_heading", stanley.discrete_heading,
                "weight of the discrete-time heading correction (0: textbook)"),
-      PF_FIELD("stanley", "speed_kp", stanley.speed.kp, "[1/s] speed P gain"),
-      PF_FIELD("stanley", "speed_preview_time", stanley.speed.preview_time, "[s] v_ref read this far ahead"),
-      PF_FIELD("stanley", "speed_feedforward", stanley.speed.feedforward,
-               "weight of the reference acceleration feed-forward"),
-
+  });
+  AddSpeedFields(&f, "stanley", [](Config& c) -> SpeedControlParams& { return c.stanley.speed; });
+  f.insert(f.end(), {
       PF_FIELD("mpc", "horizon", mpc.horizon, "[steps] prediction horizon"),
       PF_FIELD("mpc", "max_iterations", mpc.max_iterations, "iLQR iterations per control step (warm start)"),
       PF_FIELD("mpc", "cold_iterations", mpc.cold_iterations, "iLQR iterations of an episode's first step"),
@@ -122,7 +128,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "w_steer_rate", mpc.w_steer_rate, "weight of (steering rate / max rate)^2"),
       PF_FIELD("mpc", "w_accel", mpc.w_accel, "weight of (a / max_accel)^2"),
       PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
-  };
+  });
+  return f;
 }
 
 #undef PF_FIELD
