@@ -26,6 +26,8 @@ std::string TrainParams::Validate() const {
       Range("train.noise_amp_scale", noise_amp_scale, 0.0, 10.0),
       Range("train.noise_omega_scale", noise_omega_scale, 0.0, 100.0),
       Range("train.noise_decay", noise_decay, 0.0, 1.0),
+      Range("train.validate_every", validate_every, 0, 1000000),
+      Range("train.validation_tracks", validation_tracks, 1, 10000),
       Range("ddpg.replay_capacity", replay_capacity, 1, 10000000),
       Range("ddpg.batch_size", batch_size, 1, 4096),
       Range("ddpg.learning_starts", learning_starts, 1, 100000000),
@@ -46,6 +48,10 @@ std::string TrainParams::Validate() const {
     if (!c.empty()) return c;
   if (end_bootstrap != "next" && end_bootstrap != "last")
     return "ddpg.end_bootstrap = \"" + end_bootstrap + "\": must be \"next\" or \"last\"";
+  if (select_policy != "best" && select_policy != "last")
+    return "train.select_policy = \"" + select_policy + "\": must be \"best\" or \"last\"";
+  if (select_policy == "best" && validate_every == 0)
+    return "train.select_policy = \"best\" needs validations: train.validate_every must be > 0";
   if (learning_starts < batch_size)
     return "ddpg.learning_starts = " + std::to_string(learning_starts) + ": must be >= ddpg.batch_size";
   if (replay_capacity < batch_size)

@@ -23,6 +23,21 @@ struct TrainParams {
   double noise_omega_scale = 1.0;       // omega ~ |N(0, this^2)| per episode [rad/s]
   double noise_decay = 0.9996;          // noise amplitude multiplier, x this after every episode
 
+  // --- policy selection ---------------------------------------------------
+  // DDPG's policy keeps moving until the last episode, so the last weights
+  // are one sample from a wandering sequence. Every validate_every episodes
+  // after the uniform phase (and after the last episode) the noise-free
+  // policy drives validation_tracks tracks with seeds kValidationSeedBase,
+  // kValidationSeedBase + 1, ... (trainer.h: neither training nor test
+  // tracks) and is scored by (tracks completed, then mean reward per step):
+  // the agent's own objective, no test-track number involved.
+  int validate_every = 50;            // episodes between validations (0: none)
+  int validation_tracks = 20;         // tracks per validation
+  // Which weights become policy.safetensors: "best" (the best-scoring
+  // validation) or "last" (the weights after the last episode). Both are
+  // saved either way (policy_best / policy_last.safetensors).
+  std::string select_policy = "best";
+
   // --- learner ------------------------------------------------------------
   int replay_capacity = 100000;    // transitions (paper: 100,000)
   int batch_size = 64;             // minibatch per update

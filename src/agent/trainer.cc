@@ -26,11 +26,14 @@ std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode) {
 
 namespace {
 
-constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '1'};
+constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '2'};
+constexpr char kCheckpointMagicV1[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '1'};
 constexpr const char* kProgressHeader =
     "episode,epoch,steps,total_steps,return,reward_per_step,avg_cte,avg_abs_dv,cte_per_m,abs_dv_per_m,"
     "distance_m,completion_pct,end_reason,phase,noise_amplitude,actor_lr,critic_lr,critic_loss,actor_loss,"
     "mean_q,wall_s\n";
+constexpr const char* kValidationHeader =
+    "episode,tracks,tracks_completed,reward_per_step,avg_cte,max_cte,avg_abs_dv,avg_max_abs_dv,best\n";
 
 DdpgLearnerParams LearnerParams(const TrainParams& t) {
   DdpgLearnerParams p;
@@ -66,6 +69,28 @@ void Get(std::istream& in, T* v, const std::string& where) {
   in.read(reinterpret_cast<char*>(v), sizeof *v);
   if (!in) throw Error(where + ": checkpoint is truncated");
 }
+void PutString(std::ostream& out, const std::string& s) {
+  Put(out, static_cast<std::uint64_t>(s.size()));
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+void GetString(std::istream& in, std::string* s, const std::string& where) {
+  std::uint64_t n;
+  Get(in, &n, where);
+  if (n > (1ULL << 32)) throw Error(where + ": checkpoint is corrupt");
+  s->resize(n);
+  in.read(s->data(), static_cast<std::streamsize>(n));
+  if (!in) throw Error(where + ": checkpoint is truncated");
+}
+
+// A validation's score: more tracks completed wins, then the higher mean
+// reward per step (the objective the agent is trained on).
+struct ValidationScore {
+  int completed = -1;
+  double reward_per_step = 0.0;
+  bool BetterThan(const ValidationScore& o) const {
+    return completed != o.completed ? completed > o.completed : reward_per_step > o.reward_per_step;
+  }
+};
 
 // Everything that changes during a run, beside the learner and the buffer.
 struct RunState {
@@ -74,6 +99,10 @@ struct RunState {
   double wall_before = 0.0;  // wall seconds of earlier processes
   Rng rng_explore, rng_replay;
   std::string progress_rows;  // CSV rows without the header
+  std::string validation_rows;  // CSV rows without the header
+  int best_episode = -1;        // episodes done when the best weights were validated; -1: none yet
+  ValidationScore best;
+  std::string best_policy;      // those weights as a policy file (safetensors bytes)
 };
 
 // `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
@@ -86,12 +115,17 @@ void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_tota
   Put(out, wall_total);
   for (auto w : st.rng_explore.state()) Put(out, w);
   for (auto w : st.rng_replay.state()) Put(out, w);
-  Put(out, static_cast<std::uint64_t>(st.progress_rows.size()));
-  out.write(st.progress_rows.data(), static_cast<std::streamsize>(st.progress_rows.size()));
+  PutString(out, st.progress_rows);
+  PutString(out, st.validation_rows);
+  Put(out, static_cast<std::int64_t>(st.best_episode));
+  Put(out, static_cast<std::int64_t>(st.best.completed));
+  Put(out, st.best.reward_per_step);
+  PutString(out, st.best_policy);
   learner.Save(out);
   buffer.Save(out);
   WriteFileAtomic(dir + "/checkpoint.bin", out.str());
   WriteFileAtomic(dir + "/progress.csv", kProgressHeader + st.progress_rows);
+  WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
 
 void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, ReplayBuffer* buffer) {
@@ -99,6 +133,9 @@ void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, 
   std::istringstream in(ReadFile(where), std::ios::binary);
   char magic[8];
   in.read(magic, 8);
+  if (in && std::string(magic, 8) == std::string(kCheckpointMagicV1, 8))
+    throw Error(where + ": a checkpoint of an older pathfollow (no validation state); it cannot be resumed, "
+                        "start a new run");
   if (!in || std::string(magic, 8) != std::string(kCheckpointMagic, 8))
     throw Error(where + ": not a pathfollow checkpoint");
   std::int64_t ep, steps;
@@ -112,12 +149,15 @@ void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, 
   for (auto& w : b) Get(in, &w, where);
   st->rng_explore.set_state(a);
   st->rng_replay.set_state(b);
-  std::uint64_t n;
-  Get(in, &n, where);
-  if (n > (1ULL << 32)) throw Error(where + ": checkpoint is corrupt");
-  st->progress_rows.resize(n);
-  in.read(st->progress_rows.data(), static_cast<std::streamsize>(n));
-  if (!in) throw Error(where + ": checkpoint is truncated");
+  GetString(in, &st->progress_rows, where);
+  GetString(in, &st->validation_rows, where);
+  std::int64_t best_episode, best_completed;
+  Get(in, &best_episode, where);
+  Get(in, &best_completed, where);
+  Get(in, &st->best.reward_per_step, where);
+  st->best_episode = static_cast<int>(best_episode);
+  st->best.completed = static_cast<int>(best_completed);
+  GetString(in, &st->best_policy, where);
   try {
     learner->Load(in);
     buffer->Load(in);
@@ -157,6 +197,45 @@ struct Recent {
   std::vector<double> ret_, cte_, compl_, wall_;
 };
 
+std::string BestSelection(const RunState& st) {
+  return "best: validated after episode " + std::to_string(st.best_episode) + " (" +
+         std::to_string(st.best.completed) + " validation tracks completed, reward per step " +
+         Fmt(st.best.reward_per_step, 4) + ")";
+}
+
+// Drives the validation tracks with the current noise-free policy (running
+// BatchNorm statistics, as deployed), logs a row, and keeps the weights if
+// they score best so far. Uses its own env, so training's state, paths and
+// random streams are untouched.
+template <typename PolicyBytes>
+void Validate(const TrainParams& tp, const DdpgLearner& learner, const PolicySettings& settings,
+              PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
+  PolicyController policy(learner.ActorTensors(), settings);
+  EvalParams params;
+  params.tracks = tp.validation_tracks;
+  params.first_seed = kValidationSeedBase;
+  const EvalResult r = EvaluateOnSeeds(policy, env, params, /*keep_log=*/false);
+  ValidationScore score;
+  score.completed = 0;
+  double worst_max_cte = 0.0;
+  for (const TrackResult& t : r.tracks) {
+    if (t.metrics.end_reason == EndReason::kPathCompleted) ++score.completed;
+    worst_max_cte = std::max(worst_max_cte, t.metrics.max_cte);
+  }
+  score.reward_per_step = r.average.avg_reward;
+  const bool best = score.BetterThan(st->best);
+  if (best) {
+    st->best = score;
+    st->best_episode = st->next_episode;
+    st->best_policy = policy_bytes(BestSelection(*st));
+  }
+  st->validation_rows += std::to_string(st->next_episode) + "," + std::to_string(tp.validation_tracks) + "," +
+                         std::to_string(score.completed) + "," + Fmt(score.reward_per_step, 6) + "," +
+                         Fmt(r.average.avg_cte, 6) + "," + Fmt(worst_max_cte, 6) + "," +
+                         Fmt(r.average.avg_abs_dv, 6) + "," + Fmt(r.average.max_abs_dv, 6) + "," +
+                         (best ? "1" : "0") + "\n";
+}
+
 }  // namespace
 
 const float* BootstrapObservation(const std::string& end_bootstrap, EndReason reason, const float* obs,
@@ -186,6 +265,17 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), kObsSize, kActionSize);
   Exploration exploration(tp);
   const ObsScaling scaling = Scaling(cfg);
+  PolicySettings policy_settings;
+  policy_settings.actor = LearnerParams(tp).actor_settings();
+  policy_settings.scaling = scaling;
+  policy_settings.vehicle = cfg.vehicle;
+  // The actor's current weights as a policy file; `selection` says which.
+  auto policy_bytes = [&](const std::string& selection) {
+    TensorFile f = ExportPolicy(learner.ActorTensors(), policy_settings, config_toml);
+    f.metadata["selection"] = selection;
+    return EncodeSafetensors(f);
+  };
+  PathFollowEnv validation_env(cfg.vehicle, cfg.env, cfg.path);
 
   RunState st;
   st.rng_explore.Seed(Rng::SplitMix64(seed_stream));
@@ -261,6 +351,9 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     ++episodes_this_process;
 
     const bool last = st.next_episode == total_episodes;
+    if (tp.validate_every > 0 && st.next_episode >= tp.initial_explore_episodes &&
+        (st.next_episode % tp.validate_every == 0 || last))
+      Validate(tp, learner, policy_settings, validation_env, &st, policy_bytes);
     const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
                           (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
     if (opts.progress_line) {
@@ -293,12 +386,14 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   summary.finished = st.next_episode == total_episodes;
   summary.wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   if (summary.finished) {
-    PolicySettings ps;
-    ps.actor = LearnerParams(tp).actor_settings();
-    ps.scaling = scaling;
-    ps.vehicle = cfg.vehicle;
+    const std::string last_selection = "last: the weights after episode " + std::to_string(total_episodes);
+    const std::string last_policy = policy_bytes(last_selection);
+    WriteFileAtomic(opts.run_dir + "/policy_last.safetensors", last_policy);
+    if (st.best_episode >= 0) WriteFileAtomic(opts.run_dir + "/policy_best.safetensors", st.best_policy);
+    const bool use_best = tp.select_policy == "best" && st.best_episode >= 0;
+    summary.selection = use_best ? BestSelection(st) : last_selection;
     summary.policy_file = opts.run_dir + "/policy.safetensors";
-    SaveTensorFile(ExportPolicy(learner.ActorTensors(), ps, config_toml), summary.policy_file);
+    WriteFileAtomic(summary.policy_file, use_best ? st.best_policy : last_policy);
   }
   return summary;
 }

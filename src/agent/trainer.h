@@ -11,10 +11,16 @@
 //         store (s, a, r, s', d = terminated)  never d = 1 for a truncation
 //         after learning_starts transitions: updates_per_step DDPG updates
 //       log a progress row; checkpoint every checkpoint_every episodes
+//       every validate_every episodes after the uniform phase, and after the
+//       last: drive the validation tracks without noise, keep the best weights
+//   policy <- the best validated weights (select_policy = "best") or the last
 //
 // A run folder holds config.toml (resolved), progress.csv (a row per
-// episode), checkpoint.bin (everything needed to continue: networks, Adam
-// moments, replay buffer, generator states), and at the end policy.safetensors.
+// episode), validation.csv (a row per validation), checkpoint.bin
+// (everything needed to continue: networks, Adam moments, replay buffer,
+// generator states, the best weights so far), and at the end
+// policy.safetensors (the selected weights) beside policy_best.safetensors
+// and policy_last.safetensors.
 // All files are written atomically. Resuming from a checkpoint continues
 // exactly as the uninterrupted run would have: the same seed gives
 // bit-identical networks and progress numbers (except wall times).
@@ -33,6 +39,10 @@ namespace pf {
 // episode < 1e6 keep this below 1e12.
 std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode);
 
+// Validation tracks (train.validate_every) are kValidationSeedBase + i:
+// above every training seed and above the test tracks 1e12 .. 1e12 + 9999.
+constexpr std::uint64_t kValidationSeedBase = 2'000'000'000'000ULL;
+
 struct TrainOptions {
   std::string run_dir;
   bool resume = false;           // continue from run_dir/checkpoint.bin
@@ -48,6 +58,7 @@ struct TrainSummary {
   bool interrupted = false;
   double wall_seconds = 0; // of this process
   std::string policy_file; // when finished
+  std::string selection;   // when finished: which weights policy_file holds
 };
 
 // Runs (or resumes) a training run. Throws pf::Error on bad input.

@@ -21,6 +21,8 @@ Config SmallRun() {
   c.train.learning_starts = 64;
   c.train.checkpoint_every = 3;
   c.train.seed = 11;
+  c.train.validate_every = 4;  // validations after episodes 4, 8, 12
+  c.train.validation_tracks = 3;
   return c;
 }
 
@@ -42,6 +44,8 @@ TEST(Trainer, EpisodeSeedsNeverReachTestSeeds) {
   EXPECT_LT(TrainEpisodeSeed(999'999, 999'999), kTestSeedBase);
   EXPECT_NE(TrainEpisodeSeed(1, 0), TrainEpisodeSeed(2, 0));
   EXPECT_NE(TrainEpisodeSeed(1, 0), TrainEpisodeSeed(1, 1));
+  // Validation tracks lie above every training seed and every test track.
+  EXPECT_GT(kValidationSeedBase, kTestSeedBase + 10000);
 }
 
 TEST(Trainer, EndBootstrapChangesOnlyThePathCompletingStep) {
@@ -78,7 +82,95 @@ TEST(Trainer, ResumeIsBitIdenticalToAnUninterruptedRun) {
   EXPECT_EQ(second.total_steps, sa.total_steps);
   EXPECT_EQ(ReadFile(a.run_dir + "/policy.safetensors"), ReadFile(b.run_dir + "/policy.safetensors"));
   EXPECT_EQ(ProgressWithoutWall(a.run_dir), ProgressWithoutWall(b.run_dir));
+  EXPECT_EQ(ReadFile(a.run_dir + "/validation.csv"), ReadFile(b.run_dir + "/validation.csv"));
+  EXPECT_EQ(ReadFile(a.run_dir + "/policy_best.safetensors"), ReadFile(b.run_dir + "/policy_best.safetensors"));
   EXPECT_EQ(ReadFile(a.run_dir + "/config.toml"), ReadFile(b.run_dir + "/config.toml"));
+}
+
+// validation.csv rows: {episode, reward_per_step, best}.
+struct ValidationRow {
+  int episode;
+  int completed;
+  double reward_per_step;
+  bool best;
+};
+std::vector<ValidationRow> ReadValidation(const std::string& dir) {
+  std::istringstream in(ReadFile(dir + "/validation.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "episode,tracks,tracks_completed,reward_per_step,avg_cte,max_cte,avg_abs_dv,avg_max_abs_dv,best");
+  std::vector<ValidationRow> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::istringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    EXPECT_EQ(f.size(), 9u) << line;
+    if (f.size() != 9) break;
+    rows.push_back({std::stoi(f[0]), std::stoi(f[2]), std::stod(f[3]), f[8] == "1"});
+  }
+  return rows;
+}
+
+TEST(Trainer, PolicyIsTheBestValidatedWeights) {
+  Config cfg = SmallRun();
+  cfg.train.validate_every = 2;
+  TrainOptions o;
+  o.run_dir = Dir("select_best");
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  ASSERT_TRUE(s.finished);
+  const std::vector<ValidationRow> rows = ReadValidation(o.run_dir);
+  // After the uniform phase (4 episodes), every 2 episodes.
+  ASSERT_EQ(rows.size(), 5u);
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].episode, 4 + 2 * static_cast<int>(i));
+  // "best" marks exactly the rows that beat every earlier row.
+  const ValidationRow* best = nullptr;
+  for (const ValidationRow& r : rows) {
+    const bool beats = !best || r.completed > best->completed ||
+                       (r.completed == best->completed && r.reward_per_step > best->reward_per_step);
+    EXPECT_EQ(r.best, beats) << "episode " << r.episode;
+    if (beats) best = &r;
+  }
+  ASSERT_NE(best, nullptr);
+  EXPECT_NE(s.selection.find("after episode " + std::to_string(best->episode)), std::string::npos) << s.selection;
+  EXPECT_EQ(ReadFile(o.run_dir + "/policy.safetensors"), ReadFile(o.run_dir + "/policy_best.safetensors"));
+  EXPECT_TRUE(FileExists(o.run_dir + "/policy_last.safetensors"));
+
+  // The stored weights are the validated ones: driving the validation tracks
+  // again gives the logged score.
+  PolicyController p(o.run_dir + "/policy.safetensors");
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  EvalParams ep;
+  ep.tracks = cfg.train.validation_tracks;
+  ep.first_seed = kValidationSeedBase;
+  const EvalResult r = EvaluateOnSeeds(p, env, ep, false);
+  EXPECT_NEAR(r.average.avg_reward, best->reward_per_step, 1e-6);
+}
+
+TEST(Trainer, SelectLastKeepsTheFinalWeights) {
+  Config cfg = SmallRun();
+  cfg.train.select_policy = "last";
+  TrainOptions o;
+  o.run_dir = Dir("select_last");
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  ASSERT_TRUE(s.finished);
+  EXPECT_EQ(ReadFile(o.run_dir + "/policy.safetensors"), ReadFile(o.run_dir + "/policy_last.safetensors"));
+  EXPECT_EQ(s.selection.rfind("last", 0), 0u) << s.selection;
+  EXPECT_EQ(ReadValidation(o.run_dir).size(), 3u);  // still validated (and policy_best written)
+  EXPECT_TRUE(FileExists(o.run_dir + "/policy_best.safetensors"));
+}
+
+TEST(Trainer, SelectionSettingsAreValidated) {
+  TrainParams t;
+  EXPECT_EQ(t.Validate(), "");
+  t.select_policy = "median";
+  EXPECT_NE(t.Validate().find("train.select_policy"), std::string::npos);
+  t.select_policy = "best";
+  t.validate_every = 0;
+  EXPECT_NE(t.Validate().find("train.validate_every"), std::string::npos);
+  t.select_policy = "last";
+  EXPECT_EQ(t.Validate(), "");
 }
 
 TEST(Trainer, RefusesToOverwriteARun) {

@@ -67,7 +67,7 @@ int Train(int argc, char** argv) {
                  opts.run_dir.c_str());
     return g_interrupt.load() ? 130 : 0;
   }
-  std::fprintf(stderr, "pathfollow: wrote %s\n", s.policy_file.c_str());
+  std::fprintf(stderr, "pathfollow: wrote %s (%s)\n", s.policy_file.c_str(), s.selection.c_str());
   if (!args.Has("no-eval")) {
     PolicyController policy(s.policy_file);
     PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);

@@ -79,6 +79,12 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("train", "noise_amp_scale", train.noise_amp_scale, "A ~ |N(0, this^2)| per episode"),
       PF_FIELD("train", "noise_omega_scale", train.noise_omega_scale, "[rad/s] omega ~ |N(0, this^2)| per episode"),
       PF_FIELD("train", "noise_decay", train.noise_decay, "noise amplitude multiplier decay per episode"),
+      PF_FIELD("train", "validate_every", train.validate_every,
+               "episodes between validations of the noise-free policy after the uniform phase (0: none)"),
+      PF_FIELD("train", "validation_tracks", train.validation_tracks,
+               "validation tracks (seeds 2e12 + i: neither training nor test tracks)"),
+      PF_FIELD("train", "select_policy", train.select_policy,
+               "policy.safetensors holds the \"best\" validated or the \"last\" weights"),
 
       PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
       PF_FIELD("ddpg", "batch_size", train.batch_size, "minibatch size"),

@@ -44,7 +44,7 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
   r.act_seconds.reserve(static_cast<std::size_t>(env.time_limit_steps()));
   abs_dv.reserve(static_cast<std::size_t>(env.time_limit_steps()));
   StepResult step;
-  double progress = 0.0;
+  double progress = 0.0, reward_sum = 0.0;
   while (!env.done()) {
     const auto t0 = Clock::now();
     const Action a = controller.Act(env);
@@ -56,6 +56,7 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
     cte.push_back(step.info.cte);
     abs_dv.push_back(std::abs(st.v - step.info.v_ref));
     progress = std::max(progress, step.info.progress);
+    reward_sum += step.reward;
     if (keep_log) {
       const Action& c = env.last_action();
       r.log.push_back({env.time(), st.x, st.y, st.theta, st.v, st.delta, c[0], c[1], step.info.cte,
@@ -64,6 +65,7 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
     r.act_seconds.push_back(secs);
   }
   r.metrics = ComputeMetrics(cte, abs_dv, progress, step.info.end_reason);
+  if (r.metrics.steps > 0) r.metrics.avg_reward = reward_sum / r.metrics.steps;
   return r;
 }
 
@@ -77,6 +79,7 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
     a.avg_abs_dv += t.metrics.avg_abs_dv;
     a.max_abs_dv += t.metrics.max_abs_dv;
     a.completion_pct += t.metrics.completion_pct;
+    a.avg_reward += t.metrics.avg_reward;
     steps += t.metrics.steps;
   }
   const double n = static_cast<double>(tracks.size());
@@ -85,6 +88,7 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
   a.avg_abs_dv /= n;
   a.max_abs_dv /= n;
   a.completion_pct /= n;
+  a.avg_reward /= n;
   a.steps = static_cast<int>(std::lround(steps / n));
   return a;
 }

@@ -37,6 +37,7 @@ struct TrackMetrics {
   double avg_abs_dv = 0.0;      // [m/s] mean |v - v_ref| over steps
   double max_abs_dv = 0.0;      // [m/s]
   double completion_pct = 0.0;  // [%] of the path's length reached
+  double avg_reward = 0.0;      // mean reward per step (not in Table I; training's validation score)
   int steps = 0;
   EndReason end_reason = EndReason::kNone;
 };
