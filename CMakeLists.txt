@@ -53,6 +53,11 @@ target_link_libraries(pathfollow PRIVATE pathfollow_core)
 add_executable(tune_controllers scripts/tune_controllers.cc)
 target_link_libraries(tune_controllers PRIVATE pathfollow_core Threads::Threads)
 
+# Diagnostic: reward a policy leaves on the table in speed tracking
+# (docs/training.md).
+add_executable(speed_probe scripts/speed_probe.cc)
+target_link_libraries(speed_probe PRIVATE pathfollow_core)
+
 if(PATHFOLLOW_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB PF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)

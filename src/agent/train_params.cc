@@ -39,6 +39,7 @@ std::string TrainParams::Validate() const {
       Range("ddpg.critic_lr", critic_lr, 0.0, 1.0),
       Range("ddpg.critic_weight_decay", critic_weight_decay, 0.0, 1.0),
       Range("ddpg.lr_decay", lr_decay, 0.0, 1.0),
+      Range("ddpg.lr_decay_start_epoch", lr_decay_start_epoch, 0, 1000),
       Range("ddpg.hidden", hidden, 1, 4096),
       Range("ddpg.obs_scale_position", obs_scale_position, 1e-6, 1e3),
       Range("ddpg.obs_scale_speed", obs_scale_speed, 1e-6, 1e3),

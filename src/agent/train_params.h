@@ -54,6 +54,11 @@ struct TrainParams {
   double critic_lr = 3e-4;         // Adam learning rate of the critic in epoch 0
   double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
+  // Epochs before the decay starts: the rates of epoch e are
+  // lr * lr_decay^max(0, e - lr_decay_start_epoch). 0 decays from the first
+  // epoch, which spends the highest rates on the uniform phase's few, short
+  // episodes (18k of 1.5M steps); 2 starts the schedule where driving starts.
+  int lr_decay_start_epoch = 0;
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
   // What the critic's target bootstraps from on the step that reaches the

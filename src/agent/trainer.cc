@@ -301,7 +301,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   while (st.next_episode < total_episodes) {
     const int episode = st.next_episode;
     const int epoch = episode / tp.episodes_per_epoch;
-    const double lr_scale = std::pow(tp.lr_decay, epoch);
+    const double lr_scale = std::pow(tp.lr_decay, std::max(0, epoch - tp.lr_decay_start_epoch));
     learner.SetLearningRates(tp.actor_lr * lr_scale, tp.critic_lr * lr_scale);
 
     env.Reset(TrainEpisodeSeed(tp.seed, episode));

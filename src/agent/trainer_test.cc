@@ -173,6 +173,34 @@ TEST(Trainer, SelectionSettingsAreValidated) {
   EXPECT_EQ(t.Validate(), "");
 }
 
+TEST(Trainer, LearningRatesDecayPerEpochFromTheStartEpoch) {
+  Config cfg = SmallRun();
+  cfg.train.epochs = 4;
+  cfg.train.episodes_per_epoch = 2;
+  cfg.train.lr_decay = 0.5;
+  cfg.train.lr_decay_start_epoch = 2;
+  TrainOptions o;
+  o.run_dir = Dir("lr_schedule");
+  o.progress_line = false;
+  ASSERT_TRUE(Train(cfg, o).finished);
+  std::istringstream in(ReadFile(o.run_dir + "/progress.csv"));
+  std::string line;
+  std::getline(in, line);
+  const double expected[] = {1, 1, 1, 0.5};  // epochs 0..3
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::istringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 17u);
+    const int epoch = std::stoi(f[1]);
+    EXPECT_DOUBLE_EQ(std::stod(f[15]), cfg.train.actor_lr * expected[epoch]) << line;
+    EXPECT_DOUBLE_EQ(std::stod(f[16]), cfg.train.critic_lr * expected[epoch]) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8);
+}
+
 TEST(Trainer, RefusesToOverwriteARun) {
   const Config cfg = SmallRun();
   TrainOptions o;
