@@ -51,6 +51,8 @@ std::string TrainParams::Validate() const {
     return "ddpg.end_bootstrap = \"" + end_bootstrap + "\": must be \"next\" or \"last\"";
   if (select_policy != "best" && select_policy != "last")
     return "train.select_policy = \"" + select_policy + "\": must be \"best\" or \"last\"";
+  if (select_metric != "reward" && select_metric != "table1")
+    return "train.select_metric = \"" + select_metric + "\": must be \"reward\" or \"table1\"";
   if (select_policy == "best" && validate_every == 0)
     return "train.select_policy = \"best\" needs validations: train.validate_every must be > 0";
   if (learning_starts < batch_size)

@@ -29,10 +29,16 @@ struct TrainParams {
   // after the uniform phase (and after the last episode) the noise-free
   // policy drives validation_tracks tracks with seeds kValidationSeedBase,
   // kValidationSeedBase + 1, ... (trainer.h: neither training nor test
-  // tracks) and is scored by (tracks completed, then mean reward per step):
-  // the agent's own objective, no test-track number involved.
+  // tracks) and is scored by the tracks it completes, then select_metric.
   int validate_every = 50;            // episodes between validations (0: none)
-  int validation_tracks = 20;         // tracks per validation
+  int validation_tracks = 100;        // tracks per validation (about 0.2 s for 100)
+  // Second key of the score, after the number of completed tracks:
+  //   "reward": the mean reward per step (the agent's own objective);
+  //   "table1": the mean of the Table I average row, each column relative
+  //             to the paper's: avg cte / 0.115 + avg max cte / 0.39 +
+  //             avg |dv| / 0.596 + avg max |dv| / 2.142, over 4 (lower wins).
+  std::string select_metric = "reward";
+  bool keep_validated_policies = false;  // also write policies/episode_NNNNNN.safetensors per validation
   // Which weights become policy.safetensors: "best" (the best-scoring
   // validation) or "last" (the weights after the last episode). Both are
   // saved either way (policy_best / policy_last.safetensors).

@@ -33,7 +33,11 @@ constexpr const char* kProgressHeader =
     "distance_m,completion_pct,end_reason,phase,noise_amplitude,actor_lr,critic_lr,critic_loss,actor_loss,"
     "mean_q,wall_s\n";
 constexpr const char* kValidationHeader =
-    "episode,tracks,tracks_completed,reward_per_step,avg_cte,max_cte,avg_abs_dv,avg_max_abs_dv,best\n";
+    "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
+    "avg_max_abs_dv,best\n";
+
+// The paper's Table I average row (SPEC section 5), the table1 score's units.
+constexpr double kPaperAvgCte = 0.115, kPaperAvgMaxCte = 0.39, kPaperAvgAbsDv = 0.596, kPaperAvgMaxAbsDv = 2.142;
 
 DdpgLearnerParams LearnerParams(const TrainParams& t) {
   DdpgLearnerParams p;
@@ -82,13 +86,13 @@ void GetString(std::istream& in, std::string* s, const std::string& where) {
   if (!in) throw Error(where + ": checkpoint is truncated");
 }
 
-// A validation's score: more tracks completed wins, then the higher mean
-// reward per step (the objective the agent is trained on).
+// A validation's score: more tracks completed wins, then the higher value
+// (train.select_metric: the reward per step, or minus the table1 score).
 struct ValidationScore {
   int completed = -1;
-  double reward_per_step = 0.0;
+  double value = 0.0;
   bool BetterThan(const ValidationScore& o) const {
-    return completed != o.completed ? completed > o.completed : reward_per_step > o.reward_per_step;
+    return completed != o.completed ? completed > o.completed : value > o.value;
   }
 };
 
@@ -119,7 +123,7 @@ void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_tota
   PutString(out, st.validation_rows);
   Put(out, static_cast<std::int64_t>(st.best_episode));
   Put(out, static_cast<std::int64_t>(st.best.completed));
-  Put(out, st.best.reward_per_step);
+  Put(out, st.best.value);
   PutString(out, st.best_policy);
   learner.Save(out);
   buffer.Save(out);
@@ -154,7 +158,7 @@ void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, 
   std::int64_t best_episode, best_completed;
   Get(in, &best_episode, where);
   Get(in, &best_completed, where);
-  Get(in, &st->best.reward_per_step, where);
+  Get(in, &st->best.value, where);
   st->best_episode = static_cast<int>(best_episode);
   st->best.completed = static_cast<int>(best_completed);
   GetString(in, &st->best_policy, where);
@@ -197,10 +201,13 @@ struct Recent {
   std::vector<double> ret_, cte_, compl_, wall_;
 };
 
-std::string BestSelection(const RunState& st) {
+std::string BestSelection(const TrainParams& tp, const RunState& st) {
   return "best: validated after episode " + std::to_string(st.best_episode) + " (" +
-         std::to_string(st.best.completed) + " validation tracks completed, reward per step " +
-         Fmt(st.best.reward_per_step, 4) + ")";
+         std::to_string(st.best.completed) + " of " + std::to_string(tp.validation_tracks) +
+         " validation tracks completed, " +
+         (tp.select_metric == "reward" ? "reward per step " + Fmt(st.best.value, 4)
+                                       : "table1 score " + Fmt(-st.best.value, 4)) +
+         ")";
 }
 
 // Drives the validation tracks with the current noise-free policy (running
@@ -208,13 +215,14 @@ std::string BestSelection(const RunState& st) {
 // they score best so far. Uses its own env, so training's state, paths and
 // random streams are untouched.
 template <typename PolicyBytes>
-void Validate(const TrainParams& tp, const DdpgLearner& learner, const PolicySettings& settings,
-              PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
+void Validate(const TrainParams& tp, const std::string& run_dir, const DdpgLearner& learner,
+              const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
   PolicyController policy(learner.ActorTensors(), settings);
   EvalParams params;
   params.tracks = tp.validation_tracks;
   params.first_seed = kValidationSeedBase;
   const EvalResult r = EvaluateOnSeeds(policy, env, params, /*keep_log=*/false);
+  const TrackMetrics& a = r.average;
   ValidationScore score;
   score.completed = 0;
   double worst_max_cte = 0.0;
@@ -222,18 +230,26 @@ void Validate(const TrainParams& tp, const DdpgLearner& learner, const PolicySet
     if (t.metrics.end_reason == EndReason::kPathCompleted) ++score.completed;
     worst_max_cte = std::max(worst_max_cte, t.metrics.max_cte);
   }
-  score.reward_per_step = r.average.avg_reward;
+  const double table1 = (a.avg_cte / kPaperAvgCte + a.max_cte / kPaperAvgMaxCte + a.avg_abs_dv / kPaperAvgAbsDv +
+                         a.max_abs_dv / kPaperAvgMaxAbsDv) /
+                        4.0;
+  score.value = tp.select_metric == "reward" ? a.avg_reward : -table1;
   const bool best = score.BetterThan(st->best);
   if (best) {
     st->best = score;
     st->best_episode = st->next_episode;
-    st->best_policy = policy_bytes(BestSelection(*st));
+    st->best_policy = policy_bytes(BestSelection(tp, *st));
+  }
+  if (tp.keep_validated_policies) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/policies/episode_%06d.safetensors", st->next_episode);
+    MakeDirs(run_dir + "/policies");
+    WriteFileAtomic(run_dir + name, policy_bytes("validated after episode " + std::to_string(st->next_episode)));
   }
   st->validation_rows += std::to_string(st->next_episode) + "," + std::to_string(tp.validation_tracks) + "," +
-                         std::to_string(score.completed) + "," + Fmt(score.reward_per_step, 6) + "," +
-                         Fmt(r.average.avg_cte, 6) + "," + Fmt(worst_max_cte, 6) + "," +
-                         Fmt(r.average.avg_abs_dv, 6) + "," + Fmt(r.average.max_abs_dv, 6) + "," +
-                         (best ? "1" : "0") + "\n";
+                         std::to_string(score.completed) + "," + Fmt(a.avg_reward, 6) + "," + Fmt(table1, 6) + "," +
+                         Fmt(a.avg_cte, 6) + "," + Fmt(a.max_cte, 6) + "," + Fmt(worst_max_cte, 6) + "," +
+                         Fmt(a.avg_abs_dv, 6) + "," + Fmt(a.max_abs_dv, 6) + "," + (best ? "1" : "0") + "\n";
 }
 
 }  // namespace
@@ -353,7 +369,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     const bool last = st.next_episode == total_episodes;
     if (tp.validate_every > 0 && st.next_episode >= tp.initial_explore_episodes &&
         (st.next_episode % tp.validate_every == 0 || last))
-      Validate(tp, learner, policy_settings, validation_env, &st, policy_bytes);
+      Validate(tp, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
     const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
                           (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
     if (opts.progress_line) {
@@ -391,7 +407,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     WriteFileAtomic(opts.run_dir + "/policy_last.safetensors", last_policy);
     if (st.best_episode >= 0) WriteFileAtomic(opts.run_dir + "/policy_best.safetensors", st.best_policy);
     const bool use_best = tp.select_policy == "best" && st.best_episode >= 0;
-    summary.selection = use_best ? BestSelection(st) : last_selection;
+    summary.selection = use_best ? BestSelection(tp, st) : last_selection;
     summary.policy_file = opts.run_dir + "/policy.safetensors";
     WriteFileAtomic(summary.policy_file, use_best ? st.best_policy : last_policy);
   }

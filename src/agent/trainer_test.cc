@@ -92,21 +92,24 @@ struct ValidationRow {
   int episode;
   int completed;
   double reward_per_step;
+  double table1;
   bool best;
 };
 std::vector<ValidationRow> ReadValidation(const std::string& dir) {
   std::istringstream in(ReadFile(dir + "/validation.csv"));
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "episode,tracks,tracks_completed,reward_per_step,avg_cte,max_cte,avg_abs_dv,avg_max_abs_dv,best");
+  EXPECT_EQ(line,
+            "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
+            "avg_max_abs_dv,best");
   std::vector<ValidationRow> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::istringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    EXPECT_EQ(f.size(), 9u) << line;
-    if (f.size() != 9) break;
-    rows.push_back({std::stoi(f[0]), std::stoi(f[2]), std::stod(f[3]), f[8] == "1"});
+    EXPECT_EQ(f.size(), 11u) << line;
+    if (f.size() != 11) break;
+    rows.push_back({std::stoi(f[0]), std::stoi(f[2]), std::stod(f[3]), std::stod(f[4]), f[10] == "1"});
   }
   return rows;
 }
@@ -147,6 +150,42 @@ TEST(Trainer, PolicyIsTheBestValidatedWeights) {
   EXPECT_NEAR(r.average.avg_reward, best->reward_per_step, 1e-6);
 }
 
+TEST(Trainer, Table1MetricSelectsTheLowestScoreAndKeepsEveryValidatedPolicy) {
+  Config cfg = SmallRun();
+  cfg.train.validate_every = 2;
+  cfg.train.select_metric = "table1";
+  cfg.train.keep_validated_policies = true;
+  TrainOptions o;
+  o.run_dir = Dir("select_table1");
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  ASSERT_TRUE(s.finished);
+  const std::vector<ValidationRow> rows = ReadValidation(o.run_dir);
+  ASSERT_EQ(rows.size(), 5u);
+  const ValidationRow* best = nullptr;
+  for (const ValidationRow& r : rows) {
+    const bool beats = !best || r.completed > best->completed ||
+                       (r.completed == best->completed && r.table1 < best->table1);
+    EXPECT_EQ(r.best, beats) << "episode " << r.episode;
+    if (beats) best = &r;
+    char name[64];
+    std::snprintf(name, sizeof name, "/policies/episode_%06d.safetensors", r.episode);
+    EXPECT_TRUE(FileExists(o.run_dir + name)) << name;
+  }
+  ASSERT_NE(best, nullptr);
+  EXPECT_NE(s.selection.find("table1 score"), std::string::npos) << s.selection;
+  // policy.safetensors drives exactly like the kept policy of the best validation.
+  char name[64];
+  std::snprintf(name, sizeof name, "/policies/episode_%06d.safetensors", best->episode);
+  PolicyController selected(s.policy_file), kept(o.run_dir + name);
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  EvalParams ep;
+  ep.tracks = 2;
+  ep.first_seed = kValidationSeedBase;
+  EXPECT_EQ(EvaluateOnSeeds(selected, env, ep, false).average.avg_cte,
+            EvaluateOnSeeds(kept, env, ep, false).average.avg_cte);
+}
+
 TEST(Trainer, SelectLastKeepsTheFinalWeights) {
   Config cfg = SmallRun();
   cfg.train.select_policy = "last";
@@ -166,6 +205,11 @@ TEST(Trainer, SelectionSettingsAreValidated) {
   EXPECT_EQ(t.Validate(), "");
   t.select_policy = "median";
   EXPECT_NE(t.Validate().find("train.select_policy"), std::string::npos);
+  t.select_policy = "best";
+  t.select_metric = "cte";
+  EXPECT_NE(t.Validate().find("train.select_metric"), std::string::npos);
+  t.select_metric = "table1";
+  EXPECT_EQ(t.Validate(), "");
   t.select_policy = "best";
   t.validate_every = 0;
   EXPECT_NE(t.Validate().find("train.validate_every"), std::string::npos);

@@ -85,6 +85,10 @@ std::vector<ConfigField> MakeFields() {
                "validation tracks (seeds 2e12 + i: neither training nor test tracks)"),
       PF_FIELD("train", "select_policy", train.select_policy,
                "policy.safetensors holds the \"best\" validated or the \"last\" weights"),
+      PF_FIELD("train", "select_metric", train.select_metric,
+               "validation score after tracks completed: \"reward\" per step or \"table1\" (relative to the paper)"),
+      PF_FIELD("train", "keep_validated_policies", train.keep_validated_policies,
+               "also keep every validated policy in policies/episode_NNNNNN.safetensors"),
 
       PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
       PF_FIELD("ddpg", "batch_size", train.batch_size, "minibatch size"),
