@@ -61,10 +61,12 @@ struct TrainParams {
   double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
   // Epochs before the decay starts: the rates of epoch e are
-  // lr * lr_decay^max(0, e - lr_decay_start_epoch). 0 decays from the first
-  // epoch, which spends the highest rates on the uniform phase's few, short
-  // episodes (18k of 1.5M steps); 2 starts the schedule where driving starts.
-  int lr_decay_start_epoch = 0;
+  // lr * lr_decay^max(0, e - lr_decay_start_epoch). 0 would decay from the
+  // first epoch and spend the highest rates on the uniform phase's few,
+  // short episodes (18k of 1.5M steps); 2 starts the schedule where the
+  // policy starts to drive (episode 1000); it halves the speed error
+  // (docs/training.md has the comparison over seeds).
+  int lr_decay_start_epoch = 2;
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
   // What the critic's target bootstraps from on the step that reaches the

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/policy_file.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "report/csv.h"
@@ -131,6 +132,43 @@ std::string WriteReport(const ReportOptions& opts) {
     figures_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
   }
 
+  // --- validation of the noise-free policy, and which weights were kept ----
+  std::string selection;
+  if (FileExists(run + "/policy.safetensors")) {
+    const TensorFile policy = LoadTensorFile(run + "/policy.safetensors");
+    const auto it = policy.metadata.find("selection");
+    if (it != policy.metadata.end()) selection = it->second;
+  }
+  std::string validation_html;
+  const std::string validation_file = run + "/validation.csv";
+  if (FileExists(validation_file)) {
+    const Csv v = ReadCsv(validation_file);
+    const std::vector<double> vep = v.Column("episode", validation_file);
+    const std::vector<double> best = v.Column("best", validation_file);
+    const std::vector<double> n_tracks = v.Column("tracks", validation_file);
+    const std::string tracks = n_tracks.empty() ? "0" : std::to_string(std::lround(n_tracks.front()));
+    double selected = -1;
+    for (std::size_t i = 0; i < vep.size(); ++i)
+      if (best[i] == 1.0) selected = vep[i];
+    const Curve vcurves[] = {
+        {"reward_per_step", "Validation: average reward per step (no noise)", "reward / step", "validation_reward"},
+        {"avg_abs_dv", "Validation: average |dv| (no noise)", "avg |dv| [m/s]", "validation_abs_dv"},
+        {"avg_cte", "Validation: average cte (no noise)", "avg cte [m]", "validation_cte"},
+    };
+    for (const Curve& c : vcurves) {
+      PlotSpec p;
+      p.title = c.title;
+      p.x_label = "episode";
+      p.y_label = c.y;
+      p.series.push_back({"mean, " + tracks + " tracks", vep, v.Column(c.column, validation_file), "#08519c", 2.0});
+      if (selection.rfind("best", 0) == 0 && selected >= 0) p.markers.push_back({selected, "selected policy"});
+      WriteFileAtomic(run + "/figures/" + c.file + ".svg", SvgFile(p));
+      validation_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
+    }
+  }
+  const std::string selection_html =
+      selection.empty() ? "" : "<p id=\"selection\">Policy: " + Esc(selection) + ".</p>\n";
+
   // --- Figure 4: one test track --------------------------------------------
   const auto& tracks = results.at("tracks");
   int k = std::min<int>(opts.figure_track, static_cast<int>(tracks.size()));
@@ -217,8 +255,9 @@ std::string WriteReport(const ReportOptions& opts) {
       std::to_string(progress.rows.size()) + " training episodes, wall time " + Esc(last_wall) +
       " s. Test tracks: " + std::to_string(tracks.size()) +
       ", policy without noise. Paper: Hess &amp; Ljungbergh, arXiv 2104.06014.</p>\n"
-      "<h2>Results on the test tracks (Table I)</h2>\n" + table + comparison +
-      "<h2>Training (Figure 3)</h2>\n" + figures_html + "<h2>Test track " + std::to_string(k) +
+      "<h2>Results on the test tracks (Table I)</h2>\n" + selection_html + table + comparison +
+      "<h2>Training (Figure 3)</h2>\n" + figures_html +
+      (validation_html.empty() ? "" : "<h2>Validation during training</h2>\n" + validation_html) + "<h2>Test track " + std::to_string(k) +
       " (Figure 4)</h2>\n" + track_html + "<h2>Configuration</h2>\n<pre id=\"config\">" + Esc(config) +
       "</pre>\n</body></html>\n";
   const std::string out = run + "/report.html";

@@ -29,6 +29,8 @@ std::string SmallRunWithEval() {
   cfg.train.episodes_per_epoch = 8;
   cfg.train.initial_explore_episodes = 4;
   cfg.train.learning_starts = 64;
+  cfg.train.validate_every = 2;  // validations after episodes 4, 6, 8
+  cfg.train.validation_tracks = 3;
   TrainOptions o;
   o.run_dir = dir;
   o.progress_line = false;
@@ -74,11 +76,14 @@ TEST(Report, WritesHtmlAndFigures) {
   EXPECT_NE(html.find("0.115"), std::string::npos) << "the paper's average cte is shown";
   EXPECT_NE(html.find("[ddpg]"), std::string::npos) << "the config is shown";
   for (const char* f : {"training_cte_per_m", "training_dv_per_m", "training_reward_per_step", "training_completion",
-                        "track_06_path", "track_06_cte", "track_06_dv"})
+                        "track_06_path", "track_06_cte", "track_06_dv", "validation_reward", "validation_abs_dv",
+                        "validation_cte"})
     EXPECT_TRUE(FileExists(run + "/figures/" + f + ".svg")) << f;
   std::size_t svgs = 0;
   for (std::size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1)) ++svgs;
-  EXPECT_EQ(svgs, 7u);
+  EXPECT_EQ(svgs, 10u);
+  // Which weights the policy file holds, from its metadata.
+  EXPECT_NE(html.find("id=\"selection\">Policy: best: validated after episode "), std::string::npos);
 }
 
 TEST(Report, MissingInputsAreClearErrors) {
@@ -113,7 +118,7 @@ TEST(Report, RendersInHeadlessChromium) {
   for (std::size_t at = rendered.find("class=\"series\""); at != std::string::npos;
        at = rendered.find("class=\"series\"", at + 1))
     ++polylines;
-  EXPECT_GE(polylines, 11u) << "4 training figures x 2 series + path (2) + cte + dv";
+  EXPECT_GE(polylines, 14u) << "4 training figures x 2 series + 3 validation + path (2) + cte + dv";
 
   // A screenshot of the report against one of an empty page of the same size:
   // a blank PNG compresses to a few kilobytes.
