@@ -172,12 +172,16 @@ int Report(int argc, char** argv) {
 }
 
 int Summarize(int argc, char** argv) {
-  Args args("pathfollow summarize RUN [RUN...] [--out FILE.md]  (one table over runs: mean and spread)",
-            {{"out", "FILE.md", "also write the table there (and FILE.json beside it)"}});
+  Args args("pathfollow summarize RUN [RUN...] [--eval NAME] [--out FILE.md]  (one table over runs: mean and spread)",
+            {{"eval", "NAME", "the evaluation folder inside each run (default: eval, the selected policy)"},
+             {"out", "FILE.md", "also write the table there (and FILE.json beside it)"}});
   if (ParseOrHelp(args, argc, argv, 2)) return 0;
   if (args.positional().empty()) throw Error("summarize: expected run folders, e.g. pathfollow summarize runs/s0 runs/s1");
   std::vector<RunSummary> runs;
-  for (const std::string& dir : args.positional()) runs.push_back(SummarizeRun(dir));
+  const std::string eval_dir = args.Has("eval") ? args.Get("eval") : "eval";
+  if (eval_dir.empty() || eval_dir.find("..") != std::string::npos)
+    throw Error("summarize: --eval " + eval_dir + ": expected a folder name inside the run, e.g. eval_last");
+  for (const std::string& dir : args.positional()) runs.push_back(SummarizeRun(dir, TableOneBar{}, eval_dir));
   const std::string md = SummaryMarkdown(runs);
   std::fputs(md.c_str(), stdout);
   if (args.Has("out")) {

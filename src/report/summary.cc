@@ -34,10 +34,10 @@ std::string F3(double v) { return FormatFixed(v, 3); }
 
 }  // namespace
 
-RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar) {
+RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar, const std::string& eval_dir) {
   RunSummary r;
   r.run = run_dir;
-  const std::string file = run_dir + "/eval/results.json";
+  const std::string file = run_dir + "/" + eval_dir + "/results.json";
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFile(file));

@@ -36,7 +36,11 @@ struct RunSummary {
 };
 
 // Reads one run; throws pf::Error naming a missing or malformed file.
-RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar = {});
+// Reads RUN/<eval_dir>/results.json (the test-track evaluation; e.g.
+// "eval_last" for the last weights of a run that selected the best) and
+// RUN/progress.csv.
+RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar = {},
+                        const std::string& eval_dir = "eval");
 
 // Markdown: one row per run, then mean and standard deviation rows.
 std::string SummaryMarkdown(const std::vector<RunSummary>& runs);

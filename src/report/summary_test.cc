@@ -44,6 +44,19 @@ TEST(Summary, AveragesTracksAndChecksThePapersBar) {
   EXPECT_NE(SummarizeRun(MakeRun("d", 0.2, 0.5, 100.0, 1.0)).bar_failure.find("avg cte"), std::string::npos);
 }
 
+TEST(Summary, ReadsTheNamedEvaluationFolder) {
+  const std::string dir = MakeRun("g", 0.05, 0.5, 100.0, 1.0);
+  std::filesystem::create_directories(dir + "/eval_last");
+  std::filesystem::copy_file(dir + "/eval/results.json", dir + "/eval_last/results.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  // eval_last differs from eval only in the first track's cte.
+  std::string other = ReadFile(dir + "/eval_last/results.json");
+  other.replace(other.find("0.050000"), 8, "0.250000");
+  WriteFileAtomic(dir + "/eval_last/results.json", other);
+  EXPECT_NEAR(SummarizeRun(dir).avg_cte, 0.075, 1e-9);
+  EXPECT_NEAR(SummarizeRun(dir, TableOneBar{}, "eval_last").avg_cte, 0.175, 1e-9);
+}
+
 TEST(Summary, MeanAndSampleStandardDeviationOverRuns) {
   const std::vector<RunSummary> runs = {SummarizeRun(MakeRun("e", 0.10, 0.5, 100.0, 60.0)),
                                         SummarizeRun(MakeRun("f", 0.30, 0.5, 100.0, 180.0))};
