@@ -32,6 +32,16 @@ void ReadProgressEnd(const std::string& file, RunSummary* r) {
 
 std::string F3(double v) { return FormatFixed(v, 3); }
 
+// A table cell's text with its pipes escaped ("avg |dv|" would split the cell).
+std::string MarkdownCell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 }  // namespace
 
 RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar, const std::string& eval_dir) {
@@ -109,7 +119,7 @@ std::string SummaryMarkdown(const std::vector<RunSummary>& runs) {
     o << "| " << r.run << " | " << r.tracks_completed << "/" << r.tracks << " | " << F3(r.avg_cte) << " | "
       << F3(r.avg_max_cte) << " | " << F3(r.worst_max_cte) << " | " << F3(r.avg_abs_dv) << " | "
       << F3(r.avg_max_abs_dv) << " | " << FormatFixed(r.avg_completion_pct, 1) << " | " << r.total_steps << " | "
-      << FormatFixed(r.wall_s / 60.0, 1) << " | " << (r.bar_failure.empty() ? "met" : "missed: " + r.bar_failure)
+      << FormatFixed(r.wall_s / 60.0, 1) << " | " << (r.bar_failure.empty() ? "met" : "missed: " + MarkdownCell(r.bar_failure))
       << " |\n";
   }
   const auto row = [&](const char* label, bool sd) {

@@ -57,6 +57,15 @@ TEST(Summary, ReadsTheNamedEvaluationFolder) {
   EXPECT_NEAR(SummarizeRun(dir, TableOneBar{}, "eval_last").avg_cte, 0.175, 1e-9);
 }
 
+TEST(Summary, BarFailureWithAPipeStaysInItsTableCell) {
+  TableOneBar bar;
+  bar.avg_abs_dv = 0.1;
+  const RunSummary r = SummarizeRun(MakeRun("h", 0.05, 0.5, 100.0, 1.0), bar);
+  EXPECT_EQ(r.bar_failure, "avg |dv| 0.500 > 0.100");
+  const std::string md = SummaryMarkdown({r});
+  EXPECT_NE(md.find("| missed: avg \\|dv\\| 0.500 > 0.100 |"), std::string::npos) << md;
+}
+
 TEST(Summary, MeanAndSampleStandardDeviationOverRuns) {
   const std::vector<RunSummary> runs = {SummarizeRun(MakeRun("e", 0.10, 0.5, 100.0, 60.0)),
                                         SummarizeRun(MakeRun("f", 0.30, 0.5, 100.0, 180.0))};
