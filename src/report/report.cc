@@ -151,16 +151,18 @@ std::string WriteReport(const ReportOptions& opts) {
     for (std::size_t i = 0; i < vep.size(); ++i)
       if (best[i] == 1.0) selected = vep[i];
     const Curve vcurves[] = {
-        {"reward_per_step", "Validation: average reward per step (no noise)", "reward / step", "validation_reward"},
-        {"avg_abs_dv", "Validation: average |dv| (no noise)", "avg |dv| [m/s]", "validation_abs_dv"},
-        {"avg_cte", "Validation: average cte (no noise)", "avg cte [m]", "validation_cte"},
+        {"reward_per_step", "Validation: average reward per step", "reward / step", "validation_reward"},
+        {"avg_abs_dv", "Validation: average |dv|", "avg |dv| [m/s]", "validation_abs_dv"},
+        {"avg_cte", "Validation: average cte", "avg cte [m]", "validation_cte"},
     };
     for (const Curve& c : vcurves) {
       PlotSpec p;
-      p.title = c.title;
+      // One series: its description goes into the title, not a legend box over the curve.
+      p.title = std::string(c.title) + " (no noise, mean over " + tracks + " tracks)";
       p.x_label = "episode";
       p.y_label = c.y;
-      p.series.push_back({"mean, " + tracks + " tracks", vep, v.Column(c.column, validation_file), "#08519c", 2.0});
+      p.legend = false;
+      p.series.push_back({"", vep, v.Column(c.column, validation_file), "#08519c", 2.0});
       if (selection.rfind("best", 0) == 0 && selected >= 0) p.markers.push_back({selected, "selected policy"});
       WriteFileAtomic(run + "/figures/" + c.file + ".svg", SvgFile(p));
       validation_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
