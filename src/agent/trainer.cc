@@ -215,8 +215,8 @@ std::string BestSelection(const TrainParams& tp, const RunState& st) {
 // they score best so far. Uses its own env, so training's state, paths and
 // random streams are untouched.
 template <typename PolicyBytes>
-void Validate(const TrainParams& tp, const std::string& run_dir, const DdpgLearner& learner,
-              const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
+void ValidatePolicy(const TrainParams& tp, const std::string& run_dir, const DdpgLearner& learner,
+                    const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
   PolicyController policy(learner.ActorTensors(), settings);
   EvalParams params;
   params.tracks = tp.validation_tracks;
@@ -369,7 +369,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     const bool last = st.next_episode == total_episodes;
     if (tp.validate_every > 0 && st.next_episode >= tp.initial_explore_episodes &&
         (st.next_episode % tp.validate_every == 0 || last))
-      Validate(tp, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
+      ValidatePolicy(tp, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
     const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
                           (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
     if (opts.progress_line) {

@@ -114,6 +114,20 @@ std::vector<ValidationRow> ReadValidation(const std::string& dir) {
   return rows;
 }
 
+// Checks that "best" marks exactly the rows that beat every earlier row
+// (more tracks completed, then a better `better(row, best)` metric), and
+// returns the last of them: the selected validation.
+template <typename Better>
+const ValidationRow* CheckBestMarks(const std::vector<ValidationRow>& rows, Better better) {
+  const ValidationRow* best = nullptr;
+  for (const ValidationRow& r : rows) {
+    const bool beats = !best || r.completed > best->completed || (r.completed == best->completed && better(r, *best));
+    EXPECT_EQ(r.best, beats) << "episode " << r.episode;
+    if (beats) best = &r;
+  }
+  return best;
+}
+
 TEST(Trainer, PolicyIsTheBestValidatedWeights) {
   Config cfg = SmallRun();
   cfg.train.validate_every = 2;
@@ -126,14 +140,8 @@ TEST(Trainer, PolicyIsTheBestValidatedWeights) {
   // After the uniform phase (4 episodes), every 2 episodes.
   ASSERT_EQ(rows.size(), 5u);
   for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].episode, 4 + 2 * static_cast<int>(i));
-  // "best" marks exactly the rows that beat every earlier row.
-  const ValidationRow* best = nullptr;
-  for (const ValidationRow& r : rows) {
-    const bool beats = !best || r.completed > best->completed ||
-                       (r.completed == best->completed && r.reward_per_step > best->reward_per_step);
-    EXPECT_EQ(r.best, beats) << "episode " << r.episode;
-    if (beats) best = &r;
-  }
+  const ValidationRow* best = CheckBestMarks(
+      rows, [](const ValidationRow& r, const ValidationRow& b) { return r.reward_per_step > b.reward_per_step; });
   ASSERT_NE(best, nullptr);
   EXPECT_NE(s.selection.find("after episode " + std::to_string(best->episode)), std::string::npos) << s.selection;
   EXPECT_EQ(ReadFile(o.run_dir + "/policy.safetensors"), ReadFile(o.run_dir + "/policy_best.safetensors"));
@@ -162,12 +170,9 @@ TEST(Trainer, Table1MetricSelectsTheLowestScoreAndKeepsEveryValidatedPolicy) {
   ASSERT_TRUE(s.finished);
   const std::vector<ValidationRow> rows = ReadValidation(o.run_dir);
   ASSERT_EQ(rows.size(), 5u);
-  const ValidationRow* best = nullptr;
+  const ValidationRow* best =
+      CheckBestMarks(rows, [](const ValidationRow& r, const ValidationRow& b) { return r.table1 < b.table1; });
   for (const ValidationRow& r : rows) {
-    const bool beats = !best || r.completed > best->completed ||
-                       (r.completed == best->completed && r.table1 < best->table1);
-    EXPECT_EQ(r.best, beats) << "episode " << r.episode;
-    if (beats) best = &r;
     char name[64];
     std::snprintf(name, sizeof name, "/policies/episode_%06d.safetensors", r.episode);
     EXPECT_TRUE(FileExists(o.run_dir + name)) << name;
