@@ -55,8 +55,12 @@ for seed in $ablation_seeds; do
 done
 for p in "${pids[@]}"; do wait "$p"; done
 
-build/pathfollow summarize "${default_runs[@]}" --out "$out/seeds.md"
-build/pathfollow summarize "${default_runs[@]}" --eval eval_last --out "$out/seeds_last.md"
-build/pathfollow summarize "${ablation_runs[@]}" --out "$out/no_uniform.md"
+if [ ${#default_runs[@]} -gt 0 ]; then
+  build/pathfollow summarize "${default_runs[@]}" --out "$out/seeds.md"
+  build/pathfollow summarize "${default_runs[@]}" --eval eval_last --out "$out/seeds_last.md"
+fi
+if [ ${#ablation_runs[@]} -gt 0 ]; then
+  build/pathfollow summarize "${ablation_runs[@]}" --out "$out/no_uniform.md"
+fi
 echo "reproduce_paper: tables in $out/seeds.md (selected policies), $out/seeds_last.md (last weights)" \
   "and $out/no_uniform.md"
