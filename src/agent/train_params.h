@@ -60,8 +60,9 @@ struct TrainParams {
   double critic_lr = 3e-4;         // Adam learning rate of the critic in epoch 0
   double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
-  // Epochs before the decay starts: the rates of epoch e are
-  // lr * lr_decay^max(0, e - lr_decay_start_epoch). 0 would decay from the
+  // The epoch where the per-epoch schedule starts: the rates of epoch e are
+  // lr * lr_decay^max(0, e - lr_decay_start_epoch), so epochs 0 .. this one
+  // run at the initial rates. 0 would decay from the
   // first epoch and spend the highest rates on the uniform phase's few,
   // short episodes (18k of 1.5M steps); 2 starts the schedule where the
   // policy starts to drive (episode 1000); it halves the speed error

@@ -1,7 +1,7 @@
 // DDPG training run (SPEC section 4), top to bottom:
 //
 //   for epoch in 0..epochs-1:                       learning rates x lr_decay per epoch
-//                                                   from lr_decay_start_epoch on
+//                                                   after epoch lr_decay_start_epoch
 //     for each of episodes_per_epoch episodes:
 //       path   <- GeneratePath(TrainEpisodeSeed(seed, episode))
 //       noise  <- new sinusoid parameters; amplitude m = noise_decay^episode

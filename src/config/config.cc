@@ -103,7 +103,7 @@ std::vector<ConfigField> MakeFields() {
                "L2 weight decay of the critic's Adam (original DDPG: 0.01)"),
       PF_FIELD("ddpg", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
       PF_FIELD("ddpg", "lr_decay_start_epoch", train.lr_decay_start_epoch,
-               "epochs at the full learning rates before the decay starts"),
+               "the per-epoch schedule starts here: epochs 0..this at the initial rates, then x lr_decay per epoch"),
       PF_FIELD("ddpg", "hidden", train.hidden, "width of every hidden layer (paper: 128)"),
       PF_FIELD("ddpg", "batch_norm", train.batch_norm, "BatchNorm in the actor (paper: true)"),
       PF_FIELD("ddpg", "end_bootstrap", train.end_bootstrap,
