@@ -16,8 +16,8 @@ cd "$(dirname "$0")/.."
 out="${1:-runs/paper}"
 shift || true
 jobs="${JOBS:-2}"
-seeds="${SEEDS:-1 2 3 4 5 6}"
-ablation_seeds="${ABLATION_SEEDS:-1 2 3}"
+seeds="${SEEDS-1 2 3 4 5 6}"  # SEEDS="" skips the group
+ablation_seeds="${ABLATION_SEEDS-1 2 3}"
 mkdir -p "$out"
 
 train_one() {  # RUN_DIR [train options]
