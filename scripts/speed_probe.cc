@@ -70,10 +70,8 @@ int main(int argc, char** argv) {
     for (double k : gains) {
       SpeedCorrected c(policy, k);
       const pf::EvalResult r = pf::EvaluateOnSeeds(c, env, params, false);
-      int completed = 0;
-      for (const pf::TrackResult& t : r.tracks) completed += t.metrics.end_reason == pf::EndReason::kPathCompleted;
       std::printf("%6.2f %16.4f %10.4f %10.3f %7d/%d\n", k, r.average.avg_reward, r.average.avg_cte,
-                  r.average.avg_abs_dv, completed, tracks);
+                  r.average.avg_abs_dv, pf::CompletedTracks(r), tracks);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());

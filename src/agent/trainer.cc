@@ -17,6 +17,7 @@
 #include "common/io.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
+#include "eval/paper_table1.h"
 
 namespace pf {
 
@@ -36,8 +37,6 @@ constexpr const char* kValidationHeader =
     "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
     "avg_max_abs_dv,best\n";
 
-// The paper's Table I average row (SPEC section 5), the table1 score's units.
-constexpr double kPaperAvgCte = 0.115, kPaperAvgMaxCte = 0.39, kPaperAvgAbsDv = 0.596, kPaperAvgMaxAbsDv = 2.142;
 
 DdpgLearnerParams LearnerParams(const TrainParams& t) {
   DdpgLearnerParams p;
@@ -223,16 +222,12 @@ void ValidatePolicy(const TrainParams& tp, const std::string& run_dir, const Ddp
   params.first_seed = kValidationSeedBase;
   const EvalResult r = EvaluateOnSeeds(policy, env, params, /*keep_log=*/false);
   const TrackMetrics& a = r.average;
-  ValidationScore score;
-  score.completed = 0;
-  double worst_max_cte = 0.0;
-  for (const TrackResult& t : r.tracks) {
-    if (t.metrics.end_reason == EndReason::kPathCompleted) ++score.completed;
-    worst_max_cte = std::max(worst_max_cte, t.metrics.max_cte);
-  }
-  const double table1 = (a.avg_cte / kPaperAvgCte + a.max_cte / kPaperAvgMaxCte + a.avg_abs_dv / kPaperAvgAbsDv +
-                         a.max_abs_dv / kPaperAvgMaxAbsDv) /
+  const PaperRow paper = PaperTable1Average();
+  const double table1 = (a.avg_cte / paper.avg_cte + a.max_cte / paper.max_cte + a.avg_abs_dv / paper.avg_dv +
+                         a.max_abs_dv / paper.max_dv) /
                         4.0;
+  ValidationScore score;
+  score.completed = CompletedTracks(r);
   score.value = tp.select_metric == "reward" ? a.avg_reward : -table1;
   const bool best = score.BetterThan(st->best);
   if (best) {
@@ -248,7 +243,7 @@ void ValidatePolicy(const TrainParams& tp, const std::string& run_dir, const Ddp
   }
   st->validation_rows += std::to_string(st->next_episode) + "," + std::to_string(tp.validation_tracks) + "," +
                          std::to_string(score.completed) + "," + Fmt(a.avg_reward, 6) + "," + Fmt(table1, 6) + "," +
-                         Fmt(a.avg_cte, 6) + "," + Fmt(a.max_cte, 6) + "," + Fmt(worst_max_cte, 6) + "," +
+                         Fmt(a.avg_cte, 6) + "," + Fmt(a.max_cte, 6) + "," + Fmt(WorstMaxCte(r), 6) + "," +
                          Fmt(a.avg_abs_dv, 6) + "," + Fmt(a.max_abs_dv, 6) + "," + (best ? "1" : "0") + "\n";
 }
 

@@ -93,6 +93,18 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
   return a;
 }
 
+int CompletedTracks(const EvalResult& r) {
+  int n = 0;
+  for (const TrackResult& t : r.tracks) n += t.metrics.end_reason == EndReason::kPathCompleted;
+  return n;
+}
+
+double WorstMaxCte(const EvalResult& r) {
+  double w = 0.0;
+  for (const TrackResult& t : r.tracks) w = std::max(w, t.metrics.max_cte);
+  return w;
+}
+
 namespace {
 
 void SummariseTiming(EvalResult* r) {

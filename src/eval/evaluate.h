@@ -69,6 +69,10 @@ TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<do
 // Mean of every metric over the tracks (the Table I "Avg" row).
 TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks);
 
+// Tracks that reached the path's end, and the largest per-track max cte [m].
+int CompletedTracks(const EvalResult& r);
+double WorstMaxCte(const EvalResult& r);
+
 // Evaluates on test tracks params.first_seed .. + params.tracks - 1.
 EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
                            bool keep_log);

@@ -101,22 +101,6 @@ std::string TimingJson(const EvalResult& r) {
   return j.dump(2) + "\n";
 }
 
-namespace {
-
-int CompletedTracks(const EvalResult& r) {
-  int n = 0;
-  for (const TrackResult& t : r.tracks) n += t.metrics.end_reason == EndReason::kPathCompleted;
-  return n;
-}
-
-double WorstMaxCte(const EvalResult& r) {
-  double w = 0.0;
-  for (const TrackResult& t : r.tracks) w = std::max(w, t.metrics.max_cte);
-  return w;
-}
-
-}  // namespace
-
 std::string ComparisonMarkdown(const std::vector<EvalResult>& results) {
   std::string out =
       "| Controller | Completed | Avg cte [m] | Max cte [m] | Worst max cte [m] | Avg \\|Δv\\| [m/s] | "

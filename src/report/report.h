@@ -12,15 +12,9 @@
 #include <string>
 #include <vector>
 
-namespace pf {
+#include "eval/paper_table1.h"
 
-// The paper's Table I (Hess & Ljungbergh), per track and the average row:
-// avg cte, max cte, avg |dv|, max |dv|, % of path.
-struct PaperRow {
-  double avg_cte, max_cte, avg_dv, max_dv, pct;
-};
-const std::vector<PaperRow>& PaperTable1();
-PaperRow PaperTable1Average();
+namespace pf {
 
 struct ReportOptions {
   std::string run_dir;
