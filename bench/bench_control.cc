@@ -30,16 +30,16 @@ void DriveTimed(benchmark::State& state, pf::Controller& c, bool first_step_only
   pf::PathFollowEnv env(pf::VehicleParams{}, pf::EnvParams{}, pf::PathGenParams{});
   std::size_t path = 0;
   env.Reset(paths[path]);
-  c.Reset(env);
+  c.Reset(env.control_input());
   std::vector<double> times;
   for (auto _ : state) {
     if (env.done() || (first_step_only && env.steps() > 0)) {
       path = (path + 1) % paths.size();
       env.Reset(paths[path]);
-      c.Reset(env);
+      c.Reset(env.control_input());
     }
     const auto t0 = Clock::now();
-    const pf::Action a = c.Act(env);
+    const pf::Action a = c.Act(env.control_input());
     const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
     benchmark::DoNotOptimize(a);
     state.SetIterationTime(secs);

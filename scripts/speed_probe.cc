@@ -29,11 +29,11 @@ class SpeedCorrected : public pf::Controller {
  public:
   SpeedCorrected(pf::PolicyController& policy, double k) : policy_(policy), k_(k) {}
   std::string name() const override { return "ddpg+speed_p"; }
-  void Reset(const pf::PathFollowEnv& env) override { policy_.Reset(env); }
-  pf::Action Act(const pf::PathFollowEnv& env) override {
-    pf::Action a = policy_.Act(env);
-    const double dv_next = env.observation()[2 * pf::kLookaheadWaypoints];
-    a[1] = std::clamp(a[1] - k_ * dv_next / env.vehicle_params().max_accel, -1.0, 1.0);
+  void Reset(const pf::ControlInput& in) override { policy_.Reset(in); }
+  pf::Action Act(const pf::ControlInput& in) override {
+    pf::Action a = policy_.Act(in);
+    const double dv_next = in.observation[2 * pf::kLookaheadWaypoints];
+    a[1] = std::clamp(a[1] - k_ * dv_next / in.vehicle.max_accel, -1.0, 1.0);
     return a;
   }
 

@@ -109,6 +109,6 @@ Action PolicyController::ActOnObservation(const Observation& obs) {
   return {static_cast<double>(out[0]), static_cast<double>(out[1])};
 }
 
-Action PolicyController::Act(const PathFollowEnv& env) { return ActOnObservation(env.observation()); }
+Action PolicyController::Act(const ControlInput& in) { return ActOnObservation(in.observation); }
 
 }  // namespace pf

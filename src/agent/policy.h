@@ -40,8 +40,8 @@ class PolicyController : public Controller {
   PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings);
 
   std::string name() const override { return "ddpg"; }
-  void Reset(const PathFollowEnv&) override {}
-  Action Act(const PathFollowEnv& env) override;
+  void Reset(const ControlInput&) override {}
+  Action Act(const ControlInput& input) override;
 
   // The policy's action for a raw (unscaled) observation.
   Action ActOnObservation(const Observation& obs);

@@ -55,6 +55,24 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("env", "cte_terminate", env.cte_terminate, "[m] cte >= this terminates the episode"),
       PF_FIELD("env", "time_limit_factor", env.time_limit_factor,
                "truncate after ceil(this * T_ref / dt) steps"),
+      PF_FIELD("env", "action_history", env.action_history,
+               "past actions appended to the agent's observation (0: the paper's 77 numbers)"),
+
+      PF_FIELD("perturb", "action_delay", perturb.action_delay,
+               "[s] dead time between a command and the actuators, a multiple of vehicle.dt"),
+      PF_FIELD("perturb", "steer_lag", perturb.steer_lag,
+               "[s] first-order lag of the steering angle behind the rate-limited command"),
+      PF_FIELD("perturb", "accel_lag", perturb.accel_lag, "[s] first-order lag of the acceleration"),
+      PF_FIELD("perturb", "steer_bias_deg", perturb.steer_bias_deg,
+               "[deg] road-wheel angle minus the reported steering angle"),
+      PF_FIELD("perturb", "pose_noise", perturb.pose_noise, "[m] sigma of the estimated x and y"),
+      PF_FIELD("perturb", "heading_noise", perturb.heading_noise, "[rad] sigma of the estimated heading"),
+      PF_FIELD("perturb", "speed_noise", perturb.speed_noise, "[m/s] sigma of the estimated speed"),
+      PF_FIELD("perturb", "wheelbase_scale", perturb.wheelbase_scale, "true wheelbase / the nominal one"),
+      PF_FIELD("perturb", "mass_scale", perturb.mass_scale,
+               "true mass and yaw inertia / the nominal ones (dynamic model)"),
+      PF_FIELD("perturb", "friction", perturb.friction, "road friction coefficient mu (dynamic model)"),
+      PF_FIELD("perturb", "seed", perturb.seed, "noise seed, mixed with each track's seed"),
 
       PF_FIELD("reward", "cte_max", env.reward.cte_max, "[m] above this cte the reward is -1"),
       PF_FIELD("reward", "base", env.reward.base, "reward before penalties"),
@@ -127,6 +145,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("stanley", "curvature_window", stanley.curvature_window, "[m] half window of the curvature estimate"),
       PF_FIELD("stanley", "discrete_heading", stanley.discrete_heading,
                "weight of the discrete-time heading correction (0: textbook)"),
+      PF_FIELD("stanley", "delay_compensation", stanley.delay_compensation,
+               "[s] nominal dead time predicted through with the nominal model (0: off)"),
   });
   AddSpeedFields(&f, "stanley", [](Config& c) -> SpeedControlParams& { return c.stanley.speed; });
   f.insert(f.end(), {
@@ -140,6 +160,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "w_steer_rate", mpc.w_steer_rate, "weight of (steering rate / max rate)^2"),
       PF_FIELD("mpc", "w_accel", mpc.w_accel, "weight of (a / max_accel)^2"),
       PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
+      PF_FIELD("mpc", "delay_compensation", mpc.delay_compensation,
+               "[s] nominal dead time: plan from the state predicted through the commands sent (0: off)"),
   });
   return f;
 }
@@ -270,7 +292,8 @@ const std::vector<ConfigField>& ConfigFields() {
 }
 
 std::string Config::Validate() const {
-  for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), eval.Validate(),
+  for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), perturb.Validate(vehicle.dt),
+                               eval.Validate(),
                                train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
                                mpc.Validate()})
     if (!e.empty()) return e;

@@ -22,6 +22,7 @@
 #include "control/stanley.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
+#include "sim/perturb.h"
 #include "sim/vehicle.h"
 #include "track/path.h"
 
@@ -31,6 +32,7 @@ struct Config {
   VehicleParams vehicle;           // [vehicle]
   PathGenParams path;              // [path]
   EnvParams env;                   // [env] and [reward]
+  PerturbParams perturb;           // [perturb]: the simulated world's departures from the ideal one
   EvalParams eval;                 // [eval]
   TrainParams train;               // [train] and [ddpg]
   PurePursuitParams pure_pursuit;  // [pure_pursuit]

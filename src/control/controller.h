@@ -1,7 +1,12 @@
-// The one interface every driver implements: the learned DDPG policy and the
+// The one interface every driver implements: the learned policies and the
 // classical controllers (pure pursuit, Stanley, MPC). The evaluation harness
 // and the CLI only see this interface, so every controller is measured by the
 // same code on the same tracks.
+//
+// A controller is a function of what a real controller has (ControlInput in
+// env/env.h): the estimated state, the path, its own nominal vehicle model,
+// the time and the observation built from the estimate — never the
+// simulator's true state or true parameters.
 #pragma once
 
 #include <memory>
@@ -19,12 +24,10 @@ class Controller {
   virtual std::string name() const = 0;
 
   // Called once after every env.Reset, before the first Act.
-  virtual void Reset(const PathFollowEnv& env) = 0;
+  virtual void Reset(const ControlInput& input) = 0;
 
-  // The normalised action [steer, accel] in [-1, 1]^2 for the env's current
-  // state. A controller may read anything the env exposes (observation,
-  // state, path, projection); the learned policy reads only the observation.
-  virtual Action Act(const PathFollowEnv& env) = 0;
+  // The normalised action [steer, accel] in [-1, 1]^2.
+  virtual Action Act(const ControlInput& input) = 0;
 };
 
 }  // namespace pf

@@ -30,6 +30,8 @@ std::string MpcParams::Validate() const {
   for (const auto& w : weights)
     if (!(w.v >= 0.0 && w.v <= 1e6)) return bad(w.key, w.v, "must be in [0, 1e6]");
   if (!(w_cte > 0.0)) return bad("w_cte", w_cte, "must be > 0 (the cross-track error is what the MPC tracks)");
+  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
+    return bad("delay_compensation", delay_compensation, "must be in [0, 1] s");
   return {};
 }
 
@@ -397,17 +399,23 @@ MpcControl MpcSolver::Solve(const Path& path, const VehicleParams& vp, const Veh
 
 MpcController::MpcController(const MpcParams& p) : solver_(p) {}
 
-void MpcController::Reset(const PathFollowEnv&) { solver_.Reset(); }
+void MpcController::Reset(const ControlInput& in) {
+  solver_.Reset();
+  predictor_.Configure(solver_.params().delay_compensation, in.vehicle.dt);
+}
 
-Action MpcController::Act(const PathFollowEnv& env) {
-  const VehicleParams& vp = env.vehicle_params();
-  const VehicleState& st = env.state();
-  const MpcControl u = solver_.Solve(env.path(), vp, st, env.projection().segment);
+Action MpcController::Act(const ControlInput& in) {
+  const VehicleParams& vp = in.vehicle;
+  // With dead-time compensation the plan starts where the car will be when
+  // this command reaches it.
+  const VehicleState st = predictor_.active() ? predictor_.Predict(in.state, vp) : in.state;
+  const MpcControl u = solver_.Solve(in.path, vp, st, in.projection.segment);
   // The plan keeps |delta| <= max_steer; the clamp only guards rounding.
   const double delta_req = std::clamp(st.delta + u.steer_rate * vp.dt, -vp.max_steer(), vp.max_steer());
   const Action a{std::clamp(delta_req / vp.max_steer(), -1.0, 1.0),
                  std::clamp(u.accel / vp.max_accel, -1.0, 1.0)};
   solver_.Shift();
+  predictor_.Record(a);
   return a;
 }
 

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "control/controller.h"
+#include "control/delay_predictor.h"
 
 namespace pf {
 
@@ -53,6 +54,9 @@ struct MpcParams {
   double w_steer_rate = 1e-5;    // per (rate / max_steer_rate)^2, in [0, 1e6]
   double w_accel = 0.002;        // per (a / max_accel)^2, in [0, 1e6]
   double terminal_weight = 1.0;  // multiplies the state cost of the last step, in [0, 1e6]
+  // [s] nominal actuator dead time: the plan starts from the state predicted
+  // through the commands already sent (control/delay_predictor.h); 0: off.
+  double delay_compensation = 0.0;  // in [0, 1]
 
   // Empty if valid, else "mpc.<key> = <value>: <why>".
   std::string Validate() const;
@@ -108,13 +112,14 @@ class MpcController : public Controller {
  public:
   explicit MpcController(const MpcParams& p);  // throws pf::Error if invalid
   std::string name() const override { return "mpc"; }
-  void Reset(const PathFollowEnv& env) override;
-  Action Act(const PathFollowEnv& env) override;
+  void Reset(const ControlInput& input) override;
+  Action Act(const ControlInput& input) override;
 
   const MpcSolver& solver() const { return solver_; }
 
  private:
   MpcSolver solver_;
+  DelayPredictor predictor_;
 };
 
 }  // namespace pf

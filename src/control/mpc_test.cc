@@ -24,9 +24,9 @@ struct PlanCheck {
 PlanCheck DriveAndCheckPlans(PathFollowEnv& env, MpcController& c, int max_steps) {
   PlanCheck pc;
   const VehicleParams& vp = env.vehicle_params();
-  c.Reset(env);
+  c.Reset(env.control_input());
   for (int k = 0; k < max_steps && !env.done(); ++k) {
-    const Action a = c.Act(env);
+    const Action a = c.Act(env.control_input());
     EXPECT_LE(std::abs(a[0]), 1.0);
     EXPECT_LE(std::abs(a[1]), 1.0);
     const MpcSolver& s = c.solver();
@@ -103,10 +103,10 @@ TEST(Mpc, SteersIntoATurnBeforeItStarts) {
     PathFollowEnv env = MakeEnv();
     env.Reset(testpaths::StraightThenArc(40.0, kappa, 60.0, 10.0));
     MpcController c(MpcParams{});
-    c.Reset(env);
+    c.Reset(env.control_input());
     double first_turn_x = 1e9;
     while (!env.done() && env.state().x < 40.0) {
-      const Action a = c.Act(env);
+      const Action a = c.Act(env.control_input());
       EXPECT_GE(a[0] * kappa, -1e-4) << kappa << " x " << env.state().x;
       if (a[0] * kappa > 0.01 && first_turn_x > 1e8) first_turn_x = env.state().x;
       env.Step(a);
@@ -167,10 +167,10 @@ TEST(Mpc, SolveIsWarmStartedAndFast) {
   PathFollowEnv env = MakeEnv();
   env.Reset(std::uint64_t{22});
   MpcController c(MpcParams{});
-  c.Reset(env);
+  c.Reset(env.control_input());
   std::vector<double> secs;
   for (int k = 0; k < 100 && !env.done(); ++k) {
-    env.Step(c.Act(env));
+    env.Step(c.Act(env.control_input()));
     if (k > 0) {
       // The shifted plan is already nearly optimal.
       EXPECT_LE(c.solver().stats().cost, c.solver().stats().initial_cost + 1e-12);

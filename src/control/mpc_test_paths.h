@@ -89,9 +89,9 @@ struct Drive {
 // at most max_steps steps.
 inline Drive Run(PathFollowEnv& env, Controller& c, int max_steps = 1 << 30) {
   Drive d;
-  c.Reset(env);
+  c.Reset(env.control_input());
   for (int k = 0; k < max_steps && !env.done(); ++k) {
-    const Action a = c.Act(env);
+    const Action a = c.Act(env.control_input());
     d.actions.push_back(a);
     const StepResult r = env.Step(a);
     d.states.push_back(env.state());

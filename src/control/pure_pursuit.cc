@@ -18,16 +18,16 @@ PurePursuitController::PurePursuitController(const PurePursuitParams& p) : p_(p)
   if (!err.empty()) throw Error(err);
 }
 
-Action PurePursuitController::Act(const PathFollowEnv& env) {
-  const VehicleState& st = env.state();
-  const VehicleParams& vp = env.vehicle_params();
+Action PurePursuitController::Act(const ControlInput& in) {
+  const VehicleState& st = in.state;
+  const VehicleParams& vp = in.vehicle;
   const double ld = p_.k * std::max(st.v, 0.0) + p_.lfc;
   double tx, ty;
-  env.path().PointAt(env.projection().s + ld, &tx, &ty);
+  in.path.PointAt(in.projection.s + ld, &tx, &ty);
   const double alpha = std::atan2(ty - st.y, tx - st.x) - st.theta;
   const double dist = std::max(std::hypot(tx - st.x, ty - st.y), 1e-6);
   const double delta = std::atan2(2.0 * vp.wheelbase * std::sin(alpha), dist);
-  return {std::clamp(delta / vp.max_steer(), -1.0, 1.0), SpeedCommand(p_.speed, env)};
+  return {std::clamp(delta / vp.max_steer(), -1.0, 1.0), SpeedCommand(p_.speed, in)};
 }
 
 }  // namespace pf

@@ -31,8 +31,8 @@ class PurePursuitController : public Controller {
  public:
   explicit PurePursuitController(const PurePursuitParams& p);
   std::string name() const override { return "pure_pursuit"; }
-  void Reset(const PathFollowEnv&) override {}
-  Action Act(const PathFollowEnv& env) override;
+  void Reset(const ControlInput&) override {}
+  Action Act(const ControlInput& input) override;
 
  private:
   PurePursuitParams p_;

@@ -39,7 +39,7 @@ TEST(PurePursuit, LawByHand) {
   env.path().PointAt(env.projection().s + 6.0, &tx, &ty);
   const double alpha = std::atan2(ty - st.y, tx - st.x) - st.theta;
   const double want = std::atan2(2 * 2.7 * std::sin(alpha), std::hypot(tx - st.x, ty - st.y));
-  EXPECT_NEAR(c.Act(env)[0] * env.vehicle_params().max_steer(), want, 1e-12);
+  EXPECT_NEAR(c.Act(env.control_input())[0] * env.vehicle_params().max_steer(), want, 1e-12);
   EXPECT_GT(want, 0.0);
 }
 

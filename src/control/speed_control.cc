@@ -14,17 +14,17 @@ std::string SpeedControlParams::Validate(const std::string& section) const {
   return {};
 }
 
-double SpeedCommand(const SpeedControlParams& p, const PathFollowEnv& env) {
-  const Path& path = env.path();
-  const VehicleState& st = env.state();
-  const double s = env.projection().s;
+double SpeedCommand(const SpeedControlParams& p, const ControlInput& in) {
+  const Path& path = in.path;
+  const VehicleState& st = in.state;
+  const double s = in.projection.s;
   const double s_ahead = s + std::max(st.v, 0.0) * p.preview_time;
   const double v_target = path.VRefAt(s_ahead);
   // Reference acceleration along the path: dv/dt = dv/ds * v.
-  const double ds = std::max(st.v * env.vehicle_params().dt, 0.1);
+  const double ds = std::max(st.v * in.vehicle.dt, 0.1);
   const double dv_ds = (path.VRefAt(s_ahead + ds) - v_target) / ds;
   const double a = p.kp * (v_target - st.v) + p.feedforward * dv_ds * st.v;
-  return std::clamp(a / env.vehicle_params().max_accel, -1.0, 1.0);
+  return std::clamp(a / in.vehicle.max_accel, -1.0, 1.0);
 }
 
 }  // namespace pf

@@ -19,6 +19,6 @@ struct SpeedControlParams {
 };
 
 // Normalised acceleration command a[1] in [-1, 1].
-double SpeedCommand(const SpeedControlParams& p, const PathFollowEnv& env);
+double SpeedCommand(const SpeedControlParams& p, const ControlInput& in);
 
 }  // namespace pf

@@ -24,6 +24,8 @@ std::string StanleyParams::Validate() const {
     return bad("discrete_heading", discrete_heading, "must be in [0, 1]");
   if (!(curvature_window >= 0.5 && curvature_window <= 20.0))
     return bad("curvature_window", curvature_window, "must be in [0.5, 20] m");
+  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
+    return bad("delay_compensation", delay_compensation, "must be in [0, 1] s");
   return speed.Validate("stanley");
 }
 
@@ -32,11 +34,30 @@ StanleyController::StanleyController(const StanleyParams& p) : p_(p) {
   if (!err.empty()) throw Error(err);
 }
 
-Action StanleyController::Act(const PathFollowEnv& env) {
-  const VehicleState& st = env.state();
-  const VehicleParams& vp = env.vehicle_params();
-  const Path& path = env.path();
-  const Projection& rear = env.projection();
+void StanleyController::Reset(const ControlInput& in) {
+  predictor_.Configure(p_.delay_compensation, in.vehicle.dt);
+}
+
+Action StanleyController::Act(const ControlInput& in) {
+  if (!predictor_.active()) return Law(in, in.state, in.projection);
+  // The law acts on the state the car will have when this command arrives.
+  const VehicleState ahead = predictor_.Predict(in.state, in.vehicle);
+  const LocalProjection lp = ProjectLocal(in.path, ahead.x, ahead.y, in.projection.segment,
+                                          in.projection.s + std::abs(ahead.v) * in.vehicle.dt *
+                                          predictor_.steps() + 5.0);
+  Projection rear;
+  rear.segment = std::min(lp.segment, in.path.segments() - 1);
+  rear.s = lp.s;
+  rear.cte = std::abs(lp.lateral);
+  rear.v_ref = in.path.VRefAt(lp.s);
+  const Action a = Law(in, ahead, rear);
+  predictor_.Record(a);
+  return a;
+}
+
+Action StanleyController::Law(const ControlInput& in, const VehicleState& st, const Projection& rear) const {
+  const VehicleParams& vp = in.vehicle;
+  const Path& path = in.path;
   const double L = vp.wheelbase;
   const double v = std::max(st.v, 0.0);
 
@@ -66,7 +87,8 @@ Action StanleyController::Act(const PathFollowEnv& env) {
     const double kappa_ahead = PathCurvature(path, rear.s + v * p_.preview_time, p_.curvature_window);
     delta += p_.k_ff * (std::atan(L * kappa_ahead) - theta_ss);
   }
-  return {std::clamp(delta / vp.max_steer(), -1.0, 1.0), SpeedCommand(p_.speed, env)};
+  const ControlInput at{st, path, rear, vp, in.time, in.observation};
+  return {std::clamp(delta / vp.max_steer(), -1.0, 1.0), SpeedCommand(p_.speed, at)};
 }
 
 }  // namespace pf

@@ -36,6 +36,7 @@
 #include <string>
 
 #include "control/controller.h"
+#include "control/delay_predictor.h"
 #include "control/speed_control.h"
 
 namespace pf {
@@ -57,6 +58,9 @@ struct StanleyParams {
   // Shared speed controller (speed_kp, speed_preview_time, speed_feedforward):
   // no preview, the reference's acceleration fed forward exactly.
   SpeedControlParams speed{2.0, 0.0, 1.0};
+  // [s] nominal actuator dead time the controller predicts through with its
+  // own model before applying the law (control/delay_predictor.h); 0: off.
+  double delay_compensation = 0.0;  // in [0, 1]
 
   // Empty if valid, else "stanley.<key> = <value>: <why>".
   std::string Validate() const;
@@ -66,13 +70,16 @@ class StanleyController : public Controller {
  public:
   explicit StanleyController(const StanleyParams& p);  // throws pf::Error if invalid
   std::string name() const override { return "stanley"; }
-  void Reset(const PathFollowEnv&) override {}
-  Action Act(const PathFollowEnv& env) override;
+  void Reset(const ControlInput& input) override;
+  Action Act(const ControlInput& input) override;
 
   const StanleyParams& params() const { return p_; }
 
  private:
+  Action Law(const ControlInput& in, const VehicleState& st, const Projection& rear) const;
+
   StanleyParams p_;
+  DelayPredictor predictor_;
 };
 
 }  // namespace pf

@@ -50,14 +50,14 @@ TEST(Stanley, TextbookLawByHand) {
   const VehicleState& st = env.state();
   const double e = 1.0 - st.y;  // path is left of the front axle
   const double expected = std::atan2(0.5 * e, st.v);
-  const Action a = c.Act(env);
+  const Action a = c.Act(env.control_input());
   EXPECT_NEAR(a[0] * env.vehicle_params().max_steer(), expected, 1e-9);
   EXPECT_GT(a[0], 0.0);
 
   PathFollowEnv env2 = MakeEnv();
   env2.Reset(testpaths::StepAside(-1.0, 5.0));  // to the right: steer right
   while (env2.state().x + 2.7 < 25.0) env2.Step({0.0, 0.0});
-  EXPECT_LT(c.Act(env2)[0], 0.0);
+  EXPECT_LT(c.Act(env2.control_input())[0], 0.0);
 }
 
 // On a circle the controller converges to the steady state

@@ -37,29 +37,54 @@ std::string EnvParams::Validate() const {
     return "env.cte_terminate = " + std::to_string(cte_terminate) + ": must be in (0, 100] m";
   if (!(time_limit_factor >= 1.0 && time_limit_factor <= 100.0))
     return "env.time_limit_factor = " + std::to_string(time_limit_factor) + ": must be in [1, 100]";
+  if (!(action_history >= 0 && action_history <= kMaxActionHistory))
+    return "env.action_history = " + std::to_string(action_history) + ": must be in [0, " +
+           std::to_string(kMaxActionHistory) + "]";
   return reward.Validate();
 }
 
-PathFollowEnv::PathFollowEnv(const VehicleParams& vehicle, const EnvParams& env, const PathGenParams& gen)
+PathFollowEnv::PathFollowEnv(const VehicleParams& vehicle, const EnvParams& env, const PathGenParams& gen,
+                             const PerturbParams& perturb)
     : vehicle_(vehicle), params_(env), gen_(gen) {
   for (const std::string& err : {vehicle.Validate(), env.Validate(), gen.Validate()})
     if (!err.empty()) throw Error(err);
+  SetPerturb(perturb);
+}
+
+void PathFollowEnv::SetPerturb(const PerturbParams& perturb) {
+  if (const std::string err = perturb.Validate(vehicle_.dt); !err.empty()) throw Error(err);
+  perturb_ = perturb;
+  true_vehicle_ = vehicle_;
+  true_vehicle_.wheelbase = vehicle_.wheelbase * perturb.wheelbase_scale;
+  dead_time_.Configure(perturb.DelaySteps(vehicle_.dt));
+  actuators_.Configure(true_vehicle_, perturb);
+  sensors_.Configure(perturb);
 }
 
 void PathFollowEnv::Reset(std::uint64_t seed) {
   path_ = GeneratePath(seed, gen_, vehicle_);
-  StartEpisode();
+  StartEpisode(seed);
 }
 
 void PathFollowEnv::Reset(const Path& path) {
   const std::string err = path.Validate();
   if (!err.empty()) throw Error("path: " + err);
   path_ = path;
-  StartEpisode();
+  StartEpisode(0);
 }
 
-void PathFollowEnv::StartEpisode() {
+namespace {
+
+// An episode may last at most this many steps: far beyond any path the
+// generator or a user file gives at a sensible speed, and small enough that
+// the per-step logs stay in memory (docs/reliability.md).
+constexpr double kMaxEpisodeSteps = 10'000'000.0;
+
+}  // namespace
+
+void PathFollowEnv::StartEpisode(std::uint64_t noise_seed) {
   tracker_.Reset(&path_);
+  est_tracker_.Reset(&path_);
   state_ = VehicleState{};
   state_.x = path_.x[0];
   state_.y = path_.y[0];
@@ -67,11 +92,21 @@ void PathFollowEnv::StartEpisode() {
   state_.v = path_.v_ref[0];
   state_.delta = 0.0;
   steps_ = 0;
-  time_limit_ = static_cast<int>(std::ceil(params_.time_limit_factor * path_.ReferenceTime() / vehicle_.dt));
+  const double limit = std::ceil(params_.time_limit_factor * path_.ReferenceTime() / vehicle_.dt);
+  if (!(limit <= kMaxEpisodeSteps))
+    throw Error("path: driving it at v_ref takes " + std::to_string(path_.ReferenceTime()) +
+                " s, more than the episode limit of " + std::to_string(kMaxEpisodeSteps) + " steps allows");
+  time_limit_ = static_cast<int>(limit);
   done_ = false;
   last_action_ = {0.0, 0.0};
+  applied_action_ = {0.0, 0.0};
+  history_.fill(0.0);
+  dead_time_.Reset();
+  actuators_.Reset(state_.delta);
+  sensors_.Reset(noise_seed);
   const Projection& p = tracker_.projection();
   info_ = StepInfo{p.cte, p.v_ref, p.s, p.s / path_.length(), EndReason::kNone};
+  Measure();
   ComputeObservation();
 }
 
@@ -98,7 +133,14 @@ StepResult PathFollowEnv::Step(const Action& action) {
   const double a0 = std::clamp(action[0], -1.0, 1.0);
   const double a1 = std::clamp(action[1], -1.0, 1.0);
   last_action_ = {a0, a1};
-  state_ = StepVehicle(vehicle_, state_, a0 * vehicle_.max_steer(), a1 * vehicle_.max_accel);
+  if (params_.action_history > 0) {
+    std::copy_backward(history_.begin(), history_.begin() + action_history_size() - 2,
+                       history_.begin() + action_history_size());
+    history_[0] = a0;
+    history_[1] = a1;
+  }
+  applied_action_ = dead_time_.Push(last_action_);
+  AdvancePlant(applied_action_);
   ++steps_;
   const Projection& p = tracker_.Update(state_.x, state_.y);
 
@@ -121,26 +163,51 @@ StepResult PathFollowEnv::Step(const Action& action) {
   done_ = r.done();
   info_ = StepInfo{p.cte, p.v_ref, p.s, p.at_end() ? 1.0 : p.s / path_.length(), reason};
   r.info = info_;
+  Measure();
   ComputeObservation();
   return r;
 }
 
+void PathFollowEnv::AdvancePlant(const Action& applied) {
+  const double delta_req = applied[0] * vehicle_.max_steer();
+  const double a_req = applied[1] * vehicle_.max_accel;
+  if (!perturb_.HasActuatorDynamics()) {
+    state_ = StepVehicle(true_vehicle_, state_, delta_req, a_req);
+    return;
+  }
+  const ActuatorDynamics::Output u = actuators_.Step(delta_req, a_req, state_.delta);
+  const double dt = true_vehicle_.dt;
+  VehicleState n;
+  n.x = state_.x + state_.v * std::cos(state_.theta) * dt;
+  n.y = state_.y + state_.v * std::sin(state_.theta) * dt;
+  n.theta = state_.theta + state_.v * std::tan(u.road_wheel) / true_vehicle_.wheelbase * dt;
+  n.v = state_.v + u.accel * dt;
+  n.delta = u.next_delta;
+  state_ = n;
+}
+
+void PathFollowEnv::Measure() {
+  estimated_ = sensors_.Measure(state_);
+  if (sensors_.noisy()) est_tracker_.Update(estimated_.x, estimated_.y);
+}
+
 void PathFollowEnv::ComputeObservation() {
-  const Projection& p = tracker_.projection();
+  const Projection& p = estimated_projection();
   const std::size_t n = path_.size();
   // First waypoint with arc length greater than s.
   std::size_t first = p.segment + 1;
   while (first < n && path_.s[first] <= p.s) ++first;
-  const double c = std::cos(state_.theta), s = std::sin(state_.theta);
+  const VehicleState& est = estimated_;
+  const double c = std::cos(est.theta), s = std::sin(est.theta);
   for (int k = 0; k < kLookaheadWaypoints; ++k) {
     const std::size_t i = std::min(first + static_cast<std::size_t>(k), n - 1);
-    const double dx = path_.x[i] - state_.x, dy = path_.y[i] - state_.y;
+    const double dx = path_.x[i] - est.x, dy = path_.y[i] - est.y;
     obs_[2 * k] = c * dx + s * dy;       // forward
     obs_[2 * k + 1] = -s * dx + c * dy;  // left
-    obs_[2 * kLookaheadWaypoints + k] = state_.v - path_.v_ref[i];
+    obs_[2 * kLookaheadWaypoints + k] = est.v - path_.v_ref[i];
   }
-  obs_[3 * kLookaheadWaypoints] = state_.v;
-  obs_[3 * kLookaheadWaypoints + 1] = state_.delta;
+  obs_[3 * kLookaheadWaypoints] = est.v;
+  obs_[3 * kLookaheadWaypoints + 1] = est.delta;
 }
 
 }  // namespace pf

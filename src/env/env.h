@@ -1,5 +1,5 @@
-// The path-following environment (SPEC section 3): one episode drives one
-// path. The car starts on the first waypoint; each step takes a normalised
+// The path-following environment (docs/environment.md): one episode drives
+// one path. The car starts on the first waypoint; each step takes a normalised
 // action (steering, acceleration) in [-1, 1]^2 and returns the 77-number
 // observation, the paper's reward, and whether the episode terminated (a
 // failure: the critic's target does not bootstrap) or was truncated (path
@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <string>
 
+#include "sense/sensors.h"
+#include "sim/actuators.h"
+#include "sim/perturb.h"
 #include "sim/vehicle.h"
 #include "track/path.h"
 
@@ -19,8 +22,14 @@ constexpr int kLookaheadWaypoints = 25;
 constexpr int kObsSize = 3 * kLookaheadWaypoints + 2;  // 77
 constexpr int kActionSize = 2;
 
+// At most this many past actions can be appended to the agent's observation.
+constexpr int kMaxActionHistory = 10;
+
 using Observation = std::array<double, kObsSize>;
-using Action = std::array<double, kActionSize>;
+using Action = Command;
+// The last env.action_history actions given to Step (clipped), newest
+// first, as [steer, accel] pairs; zeros before the first step.
+using ActionHistory = std::array<double, 2 * kMaxActionHistory>;
 
 struct RewardParams {
   double cte_max = 0.2;        // [m] above this the reward is -1
@@ -38,6 +47,10 @@ struct RewardParams {
 struct EnvParams {
   double cte_terminate = 2.0;     // [m] cte >= this terminates the episode
   double time_limit_factor = 1.5; // truncate after ceil(factor * T_ref / dt) steps
+  // Past actions appended to the agent's observation (0: the paper's 77
+  // numbers). A delayed or lagging car is not Markov in the 77 numbers: the
+  // commands still on their way to the wheels matter.
+  int action_history = 0;         // in [0, kMaxActionHistory]
   RewardParams reward;
 
   std::string Validate() const;
@@ -62,9 +75,29 @@ struct StepResult {
   bool done() const { return terminated || truncated; }
 };
 
+// What a controller is given each step: what a real controller has. The
+// state is the sensors' estimate, the projection is that estimate's
+// projection onto the path, the vehicle is the nominal model (never the
+// simulated car's true parameters). docs/robustness.md.
+struct ControlInput {
+  const VehicleState& state;       // estimated state
+  const Path& path;
+  const Projection& projection;    // of the estimated rear axle
+  const VehicleParams& vehicle;    // the nominal model
+  double time;                     // [s] since the episode's start
+  const Observation& observation;  // the 77 numbers, from the estimated state
+};
+
 class PathFollowEnv {
  public:
-  PathFollowEnv(const VehicleParams& vehicle, const EnvParams& env, const PathGenParams& gen);
+  // `vehicle` is the nominal model (also the action scale and the path
+  // generator's model); the simulated car is that model changed by `perturb`.
+  PathFollowEnv(const VehicleParams& vehicle, const EnvParams& env, const PathGenParams& gen,
+                const PerturbParams& perturb = PerturbParams{});
+
+  // Changes the perturbation from the next Reset on (e.g. domain
+  // randomisation per training episode). Throws pf::Error if invalid.
+  void SetPerturb(const PerturbParams& perturb);
 
   // Starts an episode on the path generated from `seed`.
   void Reset(std::uint64_t seed);
@@ -75,10 +108,31 @@ class PathFollowEnv {
   // the episode has already ended.
   StepResult Step(const Action& action);
 
+  // Built from the estimated state (docs/environment.md has the layout).
   const Observation& observation() const { return obs_; }
+  // The true state of the simulated car (metrics, logs; never a controller's input).
   const VehicleState& state() const { return state_; }
+  // What the sensors report.
+  const VehicleState& estimated_state() const { return estimated_; }
   const Path& path() const { return path_; }
+  // Projection of the true rear axle (cte, reward, progress).
   const Projection& projection() const { return tracker_.projection(); }
+  // Projection of the estimated rear axle.
+  const Projection& estimated_projection() const {
+    return sensors_.noisy() ? est_tracker_.projection() : tracker_.projection();
+  }
+  ControlInput control_input() const {
+    return ControlInput{estimated_, path_, estimated_projection(), vehicle_, time(), obs_};
+  }
+  // The last env.action_history actions, newest first (2 numbers each).
+  const ActionHistory& action_history() const { return history_; }
+  int action_history_size() const { return 2 * params_.action_history; }
+  // The action that reached the actuators in the last step (the one given
+  // action_delay earlier).
+  const Action& applied_action() const { return applied_action_; }
+  const PerturbParams& perturb() const { return perturb_; }
+  // The simulated car's parameters (nominal ones changed by the perturbation).
+  const VehicleParams& true_vehicle_params() const { return true_vehicle_; }
   const StepInfo& info() const { return info_; }
   const VehicleParams& vehicle_params() const { return vehicle_; }
   const EnvParams& env_params() const { return params_; }
@@ -90,23 +144,34 @@ class PathFollowEnv {
   // The last clipped normalised action.
   const Action& last_action() const { return last_action_; }
 
-  // The reward of SPEC section 3 for a post-step state; exposed for tests.
+  // The reward (docs/environment.md) for a post-step state; exposed for tests.
   static double Reward(const RewardParams& r, double cte, double delta, double max_steer, double v,
                        double v_ref, double a1);
 
  private:
-  void StartEpisode();
+  void StartEpisode(std::uint64_t noise_seed);
+  void AdvancePlant(const Action& applied);
+  void Measure();
   void ComputeObservation();
 
-  VehicleParams vehicle_;
+  VehicleParams vehicle_;       // nominal
+  VehicleParams true_vehicle_;  // what the plant integrates
   EnvParams params_;
   PathGenParams gen_;
+  PerturbParams perturb_;
+  DeadTime dead_time_;
+  ActuatorDynamics actuators_;
+  Sensors sensors_;
   Path path_;
   PathTracker tracker_;
+  PathTracker est_tracker_;
   VehicleState state_;
+  VehicleState estimated_;
   Observation obs_{};
   StepInfo info_;
   Action last_action_{};
+  Action applied_action_{};
+  ActionHistory history_{};
   int steps_ = 0;
   int time_limit_ = 0;
   bool done_ = true;

@@ -38,7 +38,7 @@ TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<do
 TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log) {
   using Clock = std::chrono::steady_clock;
   TrackResult r;
-  controller.Reset(env);
+  controller.Reset(env.control_input());
   std::vector<double> cte, abs_dv;
   cte.reserve(static_cast<std::size_t>(env.time_limit_steps()));
   r.act_seconds.reserve(static_cast<std::size_t>(env.time_limit_steps()));
@@ -47,7 +47,7 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
   double progress = 0.0, reward_sum = 0.0;
   while (!env.done()) {
     const auto t0 = Clock::now();
-    const Action a = controller.Act(env);
+    const Action a = controller.Act(env.control_input());
     const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
     r.act_seconds_sum += secs;
     r.act_seconds_max = std::max(r.act_seconds_max, secs);

@@ -1,0 +1,53 @@
+// Dead-time compensation for the model-based controllers: a controller that
+// knows (a nominal value of) the dead time between its command and the
+// wheels remembers the commands it sent that have not reached the car yet
+// and predicts, with its own nominal model, where the car will be when the
+// command it computes now takes effect (a Smith predictor in state form).
+// It then acts on that predicted state. docs/robustness.md.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "env/env.h"
+
+namespace pf {
+
+class DelayPredictor {
+ public:
+  // delay [s], rounded to whole steps of vp.dt; 0 turns the predictor off.
+  void Configure(double delay, double dt) {
+    steps_ = static_cast<int>(std::lround(delay / dt));
+    pending_.assign(static_cast<std::size_t>(steps_), Action{0.0, 0.0});
+    head_ = 0;
+  }
+  void Reset() {
+    for (Action& a : pending_) a = Action{0.0, 0.0};
+    head_ = 0;
+  }
+  bool active() const { return steps_ > 0; }
+  int steps() const { return steps_; }
+
+  // The state after the pending commands, oldest first, on the nominal model.
+  VehicleState Predict(const VehicleState& estimate, const VehicleParams& vp) const {
+    VehicleState s = estimate;
+    for (int k = 0; k < steps_; ++k) {
+      const Action& a = pending_[(head_ + static_cast<std::size_t>(k)) % pending_.size()];
+      s = StepVehicle(vp, s, a[0] * vp.max_steer(), a[1] * vp.max_accel);
+    }
+    return s;
+  }
+  // Records the command sent now (the newest pending one).
+  void Record(const Action& sent) {
+    if (steps_ == 0) return;
+    pending_[head_] = sent;
+    head_ = (head_ + 1) % pending_.size();
+  }
+
+ private:
+  int steps_ = 0;
+  std::vector<Action> pending_;  // ring: pending_[head_] is the oldest
+  std::size_t head_ = 0;
+};
+
+}  // namespace pf
