@@ -2,13 +2,20 @@
 // the networks see each group multiplied by a constant so that its typical
 // magnitude is about one. The constants are settings (ddpg.obs_scale_*),
 // saved in every policy file, and applied identically in training and acting.
+// The agent's input is the scaled 77 numbers followed by the action history
+// (env.action_history pairs, already in [-1, 1], unscaled).
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "env/env.h"
 
 namespace pf {
+
+// Room for the largest agent input.
+constexpr int kMaxAgentObsSize = kObsSize + 2 * kMaxActionHistory;
+using AgentObservation = std::array<float, kMaxAgentObsSize>;
 
 struct ObsScaling {
   float position = 0.1f;  // waypoint x', y' [m]
@@ -23,6 +30,12 @@ struct ObsScaling {
       out[i] = static_cast<float>(obs[i]) * speed;
     out[3 * kLookaheadWaypoints] = static_cast<float>(obs[3 * kLookaheadWaypoints]) * v;
     out[3 * kLookaheadWaypoints + 1] = static_cast<float>(obs[3 * kLookaheadWaypoints + 1]) * delta;
+  }
+  // Writes the whole agent input: Apply, then `history_len` numbers of the
+  // action history, into out[kObsSize + history_len].
+  void Apply(const Observation& obs, const double* history, int history_len, float* out) const {
+    Apply(obs, out);
+    for (int i = 0; i < history_len; ++i) out[kObsSize + i] = static_cast<float>(history[i]);
   }
 };
 

@@ -1,5 +1,6 @@
 #include "agent/policy.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +22,7 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
                       {"speed", s.scaling.speed},
                       {"v", s.scaling.v},
                       {"delta", s.scaling.delta}};
+  if (s.action_history > 0) j["env"] = {{"action_history", s.action_history}};
   j["vehicle"] = {{"dt", s.vehicle.dt},
                   {"wheelbase", s.vehicle.wheelbase},
                   {"max_steer_deg", s.vehicle.max_steer_deg},
@@ -60,12 +62,21 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
     s.vehicle.max_steer_deg = v.at("max_steer_deg").get<double>();
     s.vehicle.max_steer_rate_deg = v.at("max_steer_rate_deg").get<double>();
     s.vehicle.max_accel = v.at("max_accel").get<double>();
+    // Policies without an action history do not record one.
+    if (j.contains("env")) {
+      const auto& h = j.at("env").at("action_history");
+      if (!h.is_number_integer() || h.get<long long>() < 0 || h.get<long long>() > kMaxActionHistory)
+        throw Error(where + ": env.action_history must be an integer in [0, " + std::to_string(kMaxActionHistory) + "]");
+      s.action_history = h.get<int>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": policy settings are malformed (" + std::string(e.what()) + ")");
   }
-  if (s.actor.obs_dim != kObsSize)
-    throw Error(where + ": policy expects " + std::to_string(s.actor.obs_dim) + " observations, the env gives " +
-                std::to_string(kObsSize));
+  const int expected = kObsSize + 2 * s.action_history;
+  if (s.actor.obs_dim != expected)
+    throw Error(where + ": policy expects " + std::to_string(s.actor.obs_dim) + " inputs, but " +
+                std::to_string(kObsSize) + " observations and an action history of " +
+                std::to_string(s.action_history) + " give " + std::to_string(expected));
   if (const std::string err = s.actor.Validate("policy actor."); !err.empty()) throw Error(where + ": " + err);
   if (const std::string err = s.vehicle.Validate(); !err.empty()) throw Error(where + ": " + err);
   return s;
@@ -103,10 +114,18 @@ PolicyController::PolicyController(const std::vector<nn::Tensor>& actor_tensors,
     : settings_(settings), policy_(BuildPolicy(actor_tensors, settings, "policy")) {}
 
 Action PolicyController::ActOnObservation(const Observation& obs) {
-  settings_.scaling.Apply(obs, obs_.data());
+  const int history_len = 2 * settings_.action_history;
+  settings_.scaling.Apply(obs, history_.data(), history_len, obs_.data());
   float out[kActionSize];
   policy_->Act(obs_.data(), out);
-  return {static_cast<double>(out[0]), static_cast<double>(out[1])};
+  const Action a{static_cast<double>(out[0]), static_cast<double>(out[1])};
+  if (history_len > 0) {
+    // The environment's history holds the clipped actions, newest first.
+    std::copy_backward(history_.begin(), history_.begin() + history_len - 2, history_.begin() + history_len);
+    history_[0] = std::clamp(a[0], -1.0, 1.0);
+    history_[1] = std::clamp(a[1], -1.0, 1.0);
+  }
+  return a;
 }
 
 Action PolicyController::Act(const ControlInput& in) { return ActOnObservation(in.observation); }

@@ -22,6 +22,7 @@ struct PolicySettings {
   nn::ActorSettings actor;
   ObsScaling scaling;
   VehicleParams vehicle;  // the vehicle it was trained on
+  int action_history = 0; // past actions in its input (env.action_history of its training)
 };
 
 // Packs an actor's tensors (parameters and BatchNorm buffers, e.g. from
@@ -40,17 +41,21 @@ class PolicyController : public Controller {
   PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings);
 
   std::string name() const override { return "ddpg"; }
-  void Reset(const ControlInput&) override {}
+  // Forgets the action history (a new episode).
+  void Reset(const ControlInput&) override { history_.fill(0.0); }
   Action Act(const ControlInput& input) override;
 
-  // The policy's action for a raw (unscaled) observation.
+  // The policy's action for a raw (unscaled) observation. A policy with an
+  // action history remembers its own clipped actions since the last Reset,
+  // exactly the history the environment appends in training.
   Action ActOnObservation(const Observation& obs);
   const PolicySettings& settings() const { return settings_; }
 
  private:
   PolicySettings settings_;
   std::unique_ptr<nn::Policy> policy_;
-  std::array<float, kObsSize> obs_{};
+  AgentObservation obs_{};
+  ActionHistory history_{};
 };
 
 }  // namespace pf

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 
+#include "agent/randomize.h"
+
 namespace pf {
 
 struct TrainParams {
@@ -43,6 +45,9 @@ struct TrainParams {
   // validation) or "last" (the weights after the last episode). Both are
   // saved either way (policy_best / policy_last.safetensors).
   std::string select_policy = "best";
+
+  // --- domain randomisation ([train.randomize]) ---------------------------
+  RandomizeParams randomize;
 
   // --- learner ------------------------------------------------------------
   int replay_capacity = 100000;    // transitions (paper: 100,000)

@@ -38,7 +38,7 @@ constexpr const char* kValidationHeader =
     "avg_max_abs_dv,best\n";
 
 
-DdpgLearnerParams LearnerParams(const TrainParams& t) {
+DdpgLearnerParams LearnerParams(const TrainParams& t, int action_history) {
   DdpgLearnerParams p;
   p.gamma = t.gamma;
   p.tau = t.tau;
@@ -50,7 +50,7 @@ DdpgLearnerParams LearnerParams(const TrainParams& t) {
   p.actor_hidden = t.hidden;
   p.actor_head_hidden = t.hidden;
   p.critic_hidden = t.hidden;
-  p.obs_dim = kObsSize;
+  p.obs_dim = kObsSize + 2 * action_history;
   return p;
 }
 
@@ -214,13 +214,17 @@ std::string BestSelection(const TrainParams& tp, const RunState& st) {
 // they score best so far. Uses its own env, so training's state, paths and
 // random streams are untouched.
 template <typename PolicyBytes>
-void ValidatePolicy(const TrainParams& tp, const std::string& run_dir, const DdpgLearner& learner,
+void ValidatePolicy(const Config& cfg, const std::string& run_dir, const DdpgLearner& learner,
                     const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
+  const TrainParams& tp = cfg.train;
   PolicyController policy(learner.ActorTensors(), settings);
   EvalParams params;
   params.tracks = tp.validation_tracks;
   params.first_seed = kValidationSeedBase;
-  const EvalResult r = EvaluateOnSeeds(policy, env, params, /*keep_log=*/false);
+  TrackCondition condition;
+  if (tp.randomize.active() && tp.randomize.validate)
+    condition = [&cfg](std::uint64_t seed) { return cfg.train.randomize.Draw(cfg.perturb, cfg.vehicle.dt, seed); };
+  const EvalResult r = EvaluateOnSeeds(policy, env, params, /*keep_log=*/false, condition);
   const TrackMetrics& a = r.average;
   const PaperRow paper = PaperTable1Average();
   const double table1 = (a.avg_cte / paper.avg_cte + a.max_cte / paper.max_cte + a.avg_abs_dv / paper.avg_dv +
@@ -270,14 +274,17 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   MakeDirs(opts.run_dir);
   const std::string config_toml = ConfigToToml(cfg);
 
-  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv env = MakeEnv(cfg);
   std::uint64_t seed_stream = tp.seed;
-  DdpgLearner learner(LearnerParams(tp), Rng::SplitMix64(seed_stream));
-  ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), kObsSize, kActionSize);
+  const int history_len = env.action_history_size();
+  const int obs_dim = kObsSize + history_len;
+  DdpgLearner learner(LearnerParams(tp, cfg.env.action_history), Rng::SplitMix64(seed_stream));
+  ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), obs_dim, kActionSize);
   Exploration exploration(tp);
   const ObsScaling scaling = Scaling(cfg);
   PolicySettings policy_settings;
-  policy_settings.actor = LearnerParams(tp).actor_settings();
+  policy_settings.actor = LearnerParams(tp, cfg.env.action_history).actor_settings();
+  policy_settings.action_history = cfg.env.action_history;
   policy_settings.scaling = scaling;
   policy_settings.vehicle = cfg.vehicle;
   // The actor's current weights as a policy file; `selection` says which.
@@ -286,7 +293,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     f.metadata["selection"] = selection;
     return EncodeSafetensors(f);
   };
-  PathFollowEnv validation_env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv validation_env = MakeEnv(cfg);
 
   RunState st;
   st.rng_explore.Seed(Rng::SplitMix64(seed_stream));
@@ -302,7 +309,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   const bool tty = ::isatty(2);
   TrainSummary summary;
   Recent recent(50);
-  std::array<float, kObsSize> obs{}, next_obs{};
+  AgentObservation obs{}, next_obs{};
   float act_f[kActionSize];
   int episodes_this_process = 0;
   const long steps_at_start = st.total_steps;
@@ -315,9 +322,11 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     const double lr_scale = std::pow(tp.lr_decay, std::max(0, epoch - tp.lr_decay_start_epoch));
     learner.SetLearningRates(tp.actor_lr * lr_scale, tp.critic_lr * lr_scale);
 
-    env.Reset(TrainEpisodeSeed(tp.seed, episode));
+    const std::uint64_t episode_seed = TrainEpisodeSeed(tp.seed, episode);
+    if (tp.randomize.active()) env.SetPerturb(tp.randomize.Draw(cfg.perturb, cfg.vehicle.dt, episode_seed));
+    env.Reset(episode_seed);
     exploration.BeginEpisode(episode, st.rng_explore);
-    scaling.Apply(env.observation(), obs.data());
+    scaling.Apply(env.observation(), env.action_history().data(), history_len, obs.data());
     double ret = 0.0, cte_sum = 0.0, dv_sum = 0.0, progress = 0.0;
     StepResult r;
     while (!r.done()) {
@@ -328,7 +337,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
       }
       const Action a = exploration.Explore(policy_action, env.time(), st.rng_explore);
       r = env.Step(a);
-      scaling.Apply(env.observation(), next_obs.data());
+      scaling.Apply(env.observation(), env.action_history().data(), history_len, next_obs.data());
       const float a_stored[kActionSize] = {static_cast<float>(env.last_action()[0]),
                                            static_cast<float>(env.last_action()[1])};
       buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward),
@@ -364,7 +373,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     const bool last = st.next_episode == total_episodes;
     if (tp.validate_every > 0 && st.next_episode >= tp.initial_explore_episodes &&
         (st.next_episode % tp.validate_every == 0 || last))
-      ValidatePolicy(tp, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
+      ValidatePolicy(cfg, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
     const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
                           (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
     if (opts.progress_line) {

@@ -83,7 +83,7 @@ int Compare(int argc, char** argv) {
   }
   const std::string out = args.Get("out", "runs/compare");
   std::vector<EvalResult> results;
-  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv env = MakeEnv(cfg);
   auto run = [&](std::unique_ptr<Controller> c) {
     std::fprintf(stderr, "pathfollow: evaluating %s on %d tracks\n", c->name().c_str(), cfg.eval.tracks);
     EvalResult r = EvaluateOnSeeds(*c, env, cfg.eval, true);
@@ -123,7 +123,7 @@ int Eval(int argc, char** argv) {
   if (const std::string err = cfg.eval.Validate(); !err.empty()) throw Error(err);
 
   std::unique_ptr<Controller> controller = MakeControllerOrPolicy(args.Get("controller"), args.Get("policy"), cfg);
-  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv env = MakeEnv(cfg);
   EvalResult result = args.Has("path")
                           ? EvaluateOnPath(*controller, env, LoadPathCsv(args.Get("path")), true)
                           : EvaluateOnSeeds(*controller, env, cfg.eval, true);

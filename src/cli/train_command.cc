@@ -70,7 +70,7 @@ int Train(int argc, char** argv) {
   std::fprintf(stderr, "pathfollow: wrote %s (%s)\n", s.policy_file.c_str(), s.selection.c_str());
   if (!args.Has("no-eval")) {
     PolicyController policy(s.policy_file);
-    PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+    PathFollowEnv env = MakeEnv(cfg);
     const EvalResult r = EvaluateOnSeeds(policy, env, cfg.eval, true);
     WriteEvalResults(r, opts.run_dir + "/eval");
     WriteFileAtomic(opts.run_dir + "/eval/config.toml", ConfigToToml(cfg));

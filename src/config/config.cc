@@ -108,6 +108,30 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("train", "keep_validated_policies", train.keep_validated_policies,
                "also keep every validated policy in policies/episode_NNNNNN.safetensors"),
 
+      PF_FIELD("train.randomize", "probability", train.randomize.probability,
+               "share of training episodes in a drawn world (0: off; docs/robustness.md)"),
+      PF_FIELD("train.randomize", "action_delay_max", train.randomize.action_delay_max,
+               "[s] dead time ~ dt * U{0, ..., this / dt}"),
+      PF_FIELD("train.randomize", "steer_lag_max", train.randomize.steer_lag_max, "[s] steering lag ~ U(0, this)"),
+      PF_FIELD("train.randomize", "accel_lag_max", train.randomize.accel_lag_max, "[s] acceleration lag ~ U(0, this)"),
+      PF_FIELD("train.randomize", "steer_bias_deg_max", train.randomize.steer_bias_deg_max,
+               "[deg] steering misalignment ~ U(-this, this)"),
+      PF_FIELD("train.randomize", "pose_noise_max", train.randomize.pose_noise_max, "[m] pose noise sigma ~ U(0, this)"),
+      PF_FIELD("train.randomize", "heading_noise_max", train.randomize.heading_noise_max,
+               "[rad] heading noise sigma ~ U(0, this)"),
+      PF_FIELD("train.randomize", "speed_noise_max", train.randomize.speed_noise_max,
+               "[m/s] speed noise sigma ~ U(0, this)"),
+      PF_FIELD("train.randomize", "wheelbase_scale_min", train.randomize.wheelbase_scale_min,
+               "true / nominal wheelbase ~ U(min, max)"),
+      PF_FIELD("train.randomize", "wheelbase_scale_max", train.randomize.wheelbase_scale_max, ""),
+      PF_FIELD("train.randomize", "mass_scale_min", train.randomize.mass_scale_min,
+               "true / nominal mass ~ U(min, max) (dynamic model)"),
+      PF_FIELD("train.randomize", "mass_scale_max", train.randomize.mass_scale_max, ""),
+      PF_FIELD("train.randomize", "friction_min", train.randomize.friction_min, "road mu ~ U(min, max) (dynamic model)"),
+      PF_FIELD("train.randomize", "friction_max", train.randomize.friction_max, ""),
+      PF_FIELD("train.randomize", "validate", train.randomize.validate,
+               "the selecting validation drives drawn worlds too (fixed per validation track)"),
+
       PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
       PF_FIELD("ddpg", "batch_size", train.batch_size, "minibatch size"),
       PF_FIELD("ddpg", "learning_starts", train.learning_starts, "transitions stored before updates start"),
@@ -293,12 +317,34 @@ const std::vector<ConfigField>& ConfigFields() {
 
 std::string Config::Validate() const {
   for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), perturb.Validate(vehicle.dt),
-                               eval.Validate(),
+                               train.randomize.Validate(vehicle.dt), eval.Validate(),
                                train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
                                mpc.Validate()})
     if (!e.empty()) return e;
   return {};
 }
+
+namespace {
+
+// One table's keys; a sub-table ([train.randomize]) is the section
+// "train.randomize".
+void LoadSection(const std::string& file, const std::string& section, const toml::table& table, Config* cfg) {
+  for (const auto& [key_key, value] : table) {
+    const std::string key(key_key.str());
+    const std::string at = file + ":" + std::to_string(value.source().begin.line);
+    if (const toml::table* sub = value.as_table()) {
+      const std::string name = section + "." + key;
+      if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "] (known: " + SectionList() + ")");
+      LoadSection(file, name, *sub, cfg);
+      continue;
+    }
+    const ConfigField* f = FindField(section, key);
+    if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
+    SetFromToml(*f, cfg, value, at);
+  }
+}
+
+}  // namespace
 
 void LoadConfigFile(const std::string& file, Config* cfg) {
   const std::string text = ReadFile(file);
@@ -315,13 +361,7 @@ void LoadConfigFile(const std::string& file, Config* cfg) {
       throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
     const toml::table* table = section_node.as_table();
     if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
-    for (const auto& [key_key, value] : *table) {
-      const std::string key(key_key.str());
-      const std::string at = file + ":" + std::to_string(value.source().begin.line);
-      const ConfigField* f = FindField(section, key);
-      if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
-      SetFromToml(*f, cfg, value, at);
-    }
+    LoadSection(file, section, *table, cfg);
   }
 }
 
@@ -331,7 +371,7 @@ void ApplyOverride(const std::string& assignment, Config* cfg) {
   if (eq == std::string::npos) throw Error(where + ": expected section.key=value");
   const std::string name = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  const auto dot = name.find('.');
+  const auto dot = name.rfind('.');  // sections may hold dots themselves (train.randomize)
   if (dot == std::string::npos) throw Error(where + ": expected section.key=value");
   const ConfigField* f = FindField(name.substr(0, dot), name.substr(dot + 1));
   if (!f) throw Error(where + ": unknown key '" + name + "'");
@@ -351,6 +391,8 @@ std::string ConfigToToml(const Config& cfg_in) {
   }
   return out;
 }
+
+PathFollowEnv MakeEnv(const Config& cfg) { return PathFollowEnv(cfg.vehicle, cfg.env, cfg.path, cfg.perturb); }
 
 Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides) {
   Config cfg;

@@ -65,6 +65,10 @@ void ApplyOverride(const std::string& assignment, Config* cfg);
 // back gives the same Config.
 std::string ConfigToToml(const Config& cfg);
 
+// The environment a config describes: its nominal vehicle, episode rules,
+// path generator and perturbation. Every front end builds it here.
+PathFollowEnv MakeEnv(const Config& cfg);
+
 // Loads (optional) file, applies overrides, validates; throws on any error.
 Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides);
 

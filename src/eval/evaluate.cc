@@ -129,12 +129,18 @@ void SummariseTiming(EvalResult* r) {
 
 EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
                            bool keep_log) {
+  return EvaluateOnSeeds(controller, env, params, keep_log, nullptr);
+}
+
+EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
+                           bool keep_log, const TrackCondition& condition) {
   const std::string err = params.Validate();
   if (!err.empty()) throw Error(err);
   EvalResult r;
   r.controller = controller.name();
   for (int k = 0; k < params.tracks; ++k) {
     const std::uint64_t seed = params.first_seed + static_cast<std::uint64_t>(k);
+    if (condition) env.SetPerturb(condition(seed));
     env.Reset(seed);
     TrackResult t = RunEpisode(env, controller, keep_log);
     t.metrics.seed = seed;

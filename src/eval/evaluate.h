@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,12 @@ double WorstMaxCte(const EvalResult& r);
 // Evaluates on test tracks params.first_seed .. + params.tracks - 1.
 EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
                            bool keep_log);
+
+// The same with each track driven in its own world: condition(seed) is set
+// on the env before that track (e.g. drawn by domain randomisation).
+using TrackCondition = std::function<PerturbParams(std::uint64_t seed)>;
+EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const EvalParams& params,
+                           bool keep_log, const TrackCondition& condition);
 
 // Evaluates on one given path (e.g. loaded from a user's CSV); its seed is 0.
 EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log);

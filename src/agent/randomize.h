@@ -1,0 +1,43 @@
+// Domain randomisation (docs/robustness.md): each training episode may drive
+// in a world drawn from ranges around the configured one, so that the policy
+// learns to cope with dead time, lags, misalignment, sensor noise and a car
+// that differs from its nominal model. All ranges zero: every episode drives
+// the configured world and the run is bit-identical to one without this.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/rng.h"
+#include "sim/perturb.h"
+
+namespace pf {
+
+struct RandomizeParams {
+  double probability = 0.0;         // share of episodes with a drawn world, in [0, 1] (0: off)
+  // Each of these is drawn independently and uniformly per episode.
+  double action_delay_max = 0.0;    // [s] dead time ~ dt * U{0, 1, ..., this / dt}, in [0, 1]
+  double steer_lag_max = 0.0;       // [s] ~ U(0, this), in [0, 5]
+  double accel_lag_max = 0.0;       // [s] ~ U(0, this), in [0, 5]
+  double steer_bias_deg_max = 0.0;  // [deg] ~ U(-this, this), in [0, 10]
+  double pose_noise_max = 0.0;      // [m] sigma ~ U(0, this), in [0, 5]
+  double heading_noise_max = 0.0;   // [rad] sigma ~ U(0, this), in [0, 0.5]
+  double speed_noise_max = 0.0;     // [m/s] sigma ~ U(0, this), in [0, 5]
+  double wheelbase_scale_min = 1.0, wheelbase_scale_max = 1.0;  // ~ U(min, max), in [0.5, 2]
+  double mass_scale_min = 1.0, mass_scale_max = 1.0;            // ~ U(min, max), in [0.5, 3]
+  double friction_min = 1.0, friction_max = 1.0;                // ~ U(min, max), in [0.1, 1.5]
+  // The validation that selects the policy drives worlds drawn the same way
+  // (fixed per validation track), so the selected policy is the most robust
+  // one, not the best in the configured world alone.
+  bool validate = true;
+
+  bool active() const { return probability > 0.0; }
+  // The world of one episode: `base` with the drawn values (or `base` itself
+  // with probability 1 - probability). `seed` identifies the episode.
+  PerturbParams Draw(const PerturbParams& base, double dt, std::uint64_t seed) const;
+
+  // Empty if valid, else "train.randomize.<key> = <value>: <why>".
+  std::string Validate(double dt) const;
+};
+
+}  // namespace pf
