@@ -7,12 +7,27 @@
 
 namespace pf {
 
-std::vector<std::string> ControllerNames() { return {"pure_pursuit", "stanley", "mpc"}; }
+const std::vector<ControllerEntry>& ControllerRegistry() {
+  static const std::vector<ControllerEntry> registry = {
+      {"pure_pursuit", "pure_pursuit", "geometric pure pursuit with the shared speed controller",
+       [](const Config& c) { return std::make_unique<PurePursuitController>(c.pure_pursuit); }},
+      {"stanley", "stanley", "Stanley steering with curvature feed-forward and the shared speed controller",
+       [](const Config& c) { return std::make_unique<StanleyController>(c.stanley); }},
+      {"mpc", "mpc", "nonlinear MPC (iLQR) on the nominal kinematic model",
+       [](const Config& c) { return std::make_unique<MpcController>(c.mpc); }},
+  };
+  return registry;
+}
+
+std::vector<std::string> ControllerNames() {
+  std::vector<std::string> names;
+  for (const ControllerEntry& e : ControllerRegistry()) names.push_back(e.name);
+  return names;
+}
 
 std::unique_ptr<Controller> MakeController(const std::string& name, const Config& cfg) {
-  if (name == "pure_pursuit") return std::make_unique<PurePursuitController>(cfg.pure_pursuit);
-  if (name == "stanley") return std::make_unique<StanleyController>(cfg.stanley);
-  if (name == "mpc") return std::make_unique<MpcController>(cfg.mpc);
+  for (const ControllerEntry& e : ControllerRegistry())
+    if (e.name == name) return e.make(cfg);
   std::string known;
   for (const std::string& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown controller '" + name + "' (known: " + known + ")");

@@ -1,7 +1,11 @@
-// Builds a Controller by name from the resolved config, so every front end
-// (CLI, benchmarks, Python) offers the same controllers with the same settings.
+// The controller registry: every classical controller is registered once,
+// with its name, the config section that holds its settings, a line of help
+// and a factory from the resolved config. The CLI, `compare`, `robustness`,
+// the tuning tool and the Python module all read this one list, so adding a
+// controller is its own file plus one line in controller_factory.cc.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,7 +15,16 @@
 
 namespace pf {
 
-// Names accepted by MakeController.
+struct ControllerEntry {
+  std::string name;     // e.g. "stanley"
+  std::string section;  // its settings' config section
+  std::string help;     // one line for --help
+  std::function<std::unique_ptr<Controller>(const Config&)> make;
+};
+
+const std::vector<ControllerEntry>& ControllerRegistry();
+
+// Names of the registered controllers, in registry order.
 std::vector<std::string> ControllerNames();
 
 // Throws pf::Error for an unknown name (listing the known ones).

@@ -35,6 +35,20 @@ TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<do
   return m;
 }
 
+namespace {
+
+// Left of the path's direction is positive: the sign of the cross product of
+// the segment's direction and the offset from the projected point.
+double SignedCte(const Path& path, const Projection& p, const VehicleState& st) {
+  const std::size_t i = p.segment;
+  const double tx = path.x[i + 1] - path.x[i], ty = path.y[i + 1] - path.y[i];
+  const double px = path.x[i] + p.t * tx, py = path.y[i] + p.t * ty;
+  const double cross = tx * (st.y - py) - ty * (st.x - px);
+  return cross >= 0.0 ? p.cte : -p.cte;
+}
+
+}  // namespace
+
 TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log) {
   using Clock = std::chrono::steady_clock;
   TrackResult r;
@@ -59,8 +73,11 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
     reward_sum += step.reward;
     if (keep_log) {
       const Action& c = env.last_action();
+      const Action& applied = env.applied_action();
+      const VehicleState& est = env.estimated_state();
       r.log.push_back({env.time(), st.x, st.y, st.theta, st.v, st.delta, c[0], c[1], step.info.cte,
-                       step.info.v_ref, step.info.s, step.reward});
+                       step.info.v_ref, step.info.s, step.reward, SignedCte(env.path(), env.projection(), st),
+                       est.x, est.y, est.theta, est.v, applied[0], applied[1]});
     }
     r.act_seconds.push_back(secs);
   }

@@ -25,10 +25,15 @@ struct EvalParams {
   std::string Validate() const;
 };
 
-// One row of a per-step log: the state after the step and the clipped
-// normalised action that produced it.
+// One row of a per-step log: the true state after the step, the clipped
+// normalised action the controller gave (a0, a1), the metrics, then what the
+// controller saw next (the estimated state) and the action that reached the
+// actuators in this step (the one given action_delay earlier).
 struct StepRecord {
   double t, x, y, theta, v, delta, a0, a1, cte, v_ref, s, reward;
+  double signed_cte;                            // [m] > 0 left of the path
+  double est_x, est_y, est_theta, est_v;        // the sensors' estimate
+  double applied_a0, applied_a1;
 };
 
 struct TrackMetrics {

@@ -79,11 +79,14 @@ std::string ResultsCsv(const EvalResult& r) {
 }
 
 std::string TrackLogCsv(const TrackResult& t) {
-  std::string out = "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward\n";
-  out.reserve(out.size() + t.log.size() * 120);
+  std::string out =
+      "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward,signed_cte,est_x,est_y,est_theta,est_v,applied_a0,applied_a1\n";
+  out.reserve(out.size() + t.log.size() * 200);
   for (const StepRecord& s : t.log) {
-    const double vals[] = {s.t, s.x, s.y, s.theta, s.v, s.delta, s.a0, s.a1, s.cte, s.v_ref, s.s, s.reward};
-    for (std::size_t k = 0; k < 12; ++k) {
+    const double vals[] = {s.t,     s.x,     s.y,     s.theta,   s.v,     s.delta,      s.a0,
+                           s.a1,    s.cte,   s.v_ref, s.s,       s.reward, s.signed_cte, s.est_x,
+                           s.est_y, s.est_theta, s.est_v, s.applied_a0, s.applied_a1};
+    for (std::size_t k = 0; k < std::size(vals); ++k) {
       if (k) out += ',';
       out += FormatFixed(vals[k], k == 0 ? 2 : 6);
     }
