@@ -11,7 +11,11 @@ scaling, vehicle) and "config" (the training run's TOML).
 Without OBS.csv it prints the tensors and settings. With OBS.csv (rows of 77
 raw observations, SI units, as the environment returns them) it prints one
 "steer,accel" action per row, computed here in numpy: the same numbers the
-C++ PolicyController gives (the test suite checks this).
+C++ PolicyController gives (the test suite checks this). A policy trained
+with an action history (settings "env": {"action_history": k}) also sees
+its own last k actions, clipped to [-1, 1], newest first; this script keeps
+that history itself, so the rows must be consecutive steps of one episode
+from its start (docs/environment.md has the layout).
 """
 import json
 import sys
@@ -35,6 +39,13 @@ def load_policy(path):
     return tensors, meta
 
 
+def shift_history(history, action):
+    """The last actions, newest first, after `action` (clipped)."""
+    if history.size == 0:
+        return history
+    return np.concatenate([np.clip(action, -1.0, 1.0), history[:-2]])
+
+
 def scale_observation(obs, scaling):
     obs = np.asarray(obs, dtype=np.float32)
     out = np.empty(77, dtype=np.float32)
@@ -46,7 +57,7 @@ def scale_observation(obs, scaling):
 
 
 def actor_forward(t, x, batch_norm, eps=1e-5):
-    """The actor of SPEC section 4 in evaluation mode (running BN statistics)."""
+    """The actor (docs/training.md) in evaluation mode (running BN statistics)."""
     def linear(prefix, h):
         return t[prefix + ".weight"] @ h + t[prefix + ".bias"]
 
@@ -78,9 +89,12 @@ def main():
         print(json.dumps(settings, indent=2))
         return 0
     obs_rows = np.loadtxt(sys.argv[2], delimiter=",", ndmin=2)
+    history = np.zeros(2 * settings.get("env", {}).get("action_history", 0))
     for row in obs_rows:
-        a = actor_forward(tensors, scale_observation(row, settings["obs_scaling"]),
-                          settings["actor"]["batch_norm"])
+        x = np.concatenate([scale_observation(row, settings["obs_scaling"]),
+                            history.astype(np.float32)])
+        a = actor_forward(tensors, x, settings["actor"]["batch_norm"])
+        history = shift_history(history, a)
         print(f"{a[0]:.9g},{a[1]:.9g}")
     return 0
 

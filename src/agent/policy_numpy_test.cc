@@ -18,12 +18,16 @@
 namespace pf {
 namespace {
 
-TEST(PolicyFile, NumpyReaderGivesTheSameActions) {
+class PolicyFile : public ::testing::TestWithParam<int> {};
+
+// With an action history the reader keeps its own, as PolicyController does.
+TEST_P(PolicyFile, NumpyReaderGivesTheSameActions) {
   if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
     GTEST_SKIP() << "Debian's python3-numpy is not installed (scripts/install_deps.sh installs it)";
-  const std::string dir = ::testing::TempDir() + "/numpy_policy";
+  const std::string dir = ::testing::TempDir() + "/numpy_policy_" + std::to_string(GetParam());
   std::filesystem::remove_all(dir);
   Config cfg;
+  cfg.env.action_history = GetParam();
   cfg.train.epochs = 1;
   cfg.train.episodes_per_epoch = 8;
   cfg.train.initial_explore_episodes = 3;
@@ -46,7 +50,7 @@ TEST(PolicyFile, NumpyReaderGivesTheSameActions) {
   PolicyController policy(file);
 
   // Observations from a real episode, and the C++ actions on them.
-  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv env = MakeEnv(cfg);
   env.Reset(std::uint64_t{5});
   std::string obs_csv;
   std::vector<Action> expected;
@@ -75,7 +79,10 @@ TEST(PolicyFile, NumpyReaderGivesTheSameActions) {
   double largest = 0.0;
   for (const Action& a : expected) largest = std::max({largest, std::abs(a[0]), std::abs(a[1])});
   EXPECT_GT(largest, 0.1) << "the actions compared must not all be near zero";
+  EXPECT_EQ(policy.settings().action_history, GetParam());
 }
+
+INSTANTIATE_TEST_SUITE_P(ActionHistory, PolicyFile, ::testing::Values(0, 2));
 
 }  // namespace
 }  // namespace pf
