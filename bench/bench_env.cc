@@ -1,4 +1,4 @@
-// ENV workload (SPEC section 6): one environment step (model, projection,
+// ENV workload (README, "Benchmarks"): one environment step (model, projection,
 // reward, observation), averaged over whole episodes driven by a fixed simple
 // controller that reads only the observation. Paths are generated before
 // timing; episodes start with Reset(path), which is timed with the steps.

@@ -1,4 +1,4 @@
-// SPEC section 6 workloads of the learner:
+// Benchmark workloads of the learner:
 //   BM_DdpgStep (P64): one DDPG training step (critic update, actor update,
 //     both Polyak updates), default networks with BatchNorm, batch 64, from a
 //     full 100,000-transition replay buffer; one thread.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# P64 (SPEC section 6) side by side: pathfollow's BM_DdpgStep, then the same
+# P64 (README, "Benchmarks") side by side: pathfollow's BM_DdpgStep, then the same
 # step in PyTorch (scripts/bench_pytorch_p64.py, float32, one thread), in one
 # session; prints both and the ratio PyTorch / pathfollow, for wall time and
 # for CPU time (CPU time is the fairer figure when other work shares the

@@ -1,8 +1,8 @@
-"""The SPEC section 6 P64 workload in PyTorch, for comparison with BM_DdpgStep.
+"""The P64 benchmark workload in PyTorch, for comparison with BM_DdpgStep.
 
 One DDPG training step (sample a batch of 64 from a full 100,000-transition
 replay buffer, critic update, actor update, Polyak of both targets including
-BatchNorm statistics) with the networks of SPEC section 4 (BatchNorm on),
+BatchNorm statistics) with the networks (docs/training.md) (BatchNorm on),
 float32, one thread. The modules are those of tests/pytorch/ddpg_step_ref.py.
 
 Run with the system Python (it has torch), preferably through

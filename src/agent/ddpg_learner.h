@@ -1,7 +1,7 @@
-// The DDPG learner of SPEC section 4: actor, critic, their target networks
+// The DDPG learner (docs/training.md): actor, critic, their target networks
 // and the two Adam optimisers, and the training step.
 //
-// One Update (SPEC section 6 "P64" is exactly this call):
+// One Update (the "P64" benchmark is exactly this call):
 //   1. sample a batch (s, a, r, s', d) uniformly from the replay buffer;
 //   2. critic target  y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), the
 //      target actor in evaluation mode (running BatchNorm statistics);
@@ -40,12 +40,12 @@ struct DdpgLearnerParams {
   double actor_lr = 1e-4;    // Adam learning rate of the actor (DDPG paper)
   double critic_lr = 1e-3;   // Adam learning rate of the critic (DDPG paper)
   int batch_size = 64;       // transitions per update (DDPG paper)
-  bool batch_norm = true;    // BatchNorm in the actor (SPEC section 4)
+  bool batch_norm = true;    // BatchNorm in the actor (docs/training.md)
   int actor_hidden = 128;        // width of the actor's two trunk layers
   int actor_head_hidden = 128;   // width of each actor head's hidden layer
   int critic_hidden = 128;       // width of the critic's three hidden layers
   double critic_weight_decay = 0.0;  // L2 on all critic parameters, torch Adam style
-  int obs_dim = 77;          // observation size (SPEC section 3); the action size is 2
+  int obs_dim = 77;          // observation size (docs/environment.md); the action size is 2
 
   // "" if valid, else a message naming the bad field as "ddpg.<field>".
   std::string Validate() const;

@@ -1,4 +1,4 @@
-// Exploration of SPEC section 4: an initial phase of uniform random actions,
+// Exploration (docs/training.md): an initial phase of uniform random actions,
 // then sinusoidal noise (Kamran et al. 2019) whose parameters are drawn once
 // per episode, scaled by an amplitude multiplier that starts at 1 and is
 // multiplied by noise_decay after every episode (counted from the first

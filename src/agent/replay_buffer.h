@@ -1,4 +1,4 @@
-// Replay buffer of transitions (s, a, r, s', d) for DDPG (SPEC section 4).
+// Replay buffer of transitions (s, a, r, s', d) for DDPG (docs/training.md).
 //
 // One preallocated row-major float block, one row per transition:
 //   [ obs (obs_dim) | action (action_dim) | reward | next_obs (obs_dim) | done ]

@@ -1,4 +1,4 @@
-// Settings of a DDPG training run (SPEC section 4): the schedule, the
+// Settings of a DDPG training run (docs/training.md): the schedule, the
 // exploration, the learner's hyperparameters and the agent's fixed
 // observation scaling. Defaults are the paper's where it gives them; the
 // values it leaves open are chosen by measurement (docs/training.md).
@@ -77,7 +77,7 @@ struct TrainParams {
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
   // What the critic's target bootstraps from on the step that reaches the
   // path's end (a truncation, so it bootstraps either way):
-  //   "next": the observation after that step (SPEC section 4 literally);
+  //   "next": the observation after that step (the literal reading);
   //           all 25 waypoints then repeat the last one, behind the car, a
   //           state the critic is never trained on, so its value there is
   //           pure extrapolation;

@@ -1,4 +1,4 @@
-// DDPG training run (SPEC section 4), top to bottom:
+// DDPG training run (docs/training.md), top to bottom:
 //
 //   for epoch in 0..epochs-1:                       learning rates x lr_decay per epoch
 //                                                   after epoch lr_decay_start_epoch

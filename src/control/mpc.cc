@@ -63,7 +63,7 @@ void ControlBounds(const Limits& lim, const Vec5& x, Vec2* lo, Vec2* hi) {
   (*hi)[1] = lim.max_accel;
 }
 
-// SPEC section 1 with the rate and acceleration already within the limits.
+// The model of docs/environment.md with the rate and acceleration already within the limits.
 Vec5 Dynamics(const Limits& lim, const Vec5& x, const Vec2& u) {
   Vec5 n;
   n[X] = x[X] + x[V] * std::cos(x[TH]) * lim.dt;

@@ -1,6 +1,6 @@
 // Nonlinear model predictive control of steering and acceleration.
 //
-// Model: exactly the vehicle of SPEC section 1 (explicit Euler, step dt),
+// Model: exactly the vehicle of docs/environment.md (explicit Euler, step dt),
 // state x = (x, y, theta, v, delta) of the rear axle, control
 // u = (steering rate r, acceleration a). The limits are hard constraints:
 //   |r| <= max_steer_rate, |a| <= max_accel, and |delta| <= max_steer, the
@@ -11,7 +11,7 @@
 // a_req = a, which the model reproduces exactly (it is within the limits).
 //
 // Cost over the horizon k = 1..N (the state after k steps), the metrics of
-// SPEC section 5 themselves plus small regularisers:
+// docs/environment.md themselves plus small regularisers:
 //   w_cte * e_k^2 + w_speed * (v_k - v_ref(s_k))^2 + w_heading * (theta_k - psi(s_k))^2
 //   + w_steer_rate * (r_k / max_steer_rate)^2 + w_accel * (a_k / max_accel)^2,
 // the state terms of step N multiplied by terminal_weight. e_k, s_k and

@@ -15,7 +15,7 @@ namespace {
 PathFollowEnv MakeEnv() { return PathFollowEnv(VehicleParams{}, EnvParams{}, PathGenParams{}); }
 
 // Drives an episode with the MPC and checks, at every step, that the plan
-// respects the limits and is exactly the SPEC model, and that the env then
+// respects the limits and is exactly the model of docs/environment.md, and that the env then
 // does what the plan predicted. Counts the plan steps at each limit.
 struct PlanCheck {
   int at_rate_limit = 0, at_accel_limit = 0, at_steer_limit = 0, steps = 0;

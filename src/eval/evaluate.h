@@ -1,4 +1,4 @@
-// The evaluation harness (SPEC section 5): drives any Controller over test
+// The evaluation harness (docs/environment.md, "Metrics"): drives any Controller over test
 // tracks and computes the paper's Table I metrics per track and on average.
 //
 // Test tracks are generated from seeds kTestSeedBase, kTestSeedBase + 1, ...;

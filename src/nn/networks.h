@@ -1,4 +1,4 @@
-// The actor and critic of SPEC section 4, with explicit forward and backward
+// The actor and critic (docs/training.md), with explicit forward and backward
 // passes over preallocated workspaces.
 //
 //   Actor:  obs -> FC(hidden) -> ReLU -> BN -> FC(hidden) -> ReLU -> BN, then
@@ -43,7 +43,7 @@ enum class BnMode {
 };
 
 struct ActorSettings {
-  int obs_dim = 77;       // input size (SPEC section 3)
+  int obs_dim = 77;       // input size (docs/environment.md)
   int hidden = 128;       // width of the two trunk layers
   int head_hidden = 128;  // width of each head's hidden layer
   bool batch_norm = true; // BatchNorm after every hidden ReLU

@@ -1,4 +1,4 @@
-// Kinematic bicycle model with actuator limits (SPEC section 1).
+// Kinematic bicycle model with actuator limits (docs/environment.md).
 //
 // The state is the rear-axle position, heading, speed and steering angle. A
 // step takes a requested steering angle and acceleration, limits the steering
@@ -37,7 +37,7 @@ struct VehicleState {
 };
 
 // One model step from the requested steering angle [rad] and acceleration
-// [m/s^2]. Requests outside the limits are clipped as in SPEC section 1.
+// [m/s^2]. Requests outside the limits are clipped (docs/environment.md).
 VehicleState StepVehicle(const VehicleParams& p, const VehicleState& s, double delta_req,
                          double a_req);
 

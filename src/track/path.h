@@ -1,4 +1,4 @@
-// Reference paths (SPEC section 2): generation from a seed, resampling to
+// Reference paths (docs/environment.md): generation from a seed, resampling to
 // waypoints, CSV load/save, and the polyline projection the environment and
 // the controllers use.
 //

@@ -1,4 +1,4 @@
-"""PyTorch reference of pathfollow's DDPG training step (SPEC section 4).
+"""PyTorch reference of pathfollow's DDPG training step (docs/training.md).
 
 Usage: /usr/bin/python3 ddpg_step_ref.py IN OUT
 
