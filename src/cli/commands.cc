@@ -6,6 +6,7 @@
 
 #include "agent/policy.h"
 #include "cli/args.h"
+#include "cli/robustness_command.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -202,6 +203,30 @@ int ConfigCmd(int argc, char** argv) {
   if (ParseOrHelp(args, argc, argv, 2)) return 0;
   std::fputs(ConfigToToml(ConfigFromArgs(args)).c_str(), stdout);
   return 0;
+}
+
+int Robustness(int argc, char** argv) {
+  Args args("pathfollow robustness [--policy FILE]... [--conditions FILE] [--tracks N] [--first-seed S] "
+            "[--threads N] [--out DIR] [--config FILE] [--set K=V]...",
+            {{"policy", "FILE", "also drive this policy (repeatable)", true},
+             {"conditions", "FILE", "TOML file of [[condition]] tables (default: the built-in grid)"},
+             {"tracks", "N", "test tracks per condition (default 10)"},
+             {"first-seed", "S", "seed of the first test track (default 1e12)"},
+             {"threads", "N", "worker threads (default 2; results do not depend on it)"},
+             {"out", "DIR", "output folder (default: runs/robustness)"},
+             kConfigOpt,
+             kSetOpt});
+  if (ParseOrHelp(args, argc, argv, 2)) return 0;
+  RobustnessOptions o;
+  o.policies = args.GetAll("policy");
+  o.conditions_file = args.Get("conditions");
+  o.tracks = static_cast<int>(args.GetInt("tracks", 10, 1, 10000));
+  o.first_seed = args.GetU64("first-seed", o.first_seed);
+  o.threads = static_cast<int>(args.GetInt("threads", 2, 1, 64));
+  o.out = args.Get("out", o.out);
+  o.config_file = args.Get("config");
+  o.overrides = args.GetAll("set");
+  return RunRobustnessCommand(o);
 }
 
 }  // namespace pf::cli

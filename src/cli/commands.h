@@ -11,6 +11,7 @@ int Report(int argc, char** argv);
 int Summarize(int argc, char** argv);
 int PathCmd(int argc, char** argv);
 int ConfigCmd(int argc, char** argv);
+int Robustness(int argc, char** argv);
 
 }  // namespace pf::cli
 

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
     if (cmd == "summarize") return pf::cli::Summarize(argc, argv);
     if (cmd == "path") return pf::cli::PathCmd(argc, argv);
     if (cmd == "config") return pf::cli::ConfigCmd(argc, argv);
+    if (cmd == "robustness") return pf::cli::Robustness(argc, argv);
     std::fprintf(stderr, "pathfollow: unknown command '%s' (see pathfollow --help)\n", cmd.c_str());
     return 2;
   } catch (const pf::Error& e) {
