@@ -287,6 +287,18 @@ namespace {
 const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                           "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
+// The axis label of a group of the built-in grid (its own name otherwise).
+std::string AxisLabel(const std::string& group) {
+  static const std::map<std::string, std::string> labels = {
+      {"action_delay", "dead time [s]"},          {"steer_lag", "steering lag time constant [s]"},
+      {"accel_lag", "acceleration lag time constant [s]"}, {"steer_bias_deg", "steering misalignment [deg]"},
+      {"pose_noise", "pose noise sigma [m]"},     {"heading_noise", "heading noise sigma [rad]"},
+      {"speed_noise", "speed noise sigma [m/s]"}, {"wheelbase_scale", "true / nominal wheelbase"},
+      {"friction", "road friction mu"}};
+  const auto it = labels.find(group);
+  return it == labels.end() ? group : it->second;
+}
+
 // Where the paper's world sits on a group's axis (no perturbation).
 double NominalMagnitude(const std::string& group) { return group == "wheelbase_scale" ? 1.0 : 0.0; }
 
@@ -307,8 +319,9 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
         std::find(groups.begin(), groups.end(), c.group) == groups.end())
       groups.push_back(c.group);
   for (const std::string& g : groups) {
-    PlotSpec completion{"tracks completed: " + g, g, "completed [%]", {}, {}, 720, 300, false, true};
-    PlotSpec cte{"average cte: " + g, g, "avg cte [m]", {}, {}, 720, 300, false, true};
+    PlotSpec completion{"tracks completed: " + AxisLabel(g), AxisLabel(g), "completed [%]", {}, {}, 760, 300};
+    PlotSpec cte{"average cte: " + AxisLabel(g), AxisLabel(g), "avg cte [m]", {}, {}, 760, 300};
+    completion.legend_outside = cte.legend_outside = true;
     for (std::size_t ei = 0; ei < n; ++ei) {
       Series sc{r.entrants[ei], {}, {}, kPalette[ei % 10]};
       Series se{r.entrants[ei], {}, {}, kPalette[ei % 10]};

@@ -71,7 +71,7 @@ std::string RenderSvg(const PlotSpec& p) {
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   if (x1 - x0 < 1e-12) x1 = x0 + 1;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
-  const double ml = 62, mr = 16, mt = p.title.empty() ? 14 : 30, mb = 42;
+  const double ml = 62, mr = p.legend && p.legend_outside ? 176 : 16, mt = p.title.empty() ? 14 : 30, mb = 42;
   const double pw = p.width - ml - mr, ph = p.height - mt - mb;
   if (p.equal_aspect) {
     // Widen the smaller span so one metre is the same on both axes, with a
@@ -141,13 +141,13 @@ std::string RenderSvg(const PlotSpec& p) {
   if (p.legend) {
     int entries = 0;
     for (const Series& s : p.series) entries += s.label.empty() ? 0 : 1;
-    if (entries > 0)
+    if (entries > 0 && !p.legend_outside)
       o += "<rect x=\"" + N(ml + pw - 156) + "\" y=\"" + N(mt + 1) + "\" width=\"155\" height=\"" +
            N(14.0 * entries + 4) + "\" fill=\"white\" fill-opacity=\"0.85\"/>\n";
     double ly = mt + 8;
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
-      const double lx = ml + pw - 150;
+      const double lx = p.legend_outside ? ml + pw + 12 : ml + pw - 150;
       o += "<line x1=\"" + N(lx) + "\" y1=\"" + N(ly) + "\" x2=\"" + N(lx + 18) + "\" y2=\"" + N(ly) +
            "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" + (s.dashed ? " stroke-dasharray=\"5,3\"" : "") +
            "/>\n<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + Escape(s.label) + "</text>\n";

@@ -30,6 +30,7 @@ struct PlotSpec {
   int width = 720, height = 240;
   bool equal_aspect = false;  // same scale on both axes (paths in x-y)
   bool legend = true;
+  bool legend_outside = false;  // in a column right of the plot, never over the data
 };
 
 // The chart as an <svg> element (no XML prolog), for inlining in HTML.
