@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <random>
 
@@ -268,13 +269,17 @@ TEST(DynamicBicycle, Throughput) {
   DynamicState d;
   const int n = 2'000'000;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   for (int k = 0; k < n; ++k) {
     const double steer = 0.05 * ((k >> 4) & 1 ? 1.0 : -1.0);
     StepDynamicBicycle(p, kWheelbase, 1.0, kDt, steer, 0.0, &s, &d);
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // CPU time is less sensitive than wall time to other work on the machine.
+  const double cpu_sec = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   ASSERT_TRUE(std::isfinite(s.x));
-  std::printf("[ INFO     ] StepDynamicBicycle at 20 m/s: %.2f M steps/s\n", n / sec * 1e-6);
+  std::printf("[ INFO     ] StepDynamicBicycle at 20 m/s: %.2f M steps/s wall, %.2f M steps/s CPU\n",
+              n / sec * 1e-6, n / cpu_sec * 1e-6);
   RecordProperty("steps_per_second", static_cast<int>(n / sec));
 }
 
