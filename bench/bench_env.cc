@@ -19,13 +19,13 @@ pf::Action SimpleController(const pf::Observation& o) {
   return {std::clamp(1.5 * heading_err, -1.0, 1.0), std::clamp(-0.3 * dv, -1.0, 1.0)};
 }
 
-void BM_EnvStep(benchmark::State& state) {
-  const pf::VehicleParams vp;
+// Whole episodes on 16 pre-generated paths; `vp` and `perturb` pick the world.
+void RunEnvSteps(benchmark::State& state, const pf::VehicleParams& vp, const pf::PathGenParams& gp,
+                 const pf::PerturbParams& perturb) {
   const pf::EnvParams ep;
-  const pf::PathGenParams gp;
   std::vector<pf::Path> paths;
   for (std::uint64_t seed = 0; seed < 16; ++seed) paths.push_back(pf::GeneratePath(seed, gp, vp));
-  pf::PathFollowEnv env(vp, ep, gp);
+  pf::PathFollowEnv env(vp, ep, gp, perturb);
   std::size_t k = 0;
   env.Reset(paths[0]);
   std::int64_t steps = 0;
@@ -40,7 +40,34 @@ void BM_EnvStep(benchmark::State& state) {
   state.SetItemsProcessed(steps);
   state.counters["episodes"] = static_cast<double>(k + 1);
 }
+
+void BM_EnvStep(benchmark::State& state) {
+  RunEnvSteps(state, pf::VehicleParams{}, pf::PathGenParams{}, pf::PerturbParams{});
+}
 BENCHMARK(BM_EnvStep)->MinTime(1.0);
+
+// The real world at once (docs/robustness.md): the dynamic car on
+// friction-limited paths, with dead time, both lags, a steering
+// misalignment, noise on every sensor and a longer, heavier car.
+void BM_EnvStep_RealWorld(benchmark::State& state) {
+  pf::VehicleParams vp;
+  vp.model = "dynamic";
+  pf::PathGenParams gp;
+  gp.max_lateral_accel = 4.9;
+  pf::PerturbParams p;
+  p.action_delay = 0.2;
+  p.steer_lag = 0.27;
+  p.accel_lag = 0.1;
+  p.steer_bias_deg = 0.5;
+  p.pose_noise = 0.1;
+  p.heading_noise = 0.01;
+  p.speed_noise = 0.1;
+  p.wheelbase_scale = 1.1;
+  p.mass_scale = 1.2;
+  p.friction = 1.0;
+  RunEnvSteps(state, vp, gp, p);
+}
+BENCHMARK(BM_EnvStep_RealWorld)->MinTime(1.0);
 
 void BM_PathGenerate(benchmark::State& state) {
   const pf::VehicleParams vp;

@@ -12,17 +12,32 @@ PerturbParams RandomizeParams::Draw(const PerturbParams& base, double dt, std::u
   Rng rng(Rng::SplitMix64(x));
   if (!(rng.Uniform01() < probability)) return base;
   PerturbParams p = base;
+  // A fraction of the way through a range: U(0, 1), or U(u/2, u) when joint.
+  const double severity = joint ? rng.Uniform01() : 1.0;
+  auto fraction = [&] { return joint ? rng.Uniform(0.5 * severity, severity) : rng.Uniform01(); };
   const auto max_delay_steps = static_cast<std::uint64_t>(std::floor(action_delay_max / dt + 1e-9));
-  p.action_delay = dt * static_cast<double>(rng.Below(max_delay_steps + 1));
-  p.steer_lag = rng.Uniform(0.0, steer_lag_max);
-  p.accel_lag = rng.Uniform(0.0, accel_lag_max);
-  p.steer_bias_deg = rng.Uniform(-steer_bias_deg_max, steer_bias_deg_max);
-  p.pose_noise = rng.Uniform(0.0, pose_noise_max);
-  p.heading_noise = rng.Uniform(0.0, heading_noise_max);
-  p.speed_noise = rng.Uniform(0.0, speed_noise_max);
-  p.wheelbase_scale = rng.Uniform(wheelbase_scale_min, wheelbase_scale_max);
-  p.mass_scale = rng.Uniform(mass_scale_min, mass_scale_max);
-  p.friction = rng.Uniform(friction_min, friction_max);
+  p.action_delay = joint ? dt * std::round(fraction() * static_cast<double>(max_delay_steps))
+                         : dt * static_cast<double>(rng.Below(max_delay_steps + 1));
+  p.steer_lag = fraction() * steer_lag_max;
+  p.accel_lag = fraction() * accel_lag_max;
+  if (joint) {
+    const double sign = rng.Uniform01() < 0.5 ? -1.0 : 1.0;
+    p.steer_bias_deg = sign * fraction() * steer_bias_deg_max;
+  } else {
+    p.steer_bias_deg = rng.Uniform(-steer_bias_deg_max, steer_bias_deg_max);
+  }
+  p.pose_noise = fraction() * pose_noise_max;
+  p.heading_noise = fraction() * heading_noise_max;
+  p.speed_noise = fraction() * speed_noise_max;
+  // Scales: the far end is the one farther from 1.
+  auto scale = [&](double lo, double hi) {
+    const double f = fraction();
+    if (!joint) return lo + (hi - lo) * f;
+    return std::abs(hi - 1.0) >= std::abs(lo - 1.0) ? 1.0 + (hi - 1.0) * f : 1.0 + (lo - 1.0) * f;
+  };
+  p.wheelbase_scale = scale(wheelbase_scale_min, wheelbase_scale_max);
+  p.mass_scale = scale(mass_scale_min, mass_scale_max);
+  p.friction = scale(friction_min, friction_max);
   return p;
 }
 

@@ -15,7 +15,14 @@ namespace pf {
 
 struct RandomizeParams {
   double probability = 0.0;         // share of episodes with a drawn world, in [0, 1] (0: off)
-  // Each of these is drawn independently and uniformly per episode.
+  // Independent draws make worlds where everything is bad at once rare (all
+  // four of the combined "realistic" condition's perturbations at or above
+  // its levels: ~5 % of the episodes with the robust config's ranges). With
+  // `joint` one severity u ~ U(0, 1) is drawn per episode and every value
+  // from the upper part of its range, U(u / 2, u) of the way from its
+  // nominal end to its far end, so the perturbations grow together.
+  bool joint = false;
+  // Each of these is drawn uniformly per episode.
   double action_delay_max = 0.0;    // [s] dead time ~ dt * U{0, 1, ..., this / dt}, in [0, 1]
   double steer_lag_max = 0.0;       // [s] ~ U(0, this), in [0, 5]
   double accel_lag_max = 0.0;       // [s] ~ U(0, this), in [0, 5]

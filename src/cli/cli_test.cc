@@ -77,7 +77,9 @@ TEST(Cli, EvalWritesAllFilesAndIsByteIdentical) {
     EXPECT_TRUE(j["tracks"][0].contains(key)) << key;
   EXPECT_EQ(j["tracks"][0]["seed"], 1000000000000ULL);
   EXPECT_TRUE(j["average"].contains("avg_cte"));
-  EXPECT_EQ(Slurp(a + "/track_01.csv").substr(0, 45), "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward\n");
+  const std::string log = Slurp(a + "/track_01.csv");
+  EXPECT_EQ(log.substr(0, log.find('\n')),
+            "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward,signed_cte,est_x,est_y,est_theta,est_v,applied_a0,applied_a1");
 }
 
 TEST(Cli, PathGenerateThenEvalOnThatPath) {

@@ -56,6 +56,12 @@ void PathFollowEnv::SetPerturb(const PerturbParams& perturb) {
   perturb_ = perturb;
   true_vehicle_ = vehicle_;
   true_vehicle_.wheelbase = vehicle_.wheelbase * perturb.wheelbase_scale;
+  true_vehicle_.dynamic.mass = vehicle_.dynamic.mass * perturb.mass_scale;
+  true_vehicle_.dynamic.yaw_inertia = vehicle_.dynamic.yaw_inertia * perturb.mass_scale;
+  dynamic_ = true_vehicle_.model == "dynamic";
+  if (dynamic_)
+    if (const std::string err = true_vehicle_.dynamic.Validate(true_vehicle_.wheelbase); !err.empty())
+      throw Error("the perturbed car: " + err);
   dead_time_.Configure(perturb.DelaySteps(vehicle_.dt));
   actuators_.Configure(true_vehicle_, perturb);
   sensors_.Configure(perturb);
@@ -103,6 +109,9 @@ void PathFollowEnv::StartEpisode(std::uint64_t noise_seed) {
   history_.fill(0.0);
   dead_time_.Reset();
   actuators_.Reset(state_.delta);
+  dynamic_state_ = dynamic_ ? KinematicDynamicState(true_vehicle_.dynamic, true_vehicle_.wheelbase, perturb_.friction,
+                                                    state_.delta, state_.v)
+                            : DynamicState{};
   sensors_.Reset(noise_seed);
   const Projection& p = tracker_.projection();
   info_ = StepInfo{p.cte, p.v_ref, p.s, p.s / path_.length(), EndReason::kNone};
@@ -171,12 +180,18 @@ StepResult PathFollowEnv::Step(const Action& action) {
 void PathFollowEnv::AdvancePlant(const Action& applied) {
   const double delta_req = applied[0] * vehicle_.max_steer();
   const double a_req = applied[1] * vehicle_.max_accel;
-  if (!perturb_.HasActuatorDynamics()) {
+  if (!perturb_.HasActuatorDynamics() && !dynamic_) {
     state_ = StepVehicle(true_vehicle_, state_, delta_req, a_req);
     return;
   }
   const ActuatorDynamics::Output u = actuators_.Step(delta_req, a_req, state_.delta);
   const double dt = true_vehicle_.dt;
+  if (dynamic_) {
+    StepDynamicBicycle(true_vehicle_.dynamic, true_vehicle_.wheelbase, perturb_.friction, dt, u.road_wheel, u.accel,
+                       &state_, &dynamic_state_);
+    state_.delta = u.next_delta;
+    return;
+  }
   VehicleState n;
   n.x = state_.x + state_.v * std::cos(state_.theta) * dt;
   n.y = state_.y + state_.v * std::sin(state_.theta) * dt;

@@ -12,6 +12,7 @@
 
 #include "sense/sensors.h"
 #include "sim/actuators.h"
+#include "sim/dynamic_bicycle.h"
 #include "sim/perturb.h"
 #include "sim/vehicle.h"
 #include "track/path.h"
@@ -112,6 +113,8 @@ class PathFollowEnv {
   const Observation& observation() const { return obs_; }
   // The true state of the simulated car (metrics, logs; never a controller's input).
   const VehicleState& state() const { return state_; }
+  // Lateral velocity and yaw rate of the dynamic model (zeros for the kinematic one).
+  const DynamicState& dynamic_state() const { return dynamic_state_; }
   // What the sensors report.
   const VehicleState& estimated_state() const { return estimated_; }
   const Path& path() const { return path_; }
@@ -156,6 +159,8 @@ class PathFollowEnv {
 
   VehicleParams vehicle_;       // nominal
   VehicleParams true_vehicle_;  // what the plant integrates
+  bool dynamic_ = false;        // true_vehicle_.model == "dynamic"
+  DynamicState dynamic_state_;
   EnvParams params_;
   PathGenParams gen_;
   PerturbParams perturb_;

@@ -48,6 +48,12 @@ std::vector<Condition> DefaultConditions() {
     c.push_back(Make("speed noise " + Num(n) + " m/s", "speed_noise", n, {"perturb.speed_noise=" + Num(n)}));
   for (double w : {0.9, 1.1, 1.2})
     c.push_back(Make("wheelbase x" + Num(w), "wheelbase_scale", w, {"perturb.wheelbase_scale=" + Num(w)}));
+  // The dynamic car on paths whose reference speed asks for at most 50 % of
+  // the road's grip (the paper's paths ask for up to ~60 m/s^2).
+  for (double mu : {1.0, 0.6})
+    c.push_back(Make("dynamic mu=" + Num(mu), "friction", mu,
+                     {"vehicle.model=dynamic", "perturb.friction=" + Num(mu),
+                      "path.max_lateral_accel=" + Num(0.5 * mu * 9.81)}));
   c.push_back(Make("realistic", "combined", 1.0,
                    {"perturb.action_delay=0.1", "perturb.pose_noise=0.1", "perturb.heading_noise=0.01",
                     "perturb.steer_lag=0.1", "perturb.wheelbase_scale=1.1"}));
@@ -316,7 +322,7 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
   std::vector<std::string> groups;
   for (const Condition& c : r.conditions)
     if (c.group != "nominal" && c.group != "combined" &&
-        std::find(groups.begin(), groups.end(), c.group) == groups.end())
+        c.group != "friction" && std::find(groups.begin(), groups.end(), c.group) == groups.end())
       groups.push_back(c.group);
   for (const std::string& g : groups) {
     PlotSpec completion{"tracks completed: " + AxisLabel(g), AxisLabel(g), "completed [%]", {}, {}, 760, 300};

@@ -15,6 +15,9 @@ std::string VehicleParams::Validate() const {
   if (!(max_steer_rate_deg > 0.0 && max_steer_rate_deg <= 1000.0))
     return bad("max_steer_rate_deg", max_steer_rate_deg, "must be in (0, 1000] deg/s");
   if (!(max_accel > 0.0 && max_accel <= 100.0)) return bad("max_accel", max_accel, "must be in (0, 100] m/s^2");
+  if (model != "kinematic" && model != "dynamic")
+    return "vehicle.model = \"" + model + "\": must be \"kinematic\" or \"dynamic\"";
+  if (model == "dynamic") return dynamic.Validate(wheelbase);
   return {};
 }
 

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <string>
 
+#include "sim/dynamic_params.h"
+
 namespace pf {
 
 constexpr double kDegToRad = M_PI / 180.0;
@@ -20,6 +22,11 @@ struct VehicleParams {
   double max_steer_deg = 30.0;       // [deg] steering limit; also the action scale
   double max_steer_rate_deg = 40.0;  // [deg/s] steering-rate limit (paper: delta-delta_max)
   double max_accel = 5.0;            // [m/s^2] acceleration limit; also the action scale
+  // "kinematic" (the paper's bicycle above) or "dynamic" (single-track model
+  // with tire forces, sim/dynamic_bicycle.h; docs/vehicle_dynamics.md). The
+  // plant uses it; the controllers' own model stays the kinematic one.
+  std::string model = "kinematic";
+  DynamicVehicleParams dynamic;      // used by model = "dynamic"
 
   double max_steer() const { return max_steer_deg * kDegToRad; }
   double max_steer_rate() const { return max_steer_rate_deg * kDegToRad; }

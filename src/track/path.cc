@@ -9,6 +9,7 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "common/rng.h"
+#include "track/speed_profile.h"
 
 namespace pf {
 
@@ -26,6 +27,8 @@ std::string PathGenParams::Validate() const {
     return bad("steer_req_max_deg", steer_req_max_deg, "must be in [0, 90) deg");
   if (!(accel_req_max >= 0.0 && accel_req_max <= 100.0))
     return bad("accel_req_max", accel_req_max, "must be in [0, 100] m/s^2");
+  if (!(max_lateral_accel == 0.0 || (max_lateral_accel >= 0.5 && max_lateral_accel <= 30.0)))
+    return bad("max_lateral_accel", max_lateral_accel, "must be 0 (off) or in [0.5, 30] m/s^2");
   return {};
 }
 
@@ -111,7 +114,9 @@ Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const Vehicle
   }
   // Waypoints sit at arc lengths 0, spacing, ..., length of the driven
   // (dense) trajectory; the last step's overshoot beyond `length` is dropped.
-  return ResampleByArcLength(dense, params.waypoint_spacing, params.length);
+  Path path = ResampleByArcLength(dense, params.waypoint_spacing, params.length);
+  CapSpeedByLateralAccel(params.max_lateral_accel, vehicle.max_accel, &path);
+  return path;
 }
 
 Path ResampleByArcLength(const Path& dense, double spacing, double max_length) {

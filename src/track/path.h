@@ -23,6 +23,10 @@ struct PathGenParams {
   double v_avg_max = 20.0;         // [m/s]
   double steer_req_max_deg = 30.0; // [deg] delta_req ~ U(-this, this) every step
   double accel_req_max = 2.0;      // [m/s^2] a_req ~ U(-this, this) above v_avg, U(0, this) below
+  // [m/s^2] v_ref capped by sqrt(this / |curvature|) and made reachable with
+  // vehicle.max_accel (track/speed_profile.h); 0: off (the paper's paths,
+  // which ask for up to ~60 m/s^2 of lateral acceleration).
+  double max_lateral_accel = 0.0;
 
   std::string Validate() const;
 };
