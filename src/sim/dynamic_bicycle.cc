@@ -144,8 +144,8 @@ struct Heading {
 };
 
 // One sub-step of length h: the lateral velocity and yaw rate by a linearly
-// implicit (Rosenbrock-Euler) step, which is stable for the stiff tire
-// dynamics at low speed, then the pose with the new velocities.
+// implicit (Rosenbrock) step, which is stable for the stiff tire dynamics at
+// low speed, then the pose with the new velocities.
 void DynamicSubStep(const StepModel& m, double h, VehicleState* s, DynamicState* d, Heading* heading) {
   const double v = s->v;
   const AxleForces f = ComputeAxleForces(m, d->v_lat, d->yaw_rate, v);
@@ -158,9 +158,12 @@ void DynamicSubStep(const StepModel& m, double h, VehicleState* s, DynamicState*
   const double j12 = (m.lf * kf - m.lr * kr) * m.inv_mass - v;
   const double j21 = (m.lf * kf - m.lr * kr) * m.inv_inertia;
   const double j22 = (m.lf * m.lf * kf + m.lr * m.lr * kr) * m.inv_inertia;
-  // Solve (I - h J) delta = h f by Cramer's rule; fall back to explicit
-  // Euler if the matrix is near singular (an unstable, oversteering car).
-  const double a11 = 1.0 - h * j11, a12 = -h * j12, a21 = -h * j21, a22 = 1.0 - h * j22;
+  // Solve (I - h/2 J) delta = h f by Cramer's rule: the linearly implicit
+  // trapezoidal rule, second-order accurate and stable for the stiff tire
+  // dynamics. Falls back to explicit Euler if the matrix is near singular
+  // (an unstable, oversteering car).
+  const double g = 0.5 * h;
+  const double a11 = 1.0 - g * j11, a12 = -g * j12, a21 = -g * j21, a22 = 1.0 - g * j22;
   const double det = a11 * a22 - a12 * a21;
   double dv_lat = h * f_vlat, dyaw = h * f_yaw;
   if (det > 0.1) {

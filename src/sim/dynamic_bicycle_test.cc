@@ -83,6 +83,29 @@ TEST(DynamicBicycle, SteadyStateSteeringMatchesUndersteerGradient) {
   EXPECT_NEAR(LateralAcceleration(p, kWheelbase, mu, steer, 0.0, s, d), ay_meas, 1e-3);
 }
 
+TEST(DynamicBicycle, StableAndAccurateAtHighwaySpeed) {
+  // A small steering step at 25 m/s: the yaw rate settles at the linear
+  // steady state r = v delta / (L + K_us v^2), and the transient with the
+  // 0.1 s step (five sub-steps) follows a 100x finer integration.
+  const DynamicVehicleParams p;
+  const double v = 25.0, steer = 0.004;  // a_y = 0.64 m/s^2: the tires are linear
+  auto run = [&](double dt, double duration) {
+    VehicleState s;
+    s.v = v;
+    DynamicState d;
+    const int n = static_cast<int>(std::round(duration / dt));
+    for (int k = 0; k < n; ++k) StepDynamicBicycle(p, kWheelbase, 1.0, dt, steer, 0.0, &s, &d);
+    return d;
+  };
+  const double r_steady = v * steer / (kWheelbase + UndersteerGradient(p) * v * v);
+  EXPECT_NEAR(run(kDt, 20.0).yaw_rate, r_steady, 0.01 * r_steady);
+  for (double t : {0.2, 0.5, 1.0}) {
+    const DynamicState coarse = run(kDt, t), fine = run(kDt / 100, t);
+    EXPECT_NEAR(coarse.yaw_rate, fine.yaw_rate, 0.005 * r_steady) << t;
+    EXPECT_NEAR(coarse.v_lat, fine.v_lat, 1e-4) << t;
+  }
+}
+
 // Drives both models with the same steering requests through the same
 // actuator model (StepVehicle's rate and angle limits).
 TEST(DynamicBicycle, LowSpeedTrajectoryMatchesKinematicModel) {
