@@ -328,6 +328,8 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
     PlotSpec completion{"tracks completed: " + AxisLabel(g), AxisLabel(g), "completed [%]", {}, {}, 760, 300};
     PlotSpec cte{"average cte: " + AxisLabel(g), AxisLabel(g), "avg cte [m]", {}, {}, 760, 300};
     completion.legend_outside = cte.legend_outside = true;
+    completion.y_lo = 0.0;
+    completion.y_hi = 100.0;
     for (std::size_t ei = 0; ei < n; ++ei) {
       Series sc{r.entrants[ei], {}, {}, kPalette[ei % 10]};
       Series se{r.entrants[ei], {}, {}, kPalette[ei % 10]};

@@ -1,5 +1,8 @@
 #include "report/report.h"
 
+#include <algorithm>
+#include <filesystem>
+
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -63,10 +66,53 @@ std::string MarkdownTableToHtml(const std::string& md) {
   return out + "</table>\n";
 }
 
+const char* kStyle =
+    "<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+    "table.results{border-collapse:collapse;margin:1em 0;font-size:13px}"
+    "table.results td,table.results th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+    "tr.avg{font-weight:bold;background:#f3f3f3}figure.fig{margin:0.5em 0}"
+    "pre{background:#f6f6f6;padding:1em;font-size:12px;overflow:auto}</style>";
+
+// The robustness study in `dir` (from `pathfollow robustness`): its table
+// and its figures, inlined.
+std::string RobustnessSection(const std::string& dir) {
+  std::string md = ReadFile(dir + "/robustness.md");
+  std::string plain;
+  for (std::size_t i = 0; i < md.size(); ++i)
+    if (!(md[i] == '*' && i + 1 < md.size() && md[i + 1] == '*')) plain += md[i]; else ++i;
+  std::string html = "<h2>Robustness: tracks completed · average cte [m] per condition</h2>\n<p>" +
+                     Esc(plain.substr(0, plain.find('\n'))) + "</p>\n" + MarkdownTableToHtml(plain);
+  std::vector<std::string> figures;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/figures"))
+    if (e.path().filename().string().rfind("robustness_", 0) == 0 && e.path().extension() == ".svg")
+      figures.push_back(e.path().string());
+  std::sort(figures.begin(), figures.end());
+  for (const std::string& f : figures) {
+    std::string svg = ReadFile(f);
+    const auto start = svg.find("<svg");
+    if (start != std::string::npos) html += "<figure class=\"fig\">" + svg.substr(start) + "</figure>\n";
+  }
+  return html;
+}
+
+// report.html of a folder that holds only a robustness study.
+std::string WriteRobustnessReport(const std::string& dir) {
+  const std::string config = FileExists(dir + "/config.toml") ? ReadFile(dir + "/config.toml") : "";
+  const std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>pathfollow "
+                           "robustness: " + Esc(dir) + "</title>\n" + kStyle + "</head><body>\n<h1>Robustness study</h1>\n"
+                           "<p>Folder <code>" + Esc(dir) + "</code>; docs/robustness.md explains the conditions.</p>\n" +
+                           RobustnessSection(dir) + "<h2>Base configuration</h2>\n<pre id=\"config\">" + Esc(config) +
+                           "</pre>\n</body></html>\n";
+  const std::string out = dir + "/report.html";
+  WriteFileAtomic(out, html);
+  return out;
+}
+
 }  // namespace
 
 std::string WriteReport(const ReportOptions& opts) {
   const std::string& run = opts.run_dir;
+  if (!FileExists(run + "/progress.csv") && FileExists(run + "/robustness.json")) return WriteRobustnessReport(run);
   const std::string progress_file = run + "/progress.csv";
   const std::string results_file = run + "/eval/results.json";
   const Csv progress = ReadCsv(progress_file);
@@ -233,6 +279,7 @@ std::string WriteReport(const ReportOptions& opts) {
   if (FileExists(run + "/compare/comparison.md"))
     comparison = "<h2>Comparison with classical controllers</h2>\n" +
                  MarkdownTableToHtml(ReadFile(run + "/compare/comparison.md"));
+  if (FileExists(run + "/robustness/robustness.json")) comparison += RobustnessSection(run + "/robustness");
 
   const std::string last_wall = progress.rows.empty() ? "" : progress.rows.back().back();
   std::string html =

@@ -69,6 +69,7 @@ std::string RenderSvg(const PlotSpec& p) {
     }
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (std::isfinite(p.y_lo) && std::isfinite(p.y_hi) && p.y_hi > p.y_lo) y0 = p.y_lo, y1 = p.y_hi;
   if (x1 - x0 < 1e-12) x1 = x0 + 1;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
   const double ml = 62, mr = p.legend && p.legend_outside ? 176 : 16, mt = p.title.empty() ? 14 : 30, mb = 42;

@@ -4,6 +4,7 @@
 // gives the same file.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct PlotSpec {
   bool equal_aspect = false;  // same scale on both axes (paths in x-y)
   bool legend = true;
   bool legend_outside = false;  // in a column right of the plot, never over the data
+  // A fixed y range (both finite), e.g. 0..100 % so that one failed track
+  // out of ten does not fill the plot; otherwise the data's.
+  double y_lo = std::numeric_limits<double>::quiet_NaN(), y_hi = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The chart as an <svg> element (no XML prolog), for inlining in HTML.
