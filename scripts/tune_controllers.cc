@@ -33,71 +33,55 @@
 #include <thread>
 #include <vector>
 
+#include <variant>
+
 #include "common/error.h"
-#include "control/mpc.h"
-#include "control/pure_pursuit.h"
-#include "control/stanley.h"
+#include "config/config.h"
+#include "config/controller_factory.h"
 #include "eval/evaluate.h"
 
 using namespace pf;
 
 namespace {
 
-struct AllParams {
-  PurePursuitParams pp;
-  StanleyParams st;
-  MpcParams mpc;
-};
+// The controller's settings are its registry section's keys of the run
+// config (config/controller_factory.h), so this tool tunes exactly what
+// `--set SECTION.KEY=VALUE` sets, with the same ranges.
+using AllParams = Config;
 
-// key -> setter, per controller.
+std::string SectionOf(const std::string& ctrl) {
+  for (const ControllerEntry& e : ControllerRegistry())
+    if (e.name == ctrl) return e.section;
+  MakeController(ctrl, Config{});  // throws, listing the known names
+  return {};
+}
+
+// The tunable (floating-point) keys of the controller's section, name -> pointer.
 std::map<std::string, std::function<double*(AllParams&)>> Keys(const std::string& ctrl) {
   std::map<std::string, std::function<double*(AllParams&)>> m;
-  auto speed = [&](std::function<SpeedControlParams&(AllParams&)> sp) {
-    m["speed_kp"] = [sp](AllParams& a) { return &sp(a).kp; };
-    m["speed_preview_time"] = [sp](AllParams& a) { return &sp(a).preview_time; };
-    m["speed_feedforward"] = [sp](AllParams& a) { return &sp(a).feedforward; };
-  };
-  if (ctrl == "pure_pursuit") {
-    m["k"] = [](AllParams& a) { return &a.pp.k; };
-    m["lfc"] = [](AllParams& a) { return &a.pp.lfc; };
-    speed([](AllParams& a) -> SpeedControlParams& { return a.pp.speed; });
-  } else if (ctrl == "stanley") {
-    m["k"] = [](AllParams& a) { return &a.st.k; };
-    m["k_soft"] = [](AllParams& a) { return &a.st.k_soft; };
-    m["k_heading"] = [](AllParams& a) { return &a.st.k_heading; };
-    m["offset_compensation"] = [](AllParams& a) { return &a.st.offset_compensation; };
-    m["k_ff"] = [](AllParams& a) { return &a.st.k_ff; };
-    m["preview_time"] = [](AllParams& a) { return &a.st.preview_time; };
-    m["curvature_window"] = [](AllParams& a) { return &a.st.curvature_window; };
-    m["discrete_heading"] = [](AllParams& a) { return &a.st.discrete_heading; };
-    speed([](AllParams& a) -> SpeedControlParams& { return a.st.speed; });
-  } else if (ctrl == "mpc") {
-    m["tolerance"] = [](AllParams& a) { return &a.mpc.tolerance; };
-    m["w_cte"] = [](AllParams& a) { return &a.mpc.w_cte; };
-    m["w_speed"] = [](AllParams& a) { return &a.mpc.w_speed; };
-    m["w_heading"] = [](AllParams& a) { return &a.mpc.w_heading; };
-    m["w_steer_rate"] = [](AllParams& a) { return &a.mpc.w_steer_rate; };
-    m["w_accel"] = [](AllParams& a) { return &a.mpc.w_accel; };
-    m["terminal_weight"] = [](AllParams& a) { return &a.mpc.terminal_weight; };
-  } else {
-    throw Error("unknown controller '" + ctrl + "' (pure_pursuit, stanley, mpc)");
+  const std::string section = SectionOf(ctrl);
+  for (const ConfigField& f : ConfigFields()) {
+    if (f.section != section) continue;
+    Config probe;
+    if (!std::holds_alternative<double*>(f.ref(probe))) continue;
+    m[f.key] = [f](AllParams& a) { return std::get<double*>(f.ref(a)); };
   }
   return m;
 }
 
-// Integer MPC keys are set separately.
-bool SetIntKey(AllParams& a, const std::string& key, double v) {
-  if (key == "horizon") a.mpc.horizon = static_cast<int>(v);
-  else if (key == "max_iterations") a.mpc.max_iterations = static_cast<int>(v);
-  else if (key == "cold_iterations") a.mpc.cold_iterations = static_cast<int>(v);
-  else return false;
+// Other keys (integers such as mpc.horizon) go through the config's own parser.
+bool SetIntKey(AllParams& a, const std::string& ctrl, const std::string& key, const std::string& value) {
+  try {
+    ApplyOverride(SectionOf(ctrl) + "." + key + "=" + value, &a);
+  } catch (const Error&) {
+    return false;
+  }
   return true;
 }
 
 std::unique_ptr<Controller> Make(const std::string& ctrl, const AllParams& a) {
-  if (ctrl == "pure_pursuit") return std::make_unique<PurePursuitController>(a.pp);
-  if (ctrl == "stanley") return std::make_unique<StanleyController>(a.st);
-  return std::make_unique<MpcController>(a.mpc);
+  if (const std::string err = a.Validate(); !err.empty()) throw Error(err);
+  return MakeController(ctrl, a);
 }
 
 struct Summary {
@@ -215,9 +199,9 @@ int main(int argc, char** argv) try {
       for (std::string k; std::getline(ss, k, ',');) free_keys.push_back(k);
     } else if (arg.find('=') != std::string::npos) {
       const std::string k = arg.substr(0, arg.find('='));
-      const double v = std::atof(arg.substr(arg.find('=') + 1).c_str());
-      if (keys.count(k)) *keys[k](a) = v;
-      else if (!(ctrl == "mpc" && SetIntKey(a, k, v))) throw Error("unknown key " + k);
+      const std::string text = arg.substr(arg.find('=') + 1);
+      if (keys.count(k)) *keys[k](a) = std::atof(text.c_str());
+      else if (!SetIntKey(a, ctrl, k, text)) throw Error("unknown key " + k);
     } else {
       throw Error("unknown argument " + arg);
     }
