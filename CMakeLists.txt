@@ -15,6 +15,7 @@ option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
+option(PATHFOLLOW_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build (docs/reliability.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -22,6 +23,16 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 if(PATHFOLLOW_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(PATHFOLLOW_SANITIZE)
+  # Every error aborts (no recovery), so ctest fails on the first finding.
+  set(PF_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
+                        -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${PF_SANITIZE_FLAGS})
+  add_link_options(${PF_SANITIZE_FLAGS})
+  # The allocation counter of the tests counts through the sanitizer's hooks
+  # instead of replacing malloc (src/nn/alloc_counter_test.cc).
+  add_compile_definitions(PATHFOLLOW_SANITIZE=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
