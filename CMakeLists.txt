@@ -40,6 +40,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)   # CRC-32 of the checkpoints
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
@@ -53,7 +54,7 @@ list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
 target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PkgConfig::TOMLPP Threads::Threads)
+                      PkgConfig::TOMLPP Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(pathfollow src/cli/main.cc)

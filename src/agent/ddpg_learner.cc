@@ -42,6 +42,8 @@ void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
   if (n != size) throw Error(std::string("ddpg: learner checkpoint does not match this architecture (") + what + ")");
   in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(sizeof(T) * size));
   if (!in) throw Error("ddpg: truncated learner checkpoint");
+  for (std::size_t i = 0; i < size; ++i)
+    if (!std::isfinite(data[i])) throw Error(std::string("ddpg: learner checkpoint holds a non-finite value (") + what + ")");
 }
 
 const DdpgLearnerParams& Checked(const DdpgLearnerParams& p) {
@@ -224,8 +226,14 @@ void DdpgLearnerT<T>::Load(std::istream& in) {
   for (nn::Adam<T>* adam : {&actor_adam_, &critic_adam_}) {
     GetArray<T>(in, adam->exp_avg().data(), adam->exp_avg().size(), "adam");
     GetArray<T>(in, adam->exp_avg_sq().data(), adam->exp_avg_sq().size(), "adam");
-    adam->set_step_count(Get<std::int64_t>(in));
-    adam->set_lr(Get<double>(in));
+    if (adam->exp_avg_sq().size() > 0 && adam->exp_avg_sq().minCoeff() < T(0))
+      throw Error("ddpg: learner checkpoint has a negative Adam second moment");
+    const auto steps = Get<std::int64_t>(in);
+    const auto lr = Get<double>(in);
+    if (steps < 0) throw Error("ddpg: learner checkpoint has a negative Adam step count");
+    if (!Finite(lr) || lr <= 0) throw Error("ddpg: learner checkpoint has an Adam learning rate that is not > 0");
+    adam->set_step_count(steps);
+    adam->set_lr(lr);
   }
 }
 

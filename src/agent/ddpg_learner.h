@@ -91,7 +91,9 @@ class DdpgLearnerT {
   //   batch_norm), then each flat array as u64 length + raw values, then the
   //   Adam step counts and learning rates; native byte order. Load into a
   //   learner built with the same architecture resumes bit-identically;
-  //   otherwise it throws pf::Error.
+  //   otherwise it throws pf::Error, as it does for a non-finite value, a
+  //   negative second moment or step count, or a learning rate <= 0 (the
+  //   learner is then partly overwritten and must not be used).
   void Save(std::ostream& out) const;
   void Load(std::istream& in);
 

@@ -106,6 +106,15 @@ void ReplayBuffer::Load(std::istream& in) {
   in.read(reinterpret_cast<char*>(data_.data()),
           static_cast<std::streamsize>(sizeof(float) * size * static_cast<std::size_t>(row_)));
   if (!in) throw Error("replay buffer: truncated checkpoint stream");
+  // What Add would have refused to store is refused here too.
+  for (std::size_t i = 0; i < size; ++i) {
+    const float* row = data_.data() + i * static_cast<std::size_t>(row_);
+    if (!AllFinite(row, row_ - 1) || (row[row_ - 1] != 0.0f && row[row_ - 1] != 1.0f)) {
+      Clear();
+      throw Error("replay buffer: transition " + std::to_string(i) +
+                  " in the checkpoint holds a non-finite value or a done flag other than 0 / 1");
+    }
+  }
   size_ = size;
   next_ = next;
 }

@@ -14,7 +14,9 @@
 //   u64 size, u64 next (ring write position), then size * row_size floats
 //   (rows 0 .. size-1), all in native (little-endian) byte order.
 // Load requires the same capacity and dimensions and throws pf::Error
-// otherwise or on a truncated / foreign stream.
+// otherwise, on a truncated / foreign stream, or on a stored transition that
+// Add would have refused (non-finite values) or a done flag other than 0 / 1;
+// after an error the buffer is empty.
 #pragma once
 
 #include <cstddef>

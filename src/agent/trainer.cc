@@ -2,10 +2,16 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <sstream>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "agent/ddpg_learner.h"
@@ -13,6 +19,8 @@
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
 #include "agent/replay_buffer.h"
+#include "common/byte_reader.h"
+#include "common/checksum.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "env/env.h"
@@ -27,8 +35,14 @@ std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode) {
 
 namespace {
 
-constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '2'};
+// Checkpoint format: docs/reliability.md. Version 03 adds the checksummed
+// sections; 01 and 02 are recognised only to refuse them clearly.
+constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '3'};
 constexpr char kCheckpointMagicV1[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '1'};
+constexpr char kCheckpointMagicV2[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '2'};
+// The sections, in file order: the run's own state, the learner, the buffer.
+constexpr const char* kSectionTags[3] = {"RUN ", "LRNR", "RPLB"};
+constexpr const char* kSectionNames[3] = {"run state", "learner", "replay buffer"};
 constexpr const char* kProgressHeader =
     "episode,epoch,steps,total_steps,return,reward_per_step,avg_cte,avg_abs_dv,cte_per_m,abs_dv_per_m,"
     "distance_m,completion_pct,end_reason,phase,noise_amplitude,actor_lr,critic_lr,critic_loss,actor_loss,"
@@ -67,22 +81,19 @@ template <typename T>
 void Put(std::ostream& out, const T& v) {
   out.write(reinterpret_cast<const char*>(&v), sizeof v);
 }
-template <typename T>
-void Get(std::istream& in, T* v, const std::string& where) {
-  in.read(reinterpret_cast<char*>(v), sizeof *v);
-  if (!in) throw Error(where + ": checkpoint is truncated");
-}
 void PutString(std::ostream& out, const std::string& s) {
   Put(out, static_cast<std::uint64_t>(s.size()));
   out.write(s.data(), static_cast<std::streamsize>(s.size()));
 }
-void GetString(std::istream& in, std::string* s, const std::string& where) {
-  std::uint64_t n;
-  Get(in, &n, where);
-  if (n > (1ULL << 32)) throw Error(where + ": checkpoint is corrupt");
-  s->resize(n);
-  in.read(s->data(), static_cast<std::streamsize>(n));
-  if (!in) throw Error(where + ": checkpoint is truncated");
+// A section: 4-byte tag, u64 length, the bytes, CRC-32 of all three.
+void PutSection(std::string* file, const char* tag, const std::string& bytes) {
+  std::string head(tag, 4);
+  const auto n = static_cast<std::uint64_t>(bytes.size());
+  head.append(reinterpret_cast<const char*>(&n), sizeof n);
+  const std::uint32_t crc = Crc32(bytes, Crc32(head));
+  *file += head;
+  *file += bytes;
+  file->append(reinterpret_cast<const char*>(&crc), sizeof crc);
 }
 
 // A validation's score: more tracks completed wins, then the higher value
@@ -106,66 +117,144 @@ struct RunState {
   int best_episode = -1;        // episodes done when the best weights were validated; -1: none yet
   ValidationScore best;
   std::string best_policy;      // those weights as a policy file (safetensors bytes)
+  std::uint32_t config_crc = 0; // CRC-32 of the run's config.toml
 };
 
 // `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
 void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_total, const DdpgLearner& learner,
                     const ReplayBuffer& buffer) {
-  std::ostringstream out(std::ios::binary);
-  out.write(kCheckpointMagic, 8);
-  Put(out, static_cast<std::int64_t>(st.next_episode));
-  Put(out, static_cast<std::int64_t>(st.total_steps));
-  Put(out, wall_total);
-  for (auto w : st.rng_explore.state()) Put(out, w);
-  for (auto w : st.rng_replay.state()) Put(out, w);
-  PutString(out, st.progress_rows);
-  PutString(out, st.validation_rows);
-  Put(out, static_cast<std::int64_t>(st.best_episode));
-  Put(out, static_cast<std::int64_t>(st.best.completed));
-  Put(out, st.best.value);
-  PutString(out, st.best_policy);
-  learner.Save(out);
-  buffer.Save(out);
-  WriteFileAtomic(dir + "/checkpoint.bin", out.str());
+  std::ostringstream run(std::ios::binary), lrnr(std::ios::binary), rplb(std::ios::binary);
+  Put(run, static_cast<std::int64_t>(st.next_episode));
+  Put(run, static_cast<std::int64_t>(st.total_steps));
+  Put(run, wall_total);
+  for (auto w : st.rng_explore.state()) Put(run, w);
+  for (auto w : st.rng_replay.state()) Put(run, w);
+  PutString(run, st.progress_rows);
+  PutString(run, st.validation_rows);
+  Put(run, static_cast<std::int64_t>(st.best_episode));
+  Put(run, static_cast<std::int64_t>(st.best.completed));
+  Put(run, st.best.value);
+  PutString(run, st.best_policy);
+  Put(run, st.config_crc);
+  learner.Save(lrnr);
+  buffer.Save(rplb);
+  std::string file(kCheckpointMagic, 8);
+  PutSection(&file, kSectionTags[0], run.str());
+  PutSection(&file, kSectionTags[1], lrnr.str());
+  PutSection(&file, kSectionTags[2], rplb.str());
+  WriteFileAtomic(dir + "/checkpoint.bin", file);
   WriteFileAtomic(dir + "/progress.csv", kProgressHeader + st.progress_rows);
   WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
 
-void LoadCheckpoint(const std::string& dir, RunState* st, DdpgLearner* learner, ReplayBuffer* buffer) {
-  const std::string where = dir + "/checkpoint.bin";
-  std::istringstream in(ReadFile(where), std::ios::binary);
-  char magic[8];
-  in.read(magic, 8);
-  if (in && std::string(magic, 8) == std::string(kCheckpointMagicV1, 8))
+// Splits a checkpoint into its three sections, checking the magic, every
+// length against the bytes that remain and every CRC before returning
+// anything. Throws "FILE: ..." naming what is wrong.
+std::array<std::string_view, 3> CheckpointSections(const std::string& bytes, const std::string& where) {
+  const std::string_view all(bytes);
+  if (all.size() >= 8 && all.substr(0, 8) == std::string_view(kCheckpointMagicV1, 8))
     throw Error(where + ": a checkpoint of an older pathfollow (no validation state); it cannot be resumed, "
                         "start a new run");
-  if (!in || std::string(magic, 8) != std::string(kCheckpointMagic, 8))
-    throw Error(where + ": not a pathfollow checkpoint");
-  std::int64_t ep, steps;
-  Get(in, &ep, where);
-  Get(in, &steps, where);
-  Get(in, &st->wall_before, where);
+  if (all.size() >= 8 && all.substr(0, 8) == std::string_view(kCheckpointMagicV2, 8))
+    throw Error(where + ": a checkpoint of an older pathfollow (no checksums); it cannot be resumed, "
+                        "start a new run");
+  if (all.size() < 8 || all.substr(0, 8) != std::string_view(kCheckpointMagic, 8))
+    throw Error(where + ": not a pathfollow checkpoint" + (all.empty() ? " (empty file)" : ""));
+  ByteReader r(all.substr(8), where);
+  std::array<std::string_view, 3> out;
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = std::string("section '") + kSectionNames[i] + "'";
+    if (r.remaining() < 12) r.Fail("truncated: " + name + " is missing");
+    const std::string_view head = r.Bytes(12, "section header");
+    if (head.substr(0, 4) != std::string_view(kSectionTags[i], 4))
+      r.Fail(name + " expected, found a damaged section header");
+    std::uint64_t n;
+    std::memcpy(&n, head.data() + 4, sizeof n);
+    if (n > r.remaining() || r.remaining() - n < 4)
+      r.Fail("truncated or damaged: " + name + " has length " + std::to_string(n) + " but only " +
+             std::to_string(r.remaining()) + " bytes remain");
+    out[static_cast<std::size_t>(i)] = r.Bytes(n, "section");
+    const auto stored = r.Get<std::uint32_t>("checksum");
+    if (Crc32(out[static_cast<std::size_t>(i)], Crc32(head)) != stored)
+      r.Fail(name + " is damaged (CRC-32 mismatch)");
+  }
+  r.ExpectEnd();
+  return out;
+}
+
+// Reads and verifies the whole checkpoint into `st`, `learner` and `buffer`;
+// writes nothing anywhere. `total_episodes` and `validation_tracks` are the
+// run's schedule; `config_crc` the CRC-32 of the run's config.toml now.
+void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t config_crc, RunState* st,
+                    DdpgLearner* learner, ReplayBuffer* buffer) {
+  const std::string where = dir + "/checkpoint.bin";
+  const std::string bytes = ReadFile(where);
+  const std::array<std::string_view, 3> sec = CheckpointSections(bytes, where);
+  const int total_episodes = tp.epochs * tp.episodes_per_epoch;
+
+  ByteReader r(sec[0], where + ": run state");
+  const auto ep = r.Get<std::int64_t>("next_episode");
+  const auto steps = r.Get<std::int64_t>("total_steps");
+  st->wall_before = r.Get<double>("wall_seconds");
+  Rng::State a, b;
+  for (auto& w : a) w = r.Get<std::uint64_t>("rng_explore");
+  for (auto& w : b) w = r.Get<std::uint64_t>("rng_replay");
+  st->progress_rows = r.String("progress_rows");
+  st->validation_rows = r.String("validation_rows");
+  const auto best_episode = r.Get<std::int64_t>("best_episode");
+  const auto best_completed = r.Get<std::int64_t>("best_completed");
+  st->best.value = r.Get<double>("best_value");
+  st->best_policy = r.String("best_policy");
+  st->config_crc = r.Get<std::uint32_t>("config_crc");
+  r.ExpectEnd();
+
+  if (ep < 0 || ep > total_episodes)
+    r.Fail("next episode " + std::to_string(ep) + " lies outside the schedule of " +
+           std::to_string(total_episodes) + " episodes");
+  if (steps < ep || steps > static_cast<std::int64_t>(1) << 50)
+    r.Fail("total_steps " + std::to_string(steps) + " is impossible after " + std::to_string(ep) + " episodes");
+  if (!std::isfinite(st->wall_before) || st->wall_before < 0) r.Fail("wall_seconds is not a finite time >= 0");
+  for (const Rng::State* s : {&a, &b})
+    if ((*s)[0] == 0 && (*s)[1] == 0 && (*s)[2] == 0 && (*s)[3] == 0) r.Fail("a random generator state is all zero");
+  if (static_cast<std::int64_t>(std::count(st->progress_rows.begin(), st->progress_rows.end(), '\n')) != ep)
+    r.Fail("progress_rows does not hold one row per episode done");
+  if (best_episode == -1) {
+    if (best_completed != -1 || !st->best_policy.empty()) r.Fail("best weights without a best episode");
+  } else {
+    if (best_episode < 1 || best_episode > ep)
+      r.Fail("best_episode " + std::to_string(best_episode) + " is not in [1, " + std::to_string(ep) + "]");
+    if (best_completed < 0 || best_completed > tp.validation_tracks)
+      r.Fail("best_completed " + std::to_string(best_completed) + " is not in [0, " +
+             std::to_string(tp.validation_tracks) + "]");
+    if (!std::isfinite(st->best.value)) r.Fail("best_value is not finite");
+    try {  // the best weights must be a policy this run can deploy
+      const TensorFile f = DecodeSafetensors(st->best_policy, "best_policy");
+      PolicyController(f.tensors, PolicySettingsFrom(f, "best_policy"));
+    } catch (const Error& e) {
+      r.Fail(e.what());
+    }
+  }
+  if (st->config_crc != config_crc)
+    throw Error(dir + "/config.toml: changed since the checkpoint was written (a run continues with the config "
+                      "it started with)");
   st->next_episode = static_cast<int>(ep);
   st->total_steps = static_cast<long>(steps);
-  Rng::State a, b;
-  for (auto& w : a) Get(in, &w, where);
-  for (auto& w : b) Get(in, &w, where);
-  st->rng_explore.set_state(a);
-  st->rng_replay.set_state(b);
-  GetString(in, &st->progress_rows, where);
-  GetString(in, &st->validation_rows, where);
-  std::int64_t best_episode, best_completed;
-  Get(in, &best_episode, where);
-  Get(in, &best_completed, where);
-  Get(in, &st->best.value, where);
   st->best_episode = static_cast<int>(best_episode);
   st->best.completed = static_cast<int>(best_completed);
-  GetString(in, &st->best_policy, where);
-  try {
-    learner->Load(in);
-    buffer->Load(in);
-  } catch (const Error& e) {
-    throw Error(where + ": " + e.what());
+  st->rng_explore.set_state(a);
+  st->rng_replay.set_state(b);
+
+  const std::pair<std::string_view, std::function<void(std::istream&)>> parts[2] = {
+      {sec[1], [&](std::istream& in) { learner->Load(in); }}, {sec[2], [&](std::istream& in) { buffer->Load(in); }}};
+  for (int i = 0; i < 2; ++i) {
+    std::istringstream in(std::string(parts[i].first), std::ios::binary);
+    try {
+      parts[i].second(in);
+    } catch (const Error& e) {
+      throw Error(where + ": " + kSectionNames[i + 1] + ": " + e.what());
+    }
+    if (in.peek() != std::char_traits<char>::eof())
+      throw Error(where + ": " + kSectionNames[i + 1] + ": unexpected bytes at the end");
   }
 }
 
@@ -257,6 +346,20 @@ const float* BootstrapObservation(const std::string& end_bootstrap, EndReason re
 Config LoadRunConfig(const std::string& run_dir) {
   const std::string file = run_dir + "/config.toml";
   if (!FileExists(file)) throw Error(run_dir + ": not a training run (no config.toml)");
+  // A run's config.toml lists every setting; one without any (an empty or
+  // zeroed file) is damaged and must not silently become the defaults.
+  // Parse errors are reported by ResolveConfig with their line.
+  const std::string text = ReadFile(file);
+  bool has_setting = false;
+  std::istringstream lines(text);
+  for (std::string line; !has_setting && std::getline(lines, line);) {
+    const auto first = line.find_first_not_of(" \t\r");
+    has_setting = first != std::string::npos && line[first] != '#' && line[first] != '[' &&
+                  line.find('=') != std::string::npos;
+  }
+  if (!has_setting)
+    throw Error(file + ": holds no settings (" + (text.empty() ? "empty file" : "damaged?") +
+                "); a run's config.toml lists every setting, so the run cannot be resumed from it");
   return ResolveConfig(file, {});
 }
 
@@ -292,11 +395,13 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   st.rng_explore.Seed(Rng::SplitMix64(seed_stream));
   st.rng_replay.Seed(Rng::SplitMix64(seed_stream));
   if (opts.resume) {
-    LoadCheckpoint(opts.run_dir, &st, &learner, &buffer);
+    // Everything is verified before the folder is touched.
+    LoadCheckpoint(opts.run_dir, tp, Crc32(ReadFile(opts.run_dir + "/config.toml")), &st, &learner, &buffer);
   } else {
     if (FileExists(opts.run_dir + "/checkpoint.bin"))
       throw Error(opts.run_dir + " already holds a run; use --resume to continue it or choose another --out");
     WriteFileAtomic(opts.run_dir + "/config.toml", config_toml);
+    st.config_crc = Crc32(config_toml);
   }
 
   const bool tty = ::isatty(2);
