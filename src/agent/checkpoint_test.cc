@@ -1,5 +1,7 @@
-// Checkpoints that detect damage (docs/reliability.md).
+// Checkpoints that detect damage and the clean-up of stale temporary files
+// (docs/reliability.md).
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -227,6 +229,28 @@ TEST(Checkpoint, EmptyUnparsableOrChangedRunConfigIsRefused) {
   }
   WriteFileAtomic(config, good);
   EXPECT_TRUE(Train(LoadRunConfig(dir), o).finished);
+}
+
+TEST(RunFolder, StaleTemporaryFilesAreRemovedOnStartAndResume) {
+  const Config cfg = Small();
+  const std::string dir = Dir("stale");
+  MakeDirs(dir + "/policies");
+  const std::string dead = std::to_string(999'999'999);  // above any pid_max
+  const std::string alive = std::to_string(::getppid());
+  WriteFileAtomic(dir + "/progress.csv.tmp." + dead, "half");
+  WriteFileAtomic(dir + "/policies/episode_000002.safetensors.tmp." + dead, "half");
+  WriteFileAtomic(dir + "/checkpoint.bin.tmp." + alive, "another live writer");
+  WriteFileAtomic(dir + "/notes.tmp.txt", "not a temporary file");
+  Train(cfg, Options(dir, 3));
+  EXPECT_FALSE(FileExists(dir + "/progress.csv.tmp." + dead));
+  EXPECT_FALSE(FileExists(dir + "/policies/episode_000002.safetensors.tmp." + dead));
+  EXPECT_TRUE(FileExists(dir + "/checkpoint.bin.tmp." + alive));
+  EXPECT_TRUE(FileExists(dir + "/notes.tmp.txt"));
+  WriteFileAtomic(dir + "/checkpoint.bin.tmp." + dead, "half");
+  TrainOptions o = Options(dir, 1);
+  o.resume = true;
+  Train(cfg, o);
+  EXPECT_FALSE(FileExists(dir + "/checkpoint.bin.tmp." + dead));
 }
 
 }  // namespace

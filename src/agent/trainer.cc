@@ -23,6 +23,7 @@
 #include "common/checksum.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/run_lock.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
 #include "eval/paper_table1.h"
@@ -397,9 +398,11 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   if (opts.resume) {
     // Everything is verified before the folder is touched.
     LoadCheckpoint(opts.run_dir, tp, Crc32(ReadFile(opts.run_dir + "/config.toml")), &st, &learner, &buffer);
+    RemoveStaleTempFiles(opts.run_dir);
   } else {
     if (FileExists(opts.run_dir + "/checkpoint.bin"))
       throw Error(opts.run_dir + " already holds a run; use --resume to continue it or choose another --out");
+    RemoveStaleTempFiles(opts.run_dir);
     WriteFileAtomic(opts.run_dir + "/config.toml", config_toml);
     st.config_crc = Crc32(config_toml);
   }
