@@ -1,6 +1,7 @@
-// Checkpoints that detect damage and the clean-up of stale temporary files
-// (docs/reliability.md).
+// Checkpoints that detect damage, the run-folder lock and the clean-up of
+// stale temporary files (docs/reliability.md).
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "common/checksum.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/run_lock.h"
 
 namespace pf {
 namespace {
@@ -251,6 +253,81 @@ TEST(RunFolder, StaleTemporaryFilesAreRemovedOnStartAndResume) {
   o.resume = true;
   Train(cfg, o);
   EXPECT_FALSE(FileExists(dir + "/checkpoint.bin.tmp." + dead));
+}
+
+struct CliRun {
+  int status;
+  std::string out;
+};
+CliRun Cli(const std::string& args) {
+  const std::string cmd = std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+TEST(RunFolder, OneWriterPerFolder) {
+  const Config cfg = Small();
+  const std::string dir = Dir("lock");
+  Train(cfg, Options(dir, 2));
+  const std::string in_use = dir + " is in use by process " + std::to_string(::getpid());
+  {
+    const RunLock held(dir);
+    // In this process.
+    try {
+      RunLock second(dir);
+      ADD_FAILURE() << "locked twice";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()), in_use);
+    }
+    // Another process: the CLI, both ways of writing to a run folder.
+    for (const std::string& args : {"train --resume " + dir + " --quiet --no-eval", "train --out " + dir + " --quiet"}) {
+      const CliRun r = Cli(args);
+      EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+      EXPECT_EQ(r.out, "pathfollow: " + in_use + "\n") << args;
+    }
+    EXPECT_EQ(ReadFile(dir + "/.lock"), std::to_string(::getpid()) + "\n");
+  }
+  // A forked child holds the lock while this process tries to train.
+  int to_parent[2], to_child[2];
+  ASSERT_EQ(pipe(to_parent), 0);
+  ASSERT_EQ(pipe(to_child), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    char c = 0;
+    try {
+      const RunLock held(dir);
+      c = 'L';
+      if (write(to_parent[1], &c, 1) != 1) _exit(2);
+      if (read(to_child[0], &c, 1) != 1) _exit(3);  // hold until told
+    } catch (...) {
+      _exit(4);
+    }
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(to_parent[0], &c, 1), 1);
+  ASSERT_EQ(c, 'L');
+  TrainOptions o = Options(dir, 1);
+  o.resume = true;
+  try {
+    Train(cfg, o);
+    ADD_FAILURE() << "trained in a folder locked by another process";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), dir + " is in use by process " + std::to_string(child));
+  }
+  c = 'x';
+  ASSERT_EQ(write(to_child[1], &c, 1), 1);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  for (int fd : {to_parent[0], to_parent[1], to_child[0], to_child[1]}) close(fd);
+  // Released when its holder ends: training goes on.
+  EXPECT_EQ(Train(cfg, o).episodes_done, 3);
 }
 
 }  // namespace

@@ -372,6 +372,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   const int total_episodes = tp.epochs * tp.episodes_per_epoch;
   if (total_episodes > 1'000'000) throw Error("train: at most 1000000 episodes per run");
   MakeDirs(opts.run_dir);
+  const RunLock lock(opts.run_dir);  // one writer per run folder, until Train returns
   const std::string config_toml = ConfigToToml(cfg);
 
   PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);

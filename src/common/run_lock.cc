@@ -1,15 +1,32 @@
 #include "common/run_lock.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 
+#include "common/error.h"
 
 namespace pf {
 
 namespace {
+
+// The pid recorded in a lock file, or "" if unreadable (its holder may not
+// have written it yet).
+std::string HolderPid(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  if (n <= 0) return "";
+  std::string s(buf, static_cast<std::size_t>(n));
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char c : s)
+    if (c < '0' || c > '9') return "";
+  return s;
+}
 
 // "NAME.tmp.PID" -> PID, or -1.
 long TempFilePid(const std::string& name) {
@@ -28,6 +45,32 @@ bool ProcessAlive(long pid) {
 }
 
 }  // namespace
+
+RunLock::RunLock(const std::string& dir) {
+  const std::string file = dir + "/.lock";
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error("cannot create lock file '" + file + "': " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    const std::string pid = HolderPid(fd_);
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw Error(dir + " is in use by process " + (pid.empty() ? std::string("(unknown pid)") : pid));
+    throw Error("cannot lock '" + file + "': " + std::strerror(err));
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd_);
+    fd_ = -1;
+    throw Error("cannot write lock file '" + file + "': " + reason);
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);  // drops the flock
+}
 
 int RemoveStaleTempFiles(const std::string& dir) {
   namespace fs = std::filesystem;

@@ -1,9 +1,29 @@
-// Clean-up after crashed writers of a run folder (docs/reliability.md).
+// One writer per run folder, and clean-up after crashed writers
+// (docs/reliability.md).
+//
+// RunLock takes an exclusive advisory lock (flock) on DIR/.lock and writes
+// the holder's pid into it; the lock is held until the RunLock is destroyed
+// (or the process ends, however it ends: the kernel drops flock locks with
+// the last descriptor, so a crash never leaves a folder locked). The .lock
+// file itself stays; only the flock on it counts.
 #pragma once
 
 #include <string>
 
 namespace pf {
+
+class RunLock {
+ public:
+  // Throws pf::Error "DIR is in use by process PID" at once (no waiting) if
+  // another process, or another RunLock of this process, holds DIR's lock.
+  explicit RunLock(const std::string& dir);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // Removes the temporary files of interrupted atomic writes (WriteFileAtomic's
 // "NAME.tmp.PID") in `dir` and its subfolders whose writer is gone: PID is
