@@ -1,10 +1,13 @@
 #include "agent/policy.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -42,27 +45,42 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
   if (meta("format") != "pathfollow-policy") throw Error(where + ": not a pathfollow policy file");
   if (meta("version") != "1") throw Error(where + ": policy format version " + meta("version") + " is not supported");
   PolicySettings s;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(meta("settings"));
-    const auto& a = j.at("actor");
-    s.actor.obs_dim = a.at("obs_dim").get<int>();
-    s.actor.hidden = a.at("hidden").get<int>();
-    s.actor.head_hidden = a.at("head_hidden").get<int>();
-    s.actor.batch_norm = a.at("batch_norm").get<bool>();
-    const auto& sc = j.at("obs_scaling");
-    s.scaling.position = sc.at("position").get<float>();
-    s.scaling.speed = sc.at("speed").get<float>();
-    s.scaling.v = sc.at("v").get<float>();
-    s.scaling.delta = sc.at("delta").get<float>();
-    const auto& v = j.at("vehicle");
-    s.vehicle.dt = v.at("dt").get<double>();
-    s.vehicle.wheelbase = v.at("wheelbase").get<double>();
-    s.vehicle.max_steer_deg = v.at("max_steer_deg").get<double>();
-    s.vehicle.max_steer_rate_deg = v.at("max_steer_rate_deg").get<double>();
-    s.vehicle.max_accel = v.at("max_accel").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(where + ": policy settings are malformed (" + std::string(e.what()) + ")");
-  }
+  const std::string at = where + ": policy settings";
+  const nlohmann::json j = ParseJsonStrict(meta("settings"), at);
+  auto section = [&](const char* key) -> const nlohmann::json& {
+    if (!j.is_object() || !j.contains(key) || !j[key].is_object())
+      throw Error(at + ": '" + std::string(key) + "' is missing or not an object");
+    return j[key];
+  };
+  const nlohmann::json& a = section("actor");
+  constexpr std::int64_t kMaxWidth = 1 << 20;  // far above any real network; Validate has the real bounds
+  s.actor.obs_dim = static_cast<int>(JsonInt(a, "obs_dim", 1, kMaxWidth, at, "actor.obs_dim"));
+  s.actor.hidden = static_cast<int>(JsonInt(a, "hidden", 1, kMaxWidth, at, "actor.hidden"));
+  s.actor.head_hidden = static_cast<int>(JsonInt(a, "head_hidden", 1, kMaxWidth, at, "actor.head_hidden"));
+  if (!a.contains("batch_norm") || !a["batch_norm"].is_boolean())
+    throw Error(at + ": 'actor.batch_norm' is missing or not true / false");
+  s.actor.batch_norm = a["batch_norm"].get<bool>();
+  const nlohmann::json& sc = section("obs_scaling");
+  // Each observation is multiplied by its scaling: it must be a positive
+  // float (a double beyond float's range would overflow the conversion).
+  auto scaling = [&](const char* key) {
+    const std::string name = std::string("obs_scaling.") + key;
+    const double d = JsonFinite(sc, key, at, name);
+    if (!(d > 0) || d > static_cast<double>(std::numeric_limits<float>::max()) ||
+        static_cast<float>(d) < std::numeric_limits<float>::min())
+      throw Error(at + ": '" + name + "' = " + sc[key].dump() + " must be a positive float32");
+    return static_cast<float>(d);
+  };
+  s.scaling.position = scaling("position");
+  s.scaling.speed = scaling("speed");
+  s.scaling.v = scaling("v");
+  s.scaling.delta = scaling("delta");
+  const nlohmann::json& v = section("vehicle");
+  s.vehicle.dt = JsonFinite(v, "dt", at, "vehicle.dt");
+  s.vehicle.wheelbase = JsonFinite(v, "wheelbase", at, "vehicle.wheelbase");
+  s.vehicle.max_steer_deg = JsonFinite(v, "max_steer_deg", at, "vehicle.max_steer_deg");
+  s.vehicle.max_steer_rate_deg = JsonFinite(v, "max_steer_rate_deg", at, "vehicle.max_steer_rate_deg");
+  s.vehicle.max_accel = JsonFinite(v, "max_accel", at, "vehicle.max_accel");
   if (s.actor.obs_dim != kObsSize)
     throw Error(where + ": policy expects " + std::to_string(s.actor.obs_dim) + " observations, the env gives " +
                 std::to_string(kObsSize));

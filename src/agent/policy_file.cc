@@ -1,12 +1,17 @@
 #include "agent/policy_file.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
 #include "common/io.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -57,14 +62,19 @@ TensorFile DecodeSafetensors(const std::string& bytes, const std::string& where)
   if (n > bytes.size() - 8) fail("header length " + std::to_string(n) + " exceeds the file size");
   nlohmann::json header;
   try {
-    header = nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(n));
-  } catch (const nlohmann::json::exception& e) {
-    fail(std::string("header is not JSON (") + e.what() + ")");
+    header = ParseJsonStrict(std::string_view(bytes).substr(8, static_cast<std::size_t>(n)), "header");
+  } catch (const Error& e) {
+    fail(e.what());  // "header: not JSON (...)" or "header: duplicate key 'NAME'"
   }
   if (!header.is_object()) fail("header is not a JSON object");
   const std::uint64_t data_size = bytes.size() - 8 - n;
   const char* data = bytes.data() + 8 + n;
   TensorFile f;
+  struct Extent {
+    std::uint64_t begin, end;
+    const std::string* name;
+  };
+  std::vector<Extent> extents;
   for (auto it = header.begin(); it != header.end(); ++it) {
     if (it.key() == "__metadata__") {
       if (!it->is_object()) fail("__metadata__ is not an object");
@@ -84,17 +94,21 @@ TensorFile DecodeSafetensors(const std::string& bytes, const std::string& where)
     std::uint64_t count = 1;
     if (!e["shape"].is_array()) fail("tensor '" + name + "' has a bad shape");
     for (const auto& d : e["shape"]) {
-      if (!d.is_number_integer() || d.get<std::int64_t>() < 0 || d.get<std::int64_t>() > (1 << 28))
-        fail("tensor '" + name + "' has a bad shape");
+      if (!d.is_number_integer() || (!d.is_number_unsigned() && d.get<std::int64_t>() < 0) ||
+          (d.is_number_unsigned() && d.get<std::uint64_t>() > (1u << 28)) ||
+          (!d.is_number_unsigned() && d.get<std::int64_t>() > (1 << 28)))
+        fail("tensor '" + name + "' has a bad shape " + e["shape"].dump());
       t.shape.push_back(d.get<std::int64_t>());
       count *= static_cast<std::uint64_t>(t.shape.back());
       if (count > (1ULL << 32)) fail("tensor '" + name + "' is too large");
     }
     const auto& off = e["data_offsets"];
     if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
-      fail("tensor '" + name + "' has bad data_offsets");
+      fail("tensor '" + name + "' has bad data_offsets " + off.dump());
     const std::uint64_t b = off[0].get<std::uint64_t>(), end = off[1].get<std::uint64_t>();
-    if (b > end || end > data_size) fail("tensor '" + name + "' data lies outside the file (truncated?)");
+    if (b > end || end > data_size)
+      fail("tensor '" + name + "' data_offsets " + off.dump() + " lie outside the file's " +
+           std::to_string(data_size) + " data bytes (truncated?)");
     if (end - b != count * 4) fail("tensor '" + name + "' has " + std::to_string(end - b) + " bytes for shape " +
                                    nn::ShapeString(t.shape));
     t.data.resize(count);
@@ -103,8 +117,22 @@ TensorFile DecodeSafetensors(const std::string& bytes, const std::string& where)
       for (int i = 0; i < 4; ++i)
         u |= static_cast<std::uint32_t>(static_cast<unsigned char>(data[b + 4 * k + i])) << (8 * i);
       std::memcpy(&t.data[k], &u, 4);
+      if (!std::isfinite(t.data[k]))
+        fail("tensor '" + name + "' holds a non-finite value (NaN or infinity) at index " + std::to_string(k));
     }
+    extents.push_back({b, end, &it.key()});
     f.tensors.push_back(std::move(t));
+  }
+  // No two tensors may share bytes (an empty tensor occupies none).
+  std::sort(extents.begin(), extents.end(), [](const Extent& x, const Extent& y) {
+    return x.begin != y.begin ? x.begin < y.begin : x.end < y.end;
+  });
+  const Extent* prev = nullptr;
+  for (const Extent& x : extents) {
+    if (x.begin == x.end) continue;
+    if (prev && x.begin < prev->end)
+      fail("tensors '" + *prev->name + "' and '" + *x.name + "' overlap in the data (data_offsets)");
+    prev = &x;
   }
   return f;
 }

@@ -14,8 +14,12 @@
 //   "settings": JSON of the actor settings, the observation scaling and the
 //               vehicle limits it was trained with,
 //   "config": the resolved TOML config of the training run.
-// Reading checks everything (sizes, offsets, dtypes, shapes, names) and
-// reports a corrupt or mismatched file as a pf::Error naming the file.
+// Reading checks everything (sizes, offsets, dtypes, shapes, names; no two
+// tensors share bytes; no key appears twice in any JSON object; every weight
+// is finite; the settings' integers are integral and in range and the
+// observation scalings positive floats) and reports a corrupt or mismatched
+// file as a one-line pf::Error naming the file and the key or tensor
+// (docs/reliability.md).
 //
 // Reading it in Python:
 //   n = int.from_bytes(b[:8], "little"); h = json.loads(b[8:8+n])
