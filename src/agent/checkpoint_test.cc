@@ -255,6 +255,25 @@ TEST(RunFolder, StaleTemporaryFilesAreRemovedOnStartAndResume) {
   EXPECT_FALSE(FileExists(dir + "/checkpoint.bin.tmp." + dead));
 }
 
+TEST(Checkpoint, WallTimeCheckpointsDoNotChangeTheRun) {
+  // checkpoint_seconds = 0: a checkpoint after every episode, as a run that
+  // is slow enough to checkpoint by time would do.
+  const Config cfg = Small();
+  TrainOptions quiet = Options(Dir("by_time_off"), -1);
+  quiet.checkpoint_seconds = -1;
+  TrainOptions often = Options(Dir("by_time_every"), -1);
+  often.checkpoint_seconds = 0;
+  const TrainSummary a = Train(cfg, quiet), b = Train(cfg, often);
+  ASSERT_TRUE(a.finished && b.finished);
+  EXPECT_EQ(a.checkpoints_written, 1);  // the last episode only (checkpoint_every = 100)
+  EXPECT_EQ(b.checkpoints_written, 8);
+  EXPECT_EQ(ReadFile(quiet.run_dir + "/policy.safetensors"), ReadFile(often.run_dir + "/policy.safetensors"));
+  EXPECT_EQ(ReadFile(quiet.run_dir + "/validation.csv"), ReadFile(often.run_dir + "/validation.csv"));
+  EXPECT_EQ(a.total_steps, b.total_steps);
+  // The default waits a minute: none in a run this short, beside the last.
+  EXPECT_EQ(Train(cfg, Options(Dir("by_time_default"), -1)).checkpoints_written, 1);
+}
+
 struct CliRun {
   int status;
   std::string out;

@@ -259,6 +259,23 @@ void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t
   }
 }
 
+// Wall time since the last checkpoint (kCheckpointSeconds in trainer.h).
+// Only decides when to write: a checkpoint reads the run's state and never
+// changes it, so the numbers do not depend on when checkpoints happen.
+class CheckpointClock {
+ public:
+  explicit CheckpointClock(double seconds) : seconds_(seconds) {}
+  bool Due() const {
+    return seconds_ >= 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() >= seconds_;
+  }
+  void Restart() { last_ = std::chrono::steady_clock::now(); }
+
+ private:
+  double seconds_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 std::string Fmt(double v, int decimals) { return FormatFixed(v, decimals); }
 
 // Running means over the last `n` episodes, for the live line.
@@ -416,6 +433,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   int episodes_this_process = 0;
   const long steps_at_start = st.total_steps;
   auto last_print = Clock::now() - std::chrono::hours(1);
+  CheckpointClock checkpoint_clock(opts.checkpoint_seconds);
   auto wall = [&] { return st.wall_before + std::chrono::duration<double>(Clock::now() - t_start).count(); };
 
   while (st.next_episode < total_episodes) {
@@ -493,7 +511,11 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
       }
     }
     const bool periodic = tp.checkpoint_every > 0 && st.next_episode % tp.checkpoint_every == 0;
-    if (periodic || last || stop_now) SaveCheckpoint(opts.run_dir, st, wall(), learner, buffer);
+    if (periodic || last || stop_now || checkpoint_clock.Due()) {
+      SaveCheckpoint(opts.run_dir, st, wall(), learner, buffer);
+      checkpoint_clock.Restart();
+      ++summary.checkpoints_written;
+    }
     if (stop_now && !last) {
       summary.interrupted = true;
       break;

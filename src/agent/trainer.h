@@ -11,7 +11,8 @@
 //         s', r, terminated, truncated <- env.step(a)
 //         store (s, a, r, s', d = terminated)  never d = 1 for a truncation
 //         after learning_starts transitions: updates_per_step DDPG updates
-//       log a progress row; checkpoint every checkpoint_every episodes
+//       log a progress row; checkpoint every checkpoint_every episodes, and
+//       after any episode that ends kCheckpointSeconds after the last checkpoint
 //       every validate_every episodes after the uniform phase, and after the
 //       last: drive the validation tracks without noise, keep the best weights
 //   policy <- the best validated weights (select_policy = "best") or the last
@@ -25,6 +26,10 @@
 // All files are written atomically. Resuming from a checkpoint continues
 // exactly as the uninterrupted run would have: the same seed gives
 // bit-identical networks and progress numbers (except wall times).
+// The checkpoint is checksummed and fully verified before a resume uses any
+// of it; one process at a time writes a run folder (an flock on RUN/.lock);
+// stale temporary files of interrupted writes are removed on start. See
+// docs/reliability.md.
 #pragma once
 
 #include <atomic>
@@ -44,12 +49,19 @@ std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode);
 // above every training seed and above the test tracks 1e12 .. 1e12 + 9999.
 constexpr std::uint64_t kValidationSeedBase = 2'000'000'000'000ULL;
 
+// Wall-time checkpoints: besides every train.checkpoint_every episodes, a
+// run checkpoints after the first episode that ends at least this many
+// seconds after its last checkpoint (or its start), so a crash loses at most
+// about a minute plus one episode. A constant, not a config setting.
+constexpr double kCheckpointSeconds = 60.0;
+
 struct TrainOptions {
   std::string run_dir;
   bool resume = false;           // continue from run_dir/checkpoint.bin
   bool progress_line = true;     // live line on stderr
   int stop_after_episodes = -1;  // stop (with a checkpoint) after this many episodes of this process; tests
   const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: checkpoint and stop
+  double checkpoint_seconds = kCheckpointSeconds;  // < 0: no wall-time checkpoints; 0: after every episode (tests)
 };
 
 struct TrainSummary {
@@ -60,6 +72,7 @@ struct TrainSummary {
   double wall_seconds = 0; // of this process
   std::string policy_file; // when finished
   std::string selection;   // when finished: which weights policy_file holds
+  int checkpoints_written = 0;  // by this process
 };
 
 // Runs (or resumes) a training run. Throws pf::Error on bad input.
