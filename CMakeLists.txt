@@ -15,6 +15,7 @@ option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
+option(PATHFOLLOW_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build (docs/reliability.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -23,12 +24,23 @@ endif()
 if(PATHFOLLOW_NATIVE)
   add_compile_options(-march=native)
 endif()
+if(PATHFOLLOW_SANITIZE)
+  # Every error aborts (no recovery), so ctest fails on the first finding.
+  set(PF_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
+                        -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${PF_SANITIZE_FLAGS})
+  add_link_options(${PF_SANITIZE_FLAGS})
+  # The allocation counter of the tests counts through the sanitizer's hooks
+  # instead of replacing malloc (src/nn/alloc_counter_test.cc).
+  add_compile_definitions(PATHFOLLOW_SANITIZE=1)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)   # CRC-32 of the checkpoints
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
@@ -42,7 +54,7 @@ list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
 target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PkgConfig::TOMLPP Threads::Threads)
+                      PkgConfig::TOMLPP Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(pathfollow src/cli/main.cc)
