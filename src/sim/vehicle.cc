@@ -8,7 +8,9 @@ std::string VehicleParams::Validate() const {
   auto bad = [](const char* field, double v, const char* why) {
     return std::string("vehicle.") + field + " = " + std::to_string(v) + ": " + why;
   };
-  if (!(dt > 0.0 && dt <= 1.0)) return bad("dt", dt, "must be in (0, 1] s");
+  // A millisecond at least: finer steps only multiply the work (an episode
+  // of a 400 m path would take millions of steps).
+  if (!(dt >= 1e-3 && dt <= 1.0)) return bad("dt", dt, "must be in [0.001, 1] s");
   if (!(wheelbase > 0.0 && wheelbase <= 20.0)) return bad("wheelbase", wheelbase, "must be in (0, 20] m");
   if (!(max_steer_deg > 0.0 && max_steer_deg < 90.0))
     return bad("max_steer_deg", max_steer_deg, "must be in (0, 90) deg");

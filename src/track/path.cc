@@ -18,8 +18,11 @@ std::string PathGenParams::Validate() const {
     return std::string("path.") + field + " = " + std::to_string(v) + ": " + why;
   };
   if (!(length > 0.0 && length <= 1e6)) return bad("length", length, "must be in (0, 1e6] m");
-  if (!(waypoint_spacing > 0.0 && waypoint_spacing <= length))
-    return bad("waypoint_spacing", waypoint_spacing, "must be in (0, path.length] m");
+  if (!(waypoint_spacing >= 0.01 && waypoint_spacing <= length))
+    return bad("waypoint_spacing", waypoint_spacing, "must be in [0.01, path.length] m");
+  // A million waypoints (32 MB) at most.
+  if (!(length / waypoint_spacing <= 1e6))
+    return bad("waypoint_spacing", waypoint_spacing, "gives more than 1e6 waypoints over path.length");
   if (!(v_avg_min > 0.0 && v_avg_min <= 100.0)) return bad("v_avg_min", v_avg_min, "must be in (0, 100] m/s");
   if (!(v_avg_max >= v_avg_min && v_avg_max <= 100.0))
     return bad("v_avg_max", v_avg_max, "must be in [path.v_avg_min, 100] m/s");
@@ -79,7 +82,12 @@ std::string Path::Validate() const {
   for (std::size_t i = 0; i < size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || !std::isfinite(v_ref[i]))
       return "waypoint " + std::to_string(i) + " has a non-finite value";
-    if (!(v_ref[i] > 0.0)) return "waypoint " + std::to_string(i) + ": v_ref must be > 0";
+    if (!(v_ref[i] >= kMinVRef && v_ref[i] <= kMaxVRef))
+      return "waypoint " + std::to_string(i) + ": v_ref = " + std::to_string(v_ref[i]) + " must be in [" +
+             std::to_string(kMinVRef) + ", " + std::to_string(kMaxVRef) + "] m/s";
+    if (!(std::abs(x[i]) <= kMaxCoordinate && std::abs(y[i]) <= kMaxCoordinate))
+      return "waypoint " + std::to_string(i) + ": |x| and |y| must be at most " + std::to_string(kMaxCoordinate) +
+             " m";
     if (i > 0 && !(s[i] - s[i - 1] > 1e-9))
       return "waypoint " + std::to_string(i) + " repeats the previous one (zero-length segment)";
   }

@@ -16,6 +16,15 @@
 
 namespace pf {
 
+// Limits of a usable path (docs/reliability.md): a reference speed a road
+// vehicle can hold (0.1 m/s to 100 m/s = 360 km/h; slower paths would make
+// episodes of millions of steps), and coordinates within 1000 km of the
+// origin (beyond, double precision leaves less than a micrometre per metre
+// of path and the projection's arithmetic degrades).
+constexpr double kMinVRef = 0.1;           // [m/s]
+constexpr double kMaxVRef = 100.0;         // [m/s]
+constexpr double kMaxCoordinate = 1e6;     // [m]
+
 struct PathGenParams {
   double length = 400.0;           // [m] driven length of a generated path, > 0
   double waypoint_spacing = 1.0;   // [m] arc-length spacing of the waypoints, > 0
@@ -56,7 +65,8 @@ struct Path {
   double ReferenceTime() const;
 
   // Empty if usable, else what is wrong (fewer than 2 waypoints, non-finite
-  // values, v_ref <= 0, zero-length segments), naming the waypoint.
+  // values, v_ref outside [kMinVRef, kMaxVRef], coordinates beyond
+  // kMaxCoordinate, zero-length segments), naming the waypoint.
   std::string Validate() const;
 };
 
