@@ -1,6 +1,8 @@
-// The shipped policy (models/default/) still gives the results committed
-// beside it: a change to the environment, the projection, the networks or
-// the policy file that alters what the published policy does fails here.
+// The shipped policies (models/*/) still give the results committed beside
+// them: a change to the environment, the perturbations, the projection, the
+// networks or the policy file that alters what a published policy does fails
+// here. Each case is a model folder and one of its evaluations; the
+// evaluation's own config.toml (if it has one) says in which world it drove.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -12,13 +14,22 @@
 namespace pf {
 namespace {
 
-TEST(ShippedModel, ReproducesItsCommittedTestTrackResults) {
-  const std::string dir = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default";
-  const nlohmann::json want = nlohmann::json::parse(ReadFile(dir + "/eval/results.json"));
+struct ShippedEval {
+  const char* model;  // folder under models/
+  const char* eval;   // its evaluation folder
+};
+
+class ShippedModel : public ::testing::TestWithParam<ShippedEval> {};
+
+TEST_P(ShippedModel, ReproducesItsCommittedTestTrackResults) {
+  const std::string dir = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/" + GetParam().model;
+  const std::string eval_dir = dir + "/" + GetParam().eval;
+  const nlohmann::json want = nlohmann::json::parse(ReadFile(eval_dir + "/results.json"));
   Config cfg;
-  LoadConfigFile(dir + "/config.toml", &cfg);
+  LoadConfigFile(FileExists(eval_dir + "/config.toml") ? eval_dir + "/config.toml" : dir + "/config.toml", &cfg);
+  ASSERT_EQ(cfg.Validate(), "");
   PolicyController policy(dir + "/policy.safetensors");
-  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  PathFollowEnv env = MakeEnv(cfg);
   const EvalResult got = EvaluateOnSeeds(policy, env, cfg.eval, /*keep_log=*/false);
   ASSERT_EQ(got.tracks.size(), want["tracks"].size());
   for (std::size_t i = 0; i < got.tracks.size(); ++i) {
@@ -33,6 +44,12 @@ TEST(ShippedModel, ReproducesItsCommittedTestTrackResults) {
     EXPECT_NEAR(g.metrics.completion_pct, w["completion_pct"].get<double>(), 2e-6) << "track " << i + 1;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Models, ShippedModel,
+                         ::testing::Values(ShippedEval{"default", "eval"}),
+                         [](const auto& info) {
+                           return std::string(info.param.model) + "_" + info.param.eval;
+                         });
 
 }  // namespace
 }  // namespace pf
