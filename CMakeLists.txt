@@ -29,15 +29,20 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Threads REQUIRED)
+find_package(CLI11 2 CONFIG REQUIRED)   # command-line parsing of the pathfollow binary only
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
-# new file in a concern needs no edit here; *_test.cc files are tests.
+# new file in a concern needs no edit here; *_test.cc files are tests. The
+# CLI's own sources (src/cli) build the pathfollow binary only.
 file(GLOB_RECURSE PF_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cc)
 set(PF_LIB_SOURCES ${PF_ALL_SOURCES})
 set(PF_TEST_SOURCES ${PF_ALL_SOURCES})
-list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/main\\.cc$)|(/python/)")
+set(PF_CLI_SOURCES ${PF_ALL_SOURCES})
+list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/)|(/python/)")
 list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
+list(FILTER PF_CLI_SOURCES INCLUDE REGEX "/cli/[^/]*\\.cc$")
+list(FILTER PF_CLI_SOURCES EXCLUDE REGEX "_test\\.cc$")
 
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
 target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
@@ -45,8 +50,11 @@ target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohma
                       PkgConfig::TOMLPP Threads::Threads)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-add_executable(pathfollow src/cli/main.cc)
-target_link_libraries(pathfollow PRIVATE pathfollow_core)
+add_executable(pathfollow ${PF_CLI_SOURCES})
+# CLI11 comes from an imported target, so its headers are system headers and
+# their warnings (if any) do not mix with ours.
+target_link_libraries(pathfollow PRIVATE pathfollow_core CLI11::CLI11)
+target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
 
 # Tuning tool of the classical controllers (docs/controllers.md); run it
 # through scripts/tune_controllers.sh.

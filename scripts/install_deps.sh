@@ -6,6 +6,7 @@
 #   libeigen3-dev          neural networks and MPC linear algebra
 #   libtomlplusplus-dev    config files (TOML)
 #   nlohmann-json3-dev     results.json, policy-file headers
+#   libcli11-dev           command-line parsing of the pathfollow binary (subcommands, checked options)
 #   googletest libgtest-dev libbenchmark-dev   tests and benchmarks
 #   pybind11-dev python3-dev                   Python bindings
 #   python3-torch python3-numpy                PyTorch reference test and peer benchmark
@@ -14,7 +15,7 @@
 #                          comparison unfair); pathfollow itself does not link BLAS
 #   chromium               headless rendering test of report.html
 set -euo pipefail
-PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev
+PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
       python3-torch python3-numpy libopenblas0-pthread chromium)
 missing=()

@@ -1,11 +1,11 @@
 #include "cli/commands.h"
 
 #include <cstdio>
-#include <iostream>
 #include <memory>
+#include <vector>
 
 #include "agent/policy.h"
-#include "cli/args.h"
+#include "cli/options.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -20,24 +20,19 @@ namespace pf::cli {
 
 namespace {
 
-const Args::Option kConfigOpt{"config", "FILE", "TOML config file (see `pathfollow config`)"};
-const Args::Option kSetOpt{"set", "SECTION.KEY=VALUE", "override one setting, e.g. vehicle.dt=0.05", true};
-
-// Parses; prints help and returns true if --help was given.
-bool ParseOrHelp(Args& args, int argc, char** argv, int first) {
-  args.Parse(argc, argv, first);
-  if (args.help()) {
-    std::fputs(args.HelpText().c_str(), stdout);
-    return true;
-  }
-  return false;
-}
-
-Config ConfigFromArgs(const Args& args) { return ResolveConfig(args.Get("config"), args.GetAll("set")); }
-
 void SaveConfig(const Config& cfg, const std::string& dir) {
   MakeDirs(dir);
   WriteFileAtomic(dir + "/config.toml", ConfigToToml(cfg));
+}
+
+EvalResult EvaluateOnChosenTracks(Controller& c, PathFollowEnv& env, const EvalParams& eval,
+                                  const std::optional<Path>& user_path) {
+  return user_path ? EvaluateOnPath(c, env, *user_path, true) : EvaluateOnSeeds(c, env, eval, true);
+}
+
+std::string TracksDescription(const EvalParams& eval, const TrackOptions& o) {
+  if (!o.path_csv.empty()) return o.path_csv;
+  return std::to_string(eval.tracks) + (eval.tracks == 1 ? " test track" : " test tracks");
 }
 
 }  // namespace
@@ -55,153 +50,225 @@ std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, cons
   return policy;
 }
 
-int Compare(int argc, char** argv) {
-  Args args("pathfollow compare [--controllers A,B,...] [--policy FILE] [--tracks N] [--out DIR] "
-            "[--config FILE] [--set K=V]...",
-            {{"controllers", "A,B,...", "controllers to compare (default: all classical ones)"},
-             {"policy", "FILE", "also evaluate this trained policy"},
-             {"tracks", "N", "number of test tracks (default: eval.tracks = 10)"},
-             {"out", "DIR", "output folder (default: runs/compare)"},
-             kConfigOpt,
-             kSetOpt});
-  if (ParseOrHelp(args, argc, argv, 2)) return 0;
-  Config cfg = ConfigFromArgs(args);
-  cfg.eval.tracks = static_cast<int>(args.GetInt("tracks", cfg.eval.tracks, 1, 10000));
+// ---- compare ----
+
+struct CompareOptions {
+  std::vector<std::string> controllers;  // empty: all classical ones
+  std::string policy_file;
+  std::string out = "runs/compare";
+  TrackOptions tracks;
+  ConfigOptions config;
+};
+
+int RunCompare(const CompareOptions& o) {
+  Config cfg = o.config.Resolve();
+  ApplyTrackOptions(o.tracks, cfg.eval);
+  const std::optional<Path> user_path = LoadTrackPath(o.tracks);
   std::vector<std::string> names;
-  if (args.Has("controllers")) {
-    std::string list = args.Get("controllers");
-    std::size_t start = 0;
-    while (start <= list.size()) {
-      const std::size_t comma = list.find(',', start);
-      const std::string n = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      if (!n.empty()) names.push_back(n);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  } else {
-    names = ControllerNames();
-  }
-  const std::string out = args.Get("out", "runs/compare");
+  for (const std::string& n : o.controllers)
+    if (!n.empty()) names.push_back(n);  // "a,,b" and a trailing comma are harmless
+  if (names.empty()) names = ControllerNames();
   std::vector<EvalResult> results;
   PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
   auto run = [&](std::unique_ptr<Controller> c) {
-    std::fprintf(stderr, "pathfollow: evaluating %s on %d tracks\n", c->name().c_str(), cfg.eval.tracks);
-    EvalResult r = EvaluateOnSeeds(*c, env, cfg.eval, true);
-    WriteEvalResults(r, out + "/" + r.controller);
+    std::fprintf(stderr, "pathfollow: evaluating %s on %s\n", c->name().c_str(),
+                 TracksDescription(cfg.eval, o.tracks).c_str());
+    EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, user_path);
+    WriteEvalResults(r, o.out + "/" + r.controller);
     results.push_back(std::move(r));
   };
-  for (const std::string& n : names) run(MakeController(n, cfg));
-  if (args.Has("policy")) run(MakeControllerOrPolicy("", args.Get("policy"), cfg));
+  // Built before any evaluation, so an unknown name fails at once.
+  std::vector<std::unique_ptr<Controller>> controllers;
+  for (const std::string& n : names) controllers.push_back(MakeController(n, cfg));
+  if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
+  for (auto& c : controllers) run(std::move(c));
   const std::string table = ComparisonMarkdown(results);
-  WriteFileAtomic(out + "/comparison.md", table);
-  WriteFileAtomic(out + "/comparison.json", ComparisonJson(results));
-  SaveConfig(cfg, out);
+  WriteFileAtomic(o.out + "/comparison.md", table);
+  WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));
+  SaveConfig(cfg, o.out);
   std::fputs(table.c_str(), stdout);
   return 0;
 }
 
-int Eval(int argc, char** argv) {
-  Args args("pathfollow eval (--controller NAME | --policy FILE) [--tracks N] [--first-seed S | --path FILE.csv] "
-            "[--out DIR] [--config FILE] [--set K=V]...",
-            {{"controller", "NAME", "classical controller: pure_pursuit, stanley, mpc"},
-             {"policy", "FILE", "a trained policy file (.safetensors)"},
-             {"tracks", "N", "number of test tracks (default: eval.tracks = 10)"},
-             {"first-seed", "S", "seed of the first test track (default: eval.first_seed = 1e12)"},
-             {"path", "FILE.csv", "drive this path (x,y,v_ref CSV) instead of the test tracks"},
-             {"out", "DIR", "output folder (default: runs/eval-NAME)"},
-             {"quiet", "", "do not print the table"},
-             kConfigOpt,
-             kSetOpt});
-  if (ParseOrHelp(args, argc, argv, 2)) return 0;
-  if (!args.positional().empty()) throw Error("eval: unexpected argument '" + args.positional()[0] + "'");
-  if (args.Has("controller") == args.Has("policy")) throw Error("eval: give exactly one of --controller or --policy");
-  if (args.Has("path") && (args.Has("tracks") || args.Has("first-seed")))
-    throw Error("eval: --path drives one given path; it cannot be combined with --tracks or --first-seed");
-  Config cfg = ConfigFromArgs(args);
-  cfg.eval.tracks = static_cast<int>(args.GetInt("tracks", cfg.eval.tracks, 1, 10000));
-  cfg.eval.first_seed = args.GetU64("first-seed", cfg.eval.first_seed);
-  if (const std::string err = cfg.eval.Validate(); !err.empty()) throw Error(err);
+Command AddCompareCommand(CLI::App& root) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* app = root.add_subcommand("compare", "evaluate several controllers on the same tracks, one table");
+  app->add_option("--controllers", o->controllers, "controllers to compare (default: all classical ones)")
+      ->type_name("A,B,...")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  app->add_option("--policy", o->policy_file, "also evaluate this trained policy")->type_name("FILE");
+  AddTrackOptions(*app, o->tracks);
+  app->add_option("--out", o->out, "output folder (default: runs/compare)")->type_name("DIR");
+  AddConfigOptions(*app, o->config);
+  return {app, [o] { return RunCompare(*o); }};
+}
 
-  std::unique_ptr<Controller> controller = MakeControllerOrPolicy(args.Get("controller"), args.Get("policy"), cfg);
+// ---- eval ----
+
+struct EvalOptions {
+  std::string controller;
+  std::string policy_file;
+  TrackOptions tracks;
+  std::string out;  // empty: runs/eval-NAME
+  bool force = false;
+  bool quiet = false;
+  ConfigOptions config;
+};
+
+// The default folder is shared by every eval of a controller, so a second
+// run would silently replace the first one's results; an explicit --out is
+// the user's choice and is always written.
+std::string EvalOutputFolder(const EvalOptions& o, const Controller& c) {
+  if (!o.out.empty()) return o.out;
+  const std::string dir = "runs/eval-" + c.name();
+  if (!o.force && FileExists(dir + "/results.json"))
+    throw Error(dir + " already holds results; pass --out DIR for a new folder or --force to overwrite it");
+  return dir;
+}
+
+int RunEval(const EvalOptions& o) {
+  if (o.controller.empty() && o.policy_file.empty()) throw UsageError("eval: give one of --controller or --policy");
+  Config cfg = o.config.Resolve();
+  ApplyTrackOptions(o.tracks, cfg.eval);
+  std::unique_ptr<Controller> controller = MakeControllerOrPolicy(o.controller, o.policy_file, cfg);
+  const std::string out = EvalOutputFolder(o, *controller);
+  const std::optional<Path> user_path = LoadTrackPath(o.tracks);
   PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
-  EvalResult result = args.Has("path")
-                          ? EvaluateOnPath(*controller, env, LoadPathCsv(args.Get("path")), true)
-                          : EvaluateOnSeeds(*controller, env, cfg.eval, true);
-  const std::string out = args.Get("out", "runs/eval-" + controller->name());
+  const EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, user_path);
   WriteEvalResults(result, out);
   SaveConfig(cfg, out);
-  if (!args.Has("quiet")) std::fputs(ResultsMarkdown(result).c_str(), stdout);
+  if (!o.quiet) std::fputs(ResultsMarkdown(result).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/results.{json,md,csv}, %zu track logs, config.toml\n", out.c_str(),
                result.tracks.size());
   return 0;
 }
 
-int PathCmd(int argc, char** argv) {
-  if (argc < 3 || std::string(argv[2]) != "generate") {
-    if (argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h")) {
-      std::puts("usage: pathfollow path generate --seed N --out FILE.csv [--config FILE] [--set K=V]...");
-      return 0;
-    }
-    throw Error("path: expected 'pathfollow path generate --seed N --out FILE.csv'");
-  }
-  Args args("pathfollow path generate --seed N --out FILE.csv [--config FILE] [--set K=V]...",
-            {{"seed", "N", "path seed (test tracks are 1000000000000 + k)"},
-             {"out", "FILE.csv", "output CSV (x,y,v_ref)"},
-             kConfigOpt,
-             kSetOpt});
-  if (ParseOrHelp(args, argc, argv, 3)) return 0;
-  if (!args.Has("seed")) throw Error("path generate: --seed is required");
-  if (!args.Has("out")) throw Error("path generate: --out is required");
-  const Config cfg = ConfigFromArgs(args);
-  const Path p = GeneratePath(args.GetU64("seed", 0), cfg.path, cfg.vehicle);
-  SavePathCsv(p, args.Get("out"));
-  std::fprintf(stderr, "pathfollow: wrote %s (%zu waypoints, %.1f m)\n", args.Get("out").c_str(), p.size(), p.length());
+Command AddEvalCommand(CLI::App& root) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* app = root.add_subcommand("eval", "evaluate a controller or a policy on the test tracks or a path file");
+  CLI::Option* controller =
+      app->add_option("--controller", o->controller, "classical controller: pure_pursuit, stanley, mpc")
+          ->type_name("NAME");
+  app->add_option("--policy", o->policy_file, "a trained policy file (.safetensors), instead of --controller")
+      ->type_name("FILE")
+      ->excludes(controller);
+  AddTrackOptions(*app, o->tracks);
+  CLI::Option* out = app->add_option("--out", o->out,
+                                     "output folder, overwritten if it exists (default: runs/eval-NAME, "
+                                     "which is only overwritten with --force)")
+                         ->type_name("DIR");
+  app->add_flag("--force", o->force, "without --out: overwrite the results already in runs/eval-NAME")->excludes(out);
+  app->add_flag("--quiet", o->quiet, "do not print the table");
+  AddConfigOptions(*app, o->config);
+  return {app, [o] { return RunEval(*o); }};
+}
+
+// ---- path generate ----
+
+struct PathGenerateOptions {
+  std::uint64_t seed = 0;
+  std::string out;
+  ConfigOptions config;
+};
+
+int RunPathGenerate(const PathGenerateOptions& o) {
+  const Config cfg = o.config.Resolve();
+  const Path p = GeneratePath(o.seed, cfg.path, cfg.vehicle);
+  SavePathCsv(p, o.out);
+  std::fprintf(stderr, "pathfollow: wrote %s (%zu waypoints, %.1f m)\n", o.out.c_str(), p.size(), p.length());
   return 0;
 }
 
-int Report(int argc, char** argv) {
-  Args args("pathfollow report RUN [--track K]  (writes RUN/report.html and RUN/figures/*.svg)",
-            {{"track", "K", "test track shown as the paper's Figure 4 (default 6)"}});
-  if (ParseOrHelp(args, argc, argv, 2)) return 0;
-  if (args.positional().size() != 1) throw Error("report: expected one run folder, e.g. pathfollow report runs/default");
-  ReportOptions o;
-  o.run_dir = args.positional()[0];
-  o.figure_track = static_cast<int>(args.GetInt("track", 6, 1, 10000));
-  std::fprintf(stderr, "pathfollow: wrote %s\n", WriteReport(o).c_str());
+Command AddPathGenerateCommand(CLI::App& root) {
+  auto o = std::make_shared<PathGenerateOptions>();
+  CLI::App* path = root.add_subcommand("path", "reference paths: pathfollow path generate --seed N --out FILE.csv");
+  path->require_subcommand(1);
+  CLI::App* app = path->add_subcommand("generate", "generate a reference path from a seed and save it as CSV");
+  app->add_option("--seed", o->seed, "path seed (test tracks are 1000000000000 + k)")
+      ->type_name("N")
+      ->check(kUnsigned64)
+      ->required();
+  app->add_option("--out", o->out, "output CSV (x,y,v_ref)")->type_name("FILE.csv")->required();
+  AddConfigOptions(*app, o->config);
+  return {app, [o] { return RunPathGenerate(*o); }};
+}
+
+// ---- report ----
+
+struct ReportCommandOptions {
+  std::string run_dir;
+  int figure_track = 6;
+};
+
+int RunReport(const ReportCommandOptions& o) {
+  ReportOptions r;
+  r.run_dir = o.run_dir;
+  r.figure_track = o.figure_track;
+  std::fprintf(stderr, "pathfollow: wrote %s\n", WriteReport(r).c_str());
   return 0;
 }
 
-int Summarize(int argc, char** argv) {
-  Args args("pathfollow summarize RUN [RUN...] [--eval NAME] [--out FILE.md]  (one table over runs: mean and spread)",
-            {{"eval", "NAME", "the evaluation folder inside each run (default: eval, the selected policy)"},
-             {"out", "FILE.md", "also write the table there (and FILE.json beside it)"}});
-  if (ParseOrHelp(args, argc, argv, 2)) return 0;
-  if (args.positional().empty()) throw Error("summarize: expected run folders, e.g. pathfollow summarize runs/s0 runs/s1");
+Command AddReportCommand(CLI::App& root) {
+  auto o = std::make_shared<ReportCommandOptions>();
+  CLI::App* app =
+      root.add_subcommand("report", "write RUN/report.html (Table I vs the paper, figures/*.svg, config) for a run");
+  app->add_option("run", o->run_dir, "the run folder, e.g. runs/default")->type_name("RUN")->required();
+  app->add_option("--track", o->figure_track, "test track shown as the paper's Figure 4 (default 6)")
+      ->type_name("K")
+      ->check(CLI::Range(1, 10000).description(""));
+  return {app, [o] { return RunReport(*o); }};
+}
+
+// ---- summarize ----
+
+struct SummarizeOptions {
+  std::vector<std::string> run_dirs;
+  std::string eval_dir = "eval";
+  std::string out;
+};
+
+int RunSummarize(const SummarizeOptions& o) {
+  if (o.eval_dir.empty() || o.eval_dir.find("..") != std::string::npos)
+    throw UsageError("summarize: --eval " + o.eval_dir + ": expected a folder name inside the run, e.g. eval_last");
   std::vector<RunSummary> runs;
-  const std::string eval_dir = args.Has("eval") ? args.Get("eval") : "eval";
-  if (eval_dir.empty() || eval_dir.find("..") != std::string::npos)
-    throw Error("summarize: --eval " + eval_dir + ": expected a folder name inside the run, e.g. eval_last");
-  for (const std::string& dir : args.positional()) runs.push_back(SummarizeRun(dir, TableOneBar{}, eval_dir));
+  for (const std::string& dir : o.run_dirs) runs.push_back(SummarizeRun(dir, TableOneBar{}, o.eval_dir));
   const std::string md = SummaryMarkdown(runs);
   std::fputs(md.c_str(), stdout);
-  if (args.Has("out")) {
-    const std::string out = args.Get("out");
-    const std::size_t dot = out.rfind('.');
-    const std::size_t slash = out.rfind('/');
-    const std::string stem = (dot != std::string::npos && (slash == std::string::npos || dot > slash)) ? out.substr(0, dot) : out;
-    if (slash != std::string::npos) MakeDirs(out.substr(0, slash));
-    WriteFileAtomic(out, md);
+  if (!o.out.empty()) {
+    const std::size_t dot = o.out.rfind('.');
+    const std::size_t slash = o.out.rfind('/');
+    const bool has_extension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+    const std::string stem = has_extension ? o.out.substr(0, dot) : o.out;
+    if (slash != std::string::npos) MakeDirs(o.out.substr(0, slash));
+    WriteFileAtomic(o.out, md);
     WriteFileAtomic(stem + ".json", SummaryJson(runs));
   }
   return 0;
 }
 
-int ConfigCmd(int argc, char** argv) {
-  Args args("pathfollow config [--config FILE] [--set K=V]...  (prints the resolved config as TOML)",
-            {kConfigOpt, kSetOpt});
-  if (ParseOrHelp(args, argc, argv, 2)) return 0;
-  std::fputs(ConfigToToml(ConfigFromArgs(args)).c_str(), stdout);
+Command AddSummarizeCommand(CLI::App& root) {
+  auto o = std::make_shared<SummarizeOptions>();
+  CLI::App* app = root.add_subcommand("summarize", "one table over several runs (seeds, ablations): mean and spread");
+  app->add_option("runs", o->run_dirs, "run folders, e.g. runs/s0 runs/s1")->type_name("RUN")->required();
+  app->add_option("--eval", o->eval_dir, "the evaluation folder inside each run (default: eval, the selected policy)")
+      ->type_name("NAME");
+  app->add_option("--out", o->out, "also write the table there (and FILE.json beside it)")->type_name("FILE.md");
+  return {app, [o] { return RunSummarize(*o); }};
+}
+
+// ---- config ----
+
+int RunConfig(const ConfigOptions& o) {
+  std::fputs(ConfigToToml(o.Resolve()).c_str(), stdout);
   return 0;
+}
+
+Command AddConfigCommand(CLI::App& root) {
+  auto o = std::make_shared<ConfigOptions>();
+  CLI::App* app = root.add_subcommand("config", "print the default (or resolved) configuration as TOML");
+  AddConfigOptions(*app, *o);
+  return {app, [o] { return RunConfig(*o); }};
 }
 
 }  // namespace pf::cli

@@ -1,26 +1,42 @@
-// The CLI subcommands; each parses its own options (argv[2..]) and returns
-// the process exit status. Errors are thrown as pf::Error.
+// The CLI subcommands. Each Add*Command declares one subcommand and its
+// options on the root CLI11 app and returns how to run it once the command
+// line has been parsed; the run step returns the process exit status and
+// reports failures of the core by throwing pf::Error.
 #pragma once
 
-namespace pf::cli {
-
-int Eval(int argc, char** argv);
-int Compare(int argc, char** argv);
-int Train(int argc, char** argv);
-int Report(int argc, char** argv);
-int Summarize(int argc, char** argv);
-int PathCmd(int argc, char** argv);
-int ConfigCmd(int argc, char** argv);
-
-}  // namespace pf::cli
-
+#include <functional>
 #include <memory>
 #include <string>
 
+#include "common/error.h"
 #include "config/config.h"
 #include "control/controller.h"
 
+namespace CLI {
+class App;
+}
+
 namespace pf::cli {
+
+// A wrong combination of options that CLI11 cannot express (found after
+// parsing); main exits with 2 for it, like for CLI11's own parse errors.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+struct Command {
+  CLI::App* app;            // owned by the root app
+  std::function<int()> run;  // valid after a successful parse of `app`
+};
+
+Command AddEvalCommand(CLI::App& root);
+Command AddCompareCommand(CLI::App& root);
+Command AddTrainCommand(CLI::App& root);
+Command AddReportCommand(CLI::App& root);
+Command AddSummarizeCommand(CLI::App& root);
+Command AddPathGenerateCommand(CLI::App& root);  // `path generate`; `path` alone is a usage error
+Command AddConfigCommand(CLI::App& root);
 
 // A classical controller by name, or (if policy_file is given) the learned policy.
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,

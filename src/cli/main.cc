@@ -1,55 +1,207 @@
 // pathfollow: the command-line front end. Every subcommand is a thin layer
-// over the core library; any error prints one line "pathfollow: ..." and
-// exits with status 1 (2 for usage errors).
+// over the core library. A usage error (unknown option or command, missing
+// or malformed value) prints one line "pathfollow: ..." and exits with 2; an
+// error of the core (pf::Error) prints one line and exits with 1.
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "cli/args.h"
+#include <CLI/CLI.hpp>
+
 #include "cli/commands.h"
 #include "common/error.h"
 
 namespace {
 
-const char* kTopHelp =
-    "pathfollow: DDPG path following and classical controllers on a kinematic bicycle\n"
-    "\n"
-    "usage: pathfollow COMMAND [options]   (pathfollow COMMAND --help for its options)\n"
-    "\n"
-    "commands:\n"
-    "  eval           evaluate a controller or a policy on the test tracks or a path file\n"
-    "  compare        evaluate several controllers on the same tracks, one table\n"
-    "  train          train a DDPG agent (resumable; Ctrl-C saves a checkpoint)\n"
-    "  report         write report.html (Table I vs the paper, figures, config) for a run\n"
-    "  summarize      one table over several runs (seeds, ablations): mean and spread\n"
-    "  path generate  generate a reference path from a seed and save it as CSV\n"
-    "  config         print the default (or resolved) configuration as TOML\n";
+constexpr int kUsageErrorExit = 2;
+
+// CLI11's help lists every exclusion beside the option ("Excludes: --path"),
+// which crowds the columns; the help texts say it in words instead.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::string out;
+    if (opt->get_type_size() != 0 && !opt->get_type_name().empty()) out += " " + get_label(opt->get_type_name());
+    if (opt->get_required()) out += " " + get_label("REQUIRED");
+    return out;
+  }
+};
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean X?)" for a small typo or an abbreviation, else "". CLI11
+// 2.1 makes no suggestions of its own.
+std::string Suggestion(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = 3;  // more than two edits is no longer a typo
+  for (const std::string& c : candidates) {
+    const std::size_t d = c.rfind(word, 0) == 0 ? 1 : EditDistance(word, c);
+    if (d < best_distance) best = c, best_distance = d;
+  }
+  return best.empty() ? "" : " (did you mean " + best + "?)";
+}
+
+std::vector<std::string> SubcommandNames(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    names.push_back(sub->get_name());
+  return names;
+}
+
+std::vector<std::string> LongOptionNames(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::Option* opt : app.get_options())
+    for (const std::string& n : opt->get_lnames()) names.push_back("--" + n);
+  return names;
+}
+
+std::string Join(const std::vector<std::string>& words, const std::string& sep) {
+  std::string out;
+  for (const std::string& w : words) out += (out.empty() ? "" : sep) + w;
+  return out;
+}
+
+// The root and each subcommand given on the command line, outermost first.
+std::vector<const CLI::App*> GivenCommandChain(const CLI::App& root) {
+  std::vector<const CLI::App*> chain{&root};
+  while (!chain.back()->get_subcommands().empty()) chain.push_back(chain.back()->get_subcommands().front());
+  return chain;
+}
+
+std::string CommandPath(const std::vector<const CLI::App*>& chain, std::size_t depth) {
+  std::vector<std::string> names;
+  for (std::size_t i = 1; i <= depth; ++i) names.push_back(chain[i]->get_name());
+  return Join(names, " ");
+}
+
+// What went wrong, in one line. Arguments nobody recognised come first: a
+// mistyped option often also makes a required option look missing, and the
+// typo is the one to report.
+std::string UsageProblem(const CLI::App& root, const CLI::ParseError* error, std::string* command) {
+  const std::vector<const CLI::App*> chain = GivenCommandChain(root);
+  for (std::size_t depth = 0; depth < chain.size(); ++depth) {
+    const CLI::App& app = *chain[depth];
+    const std::vector<std::string> extras = app.remaining();
+    if (extras.empty()) continue;
+    *command = CommandPath(chain, depth);
+    const std::string& word = extras.front();
+    if (word.rfind("-", 0) == 0) {
+      const std::string name = word.substr(0, word.find('='));
+      return "unknown option " + name + Suggestion(name, LongOptionNames(app));
+    }
+    if (!SubcommandNames(app).empty()) {
+      const bool is_root = depth == 0;
+      return std::string(is_root ? "unknown command '" : "unknown subcommand '") + word + "'" +
+             Suggestion(word, SubcommandNames(app));
+    }
+    return "unexpected argument '" + word + "'";
+  }
+  const CLI::App& deepest = *chain.back();
+  *command = CommandPath(chain, chain.size() - 1);
+  if (deepest.get_require_subcommand_min() > 0 && deepest.get_subcommands().empty())
+    return std::string(chain.size() == 1 ? "a command is required: " : "a subcommand is required: ") +
+           Join(SubcommandNames(deepest), ", ");
+  std::string message = error ? error->what() : "invalid command line";
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  return message;
+}
+
+int ReportUsageError(const CLI::App& root, const CLI::ParseError* error) {
+  std::string command;
+  const std::string problem = UsageProblem(root, error, &command);
+  const std::string where = command.empty() ? "" : command + ": ";
+  const std::string help = command.empty() ? "pathfollow --help" : "pathfollow " + command + " --help";
+  std::fprintf(stderr, "pathfollow: %s%s (see %s)\n", where.c_str(), problem.c_str(), help.c_str());
+  return kUsageErrorExit;
+}
+
+bool HasUnrecognisedArguments(const CLI::App& root) {
+  for (const CLI::App* app : GivenCommandChain(root))
+    if (!app->remaining().empty()) return true;
+  return false;
+}
+
+// Unrecognised arguments are collected instead of thrown, so the error can
+// name them and suggest a correction (see UsageProblem).
+void CollectUnrecognisedArguments(CLI::App& app) {
+  app.allow_extras();
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    CollectUnrecognisedArguments(*sub);
+}
+
+int ParseAndRun(int argc, char** argv) {
+  CLI::App root("pathfollow: DDPG path following and classical controllers on a kinematic bicycle", "pathfollow");
+  auto formatter = std::make_shared<HelpFormatter>();
+  formatter->label("Usage", "usage");
+  root.formatter(formatter);  // subcommands added below inherit it
+  root.set_version_flag("--version", "pathfollow " PATHFOLLOW_VERSION, "print the version and exit");
+  root.require_subcommand(1);
+  const std::vector<pf::cli::Command> commands = {
+      pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
+      pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
+      pf::cli::AddConfigCommand(root)};
+  CollectUnrecognisedArguments(root);
+  root.footer("pathfollow COMMAND --help prints the options of a command.");  // after the commands: not inherited
+
+  if (argc == 2 && std::strcmp(argv[1], "help") == 0) {
+    std::cout << root.help();
+    return 0;
+  }
+  try {
+    root.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return root.exit(e, std::cout, std::cerr);  // --help, --version
+    return ReportUsageError(root, &e);
+  }
+  if (HasUnrecognisedArguments(root)) return ReportUsageError(root, nullptr);
+  for (const pf::cli::Command& c : commands)
+    if (c.app->parsed()) return c.run();
+  return ReportUsageError(root, nullptr);  // unreachable: a command is required
+}
+
+// Output that never reached its file (a full disk, a closed pipe) must not
+// look like success to a script redirecting stdout.
+int CheckStdoutWritten(int status) {
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!failed) return status;
+  std::fprintf(stderr, "pathfollow: cannot write to standard output: %s\n", std::strerror(errno));
+  return status == 0 ? 1 : status;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
-      std::string(argv[1]) == "help") {
-    std::fputs(kTopHelp, argc < 2 ? stderr : stdout);
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string cmd = argv[1];
+  int status;
   try {
-    if (cmd == "eval") return pf::cli::Eval(argc, argv);
-    if (cmd == "compare") return pf::cli::Compare(argc, argv);
-    if (cmd == "train") return pf::cli::Train(argc, argv);
-    if (cmd == "report") return pf::cli::Report(argc, argv);
-    if (cmd == "summarize") return pf::cli::Summarize(argc, argv);
-    if (cmd == "path") return pf::cli::PathCmd(argc, argv);
-    if (cmd == "config") return pf::cli::ConfigCmd(argc, argv);
-    std::fprintf(stderr, "pathfollow: unknown command '%s' (see pathfollow --help)\n", cmd.c_str());
-    return 2;
+    status = ParseAndRun(argc, argv);
+  } catch (const pf::cli::UsageError& e) {
+    std::fprintf(stderr, "pathfollow: %s\n", e.what());
+    status = kUsageErrorExit;
   } catch (const pf::Error& e) {
     std::fprintf(stderr, "pathfollow: %s\n", e.what());
-    return 1;
+    status = 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pathfollow: internal error: %s\n", e.what());
-    return 1;
+    status = 1;
   }
+  return CheckStdoutWritten(status);
 }

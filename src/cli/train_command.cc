@@ -1,12 +1,15 @@
 // `pathfollow train`: runs or resumes a DDPG training run, then evaluates the
 // final policy on the test tracks (RUN/eval/).
+#include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <memory>
+#include <optional>
 
 #include "agent/policy.h"
 #include "agent/trainer.h"
-#include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/options.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "eval/results_io.h"
@@ -19,40 +22,33 @@ std::atomic<bool> g_interrupt{false};
 
 extern "C" void OnInterrupt(int) { g_interrupt.store(true); }
 
-}  // namespace
+struct TrainCommandOptions {
+  std::string out;
+  std::string resume;
+  std::optional<int> stop_after;
+  bool no_eval = false;
+  bool quiet = false;
+  ConfigOptions config;
+};
 
-int Train(int argc, char** argv) {
-  Args args("pathfollow train (--out RUN | --resume RUN) [--config FILE] [--set K=V]... [--no-eval]",
-            {{"out", "RUN", "new run folder: config.toml, progress.csv, checkpoint.bin, policy.safetensors"},
-             {"resume", "RUN", "continue a stopped run from its checkpoint (its config is reused)"},
-             {"stop-after", "N", "stop with a checkpoint after N episodes of this process (for tests)"},
-             {"no-eval", "", "skip the evaluation on the test tracks at the end"},
-             {"quiet", "", "no live progress line"},
-             {"config", "FILE", "TOML config file (see `pathfollow config`)"},
-             {"set", "SECTION.KEY=VALUE", "override one setting, e.g. train.epochs=2", true}});
-  args.Parse(argc, argv, 2);
-  if (args.help()) {
-    std::fputs(args.HelpText().c_str(), stdout);
-    return 0;
-  }
-  if (!args.positional().empty()) throw Error("train: unexpected argument '" + args.positional()[0] + "'");
-  if (args.Has("out") == args.Has("resume")) throw Error("train: give exactly one of --out RUN or --resume RUN");
+int RunTrain(const TrainCommandOptions& o) {
+  if (o.out.empty() && o.resume.empty()) throw UsageError("train: give one of --out RUN or --resume RUN");
   TrainOptions opts;
   Config cfg;
-  if (args.Has("resume")) {
-    if (args.Has("config") || args.Has("set"))
-      throw Error("train --resume: the run's own config.toml is used; --config and --set are not allowed");
-    opts.run_dir = args.Get("resume");
+  if (!o.resume.empty()) {
+    if (!o.config.file.empty() || !o.config.sets.empty())
+      throw UsageError("train --resume: the run's own config.toml is used; --config and --set are not allowed");
+    opts.run_dir = o.resume;
     opts.resume = true;
     if (!FileExists(opts.run_dir + "/checkpoint.bin"))
       throw Error(opts.run_dir + ": no checkpoint.bin to resume from");
     cfg = LoadRunConfig(opts.run_dir);
   } else {
-    opts.run_dir = args.Get("out");
-    cfg = ResolveConfig(args.Get("config"), args.GetAll("set"));
+    opts.run_dir = o.out;
+    cfg = o.config.Resolve();
   }
-  opts.stop_after_episodes = static_cast<int>(args.GetInt("stop-after", -1, 1, 100000000));
-  opts.progress_line = !args.Has("quiet");
+  opts.stop_after_episodes = o.stop_after.value_or(-1);
+  opts.progress_line = !o.quiet;
   opts.interrupt = &g_interrupt;
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
@@ -68,7 +64,7 @@ int Train(int argc, char** argv) {
     return g_interrupt.load() ? 130 : 0;
   }
   std::fprintf(stderr, "pathfollow: wrote %s (%s)\n", s.policy_file.c_str(), s.selection.c_str());
-  if (!args.Has("no-eval")) {
+  if (!o.no_eval) {
     PolicyController policy(s.policy_file);
     PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
     const EvalResult r = EvaluateOnSeeds(policy, env, cfg.eval, true);
@@ -77,6 +73,25 @@ int Train(int argc, char** argv) {
     std::fputs(ResultsMarkdown(r).c_str(), stdout);
   }
   return 0;
+}
+
+}  // namespace
+
+Command AddTrainCommand(CLI::App& root) {
+  auto o = std::make_shared<TrainCommandOptions>();
+  CLI::App* app = root.add_subcommand("train", "train a DDPG agent (resumable; Ctrl-C saves a checkpoint)");
+  CLI::Option* out =
+      app->add_option("--out", o->out, "new run folder: config.toml, progress.csv, checkpoint.bin, policy.safetensors")
+          ->type_name("RUN");
+  app->add_option("--resume", o->resume, "continue a stopped run from its checkpoint (its config is reused), instead of --out")
+      ->type_name("RUN")
+      ->excludes(out);
+  AddCountOption(*app, "--stop-after", o->stop_after, 100000000,
+                 "stop with a checkpoint after N episodes of this process (for tests)");
+  app->add_flag("--no-eval", o->no_eval, "skip the evaluation on the test tracks at the end");
+  app->add_flag("--quiet", o->quiet, "no live progress line");
+  AddConfigOptions(*app, o->config, "train.epochs=2");
+  return {app, [o] { return RunTrain(*o); }};
 }
 
 }  // namespace pf::cli

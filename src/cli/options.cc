@@ -1,0 +1,72 @@
+#include "cli/options.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <limits>
+
+#include "cli/commands.h"
+#include "common/error.h"
+
+namespace pf::cli {
+
+const CLI::Validator kUnsigned64(
+    [](std::string& s) -> std::string {
+      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
+        return "'" + s + "' is not a non-negative decimal integer";
+      errno = 0;
+      std::strtoull(s.c_str(), nullptr, 10);
+      if (errno == ERANGE) return s + " is larger than 2^64 - 1";
+      return {};
+    },
+    "", "UINT64");
+
+void AddConfigOptions(CLI::App& app, ConfigOptions& o, const std::string& set_example) {
+  app.add_option("--config", o.file, "TOML config file (see `pathfollow config`)")->type_name("FILE");
+  // One value per --set, so a following positional argument is not swallowed.
+  app.add_option("--set", o.sets, "override one setting, e.g. " + set_example + " (repeatable)")
+      ->type_name("SECTION.KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
+CLI::Option* AddCountOption(CLI::App& app, const std::string& name, std::optional<int>& value, int hi,
+                            const std::string& what) {
+  return app.add_option_function<int>(name, [&value](const int& v) { value = v; }, what)
+      ->type_name("N")
+      ->check(CLI::Range(1, hi).description(""));
+}
+
+void AddTrackOptions(CLI::App& app, TrackOptions& o) {
+  CLI::Option* tracks = AddCountOption(app, "--tracks", o.tracks, 10000,
+                                       "number of test tracks, 1..10000 (default: eval.tracks = 10)");
+  CLI::Option* first_seed =
+      app.add_option_function<std::uint64_t>(
+             "--first-seed", [&o](const std::uint64_t& v) { o.first_seed = v; },
+             "seed of the first test track, >= 1e12 (default: eval.first_seed = 1e12)")
+          ->type_name("S")
+          ->check(kUnsigned64);
+  app.add_option("--path", o.path_csv, "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
+      ->type_name("FILE.csv")
+      ->excludes(tracks)
+      ->excludes(first_seed);
+}
+
+void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval) {
+  if (o.tracks) eval.tracks = *o.tracks;
+  if (o.first_seed) eval.first_seed = *o.first_seed;
+  if (const std::string err = eval.Validate(); !err.empty()) throw Error(err);
+  // Seeds are first_seed + k; the last one must not wrap around to a training seed.
+  const std::uint64_t room = std::numeric_limits<std::uint64_t>::max() - eval.first_seed;
+  if (static_cast<std::uint64_t>(eval.tracks - 1) > room) {
+    const std::string msg = "first seed " + std::to_string(eval.first_seed) + " + " + std::to_string(eval.tracks) +
+                            " tracks passes 2^64 - 1; at most " + std::to_string(room + 1) + " tracks fit";
+    if (o.first_seed) throw UsageError("--first-seed: " + msg);
+    throw Error("eval.first_seed: " + msg);
+  }
+}
+
+std::optional<Path> LoadTrackPath(const TrackOptions& o) {
+  if (o.path_csv.empty()) return std::nullopt;
+  return LoadPathCsv(o.path_csv);
+}
+
+}  // namespace pf::cli
