@@ -79,7 +79,7 @@ if(PATHFOLLOW_BUILD_TESTS)
   add_executable(pathfollow_tests ${PF_TEST_SOURCES})
   target_link_libraries(pathfollow_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(pathfollow_tests PRIVATE
-      PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>")
+      PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>" PATHFOLLOW_VERSION="${PROJECT_VERSION}")
   add_dependencies(pathfollow_tests pathfollow)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60

@@ -18,8 +18,8 @@ struct CliRun {
   std::string out;  // stdout + stderr
 };
 
-CliRun Cli(const std::string& args) {
-  const std::string cmd = std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1";
+// Runs a shell command line; returns its exit status and what it wrote to the pipe.
+CliRun Shell(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -27,6 +27,13 @@ CliRun Cli(const std::string& args) {
   const int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+CliRun Cli(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1"); }
+
+// The CLI run from `dir`, for its defaults relative to the working folder.
+CliRun CliIn(const std::string& dir, const std::string& args) { return Shell("cd " + dir + " && " + PATHFOLLOW_CLI + " " + args + " 2>&1"); }
+
+bool IsOneLine(const std::string& out) { return !out.empty() && out.find('\n') == out.size() - 1; }
 
 std::string Slurp(const std::string& f) {
   std::ifstream in(f, std::ios::binary);
@@ -39,11 +46,86 @@ std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/cli_"
 
 TEST(Cli, HelpForEverySubcommand) {
   EXPECT_EQ(Cli("--help").status, 0);
-  for (const char* sub : {"eval", "compare", "path generate", "config"}) {
+  for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "config"}) {
     const CliRun r = Cli(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << sub;
   }
+}
+
+TEST(Cli, VersionIsTheProjectVersion) {
+  const CliRun r = Cli("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, std::string("pathfollow ") + PATHFOLLOW_VERSION + "\n");
+}
+
+TEST(Cli, PathWithoutSubcommandIsAUsageError) {
+  const CliRun r = Cli("path");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(IsOneLine(r.out)) << r.out;
+  EXPECT_NE(r.out.find("subcommand is required"), std::string::npos) << r.out;
+}
+
+TEST(Cli, UsageErrorsExitTwoWithOneLine) {
+  for (const char* bad : {"", "frobnicate", "eval --controller pure_pursuit --bogus", "eval --controller pure_pursuit --tracks",
+                          "eval --controller pure_pursuit --tracks zero", "eval --controller pure_pursuit --tracks 0",
+                          "eval --controller pure_pursuit --first-seed -1",
+                          "eval --controller pure_pursuit --first-seed 18446744073709551616",
+                          "eval --controller pure_pursuit --first-seed 5",
+                          "eval --controller pure_pursuit --first-seed 18446744073709551615 --tracks 2",
+                          "compare --first-seed 18446744073709551610 --tracks 7",
+                          "eval --controller pure_pursuit --policy p.safetensors", "eval --tracks 1",
+                          "eval --controller pure_pursuit --path p.csv --tracks 2", "path generate --seed 1",
+                          "report", "train --resume r --set ddpg.gamma=0.9"}) {
+    const CliRun r = Cli(bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << bad << ": " << r.out;
+    EXPECT_EQ(r.out.rfind("pathfollow: ", 0), 0u) << bad << ": " << r.out;
+  }
+  EXPECT_NE(Cli("eval --controller pure_pursuit --bogus").out.find("unknown option --bogus"), std::string::npos);
+  EXPECT_NE(Cli("evl").out.find("did you mean eval?"), std::string::npos);
+  EXPECT_NE(Cli("eval --contoller pure_pursuit").out.find("did you mean --controller?"), std::string::npos);
+}
+
+TEST(Cli, CoreErrorsExitOne) {
+  for (const char* bad : {"eval --controller nope --tracks 1", "eval --controller pure_pursuit --path /no/such.csv",
+                          "eval --controller pure_pursuit --set eval.first_seed=5", "config --set vehicle.dt=-1"}) {
+    const CliRun r = Cli(bad);
+    EXPECT_EQ(r.status, 1) << bad << ": " << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << bad << ": " << r.out;
+  }
+}
+
+TEST(Cli, FailedWriteToStdoutIsAnError) {
+  if (!std::ifstream("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  for (const char* args : {"config", "--help", "eval --help"}) {
+    // stderr into the pipe, stdout into the full device.
+    const CliRun r = Shell(std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1 >/dev/full");
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_TRUE(IsOneLine(r.out)) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("cannot write to standard output"), std::string::npos) << args << ": " << r.out;
+  }
+}
+
+TEST(Cli, EvalKeepsResultsInItsDefaultFolderUnlessForced) {
+  const std::string dir = Tmp("eval_default");
+  std::remove((dir + "/runs/eval-pure_pursuit/results.json").c_str());
+  ASSERT_EQ(Shell("mkdir -p " + dir).status, 0);
+  const std::string eval = "eval --controller pure_pursuit --tracks 1 --quiet";
+  ASSERT_EQ(CliIn(dir, eval).status, 0);
+  const std::string results = dir + "/runs/eval-pure_pursuit/results.json";
+  const std::string first = Slurp(results);
+  ASSERT_FALSE(first.empty());
+  const CliRun again = CliIn(dir, eval + " --first-seed 1000000000001");
+  EXPECT_EQ(again.status, 1) << again.out;
+  EXPECT_TRUE(IsOneLine(again.out)) << again.out;
+  EXPECT_NE(again.out.find("--force"), std::string::npos) << again.out;
+  EXPECT_EQ(Slurp(results), first);
+  ASSERT_EQ(CliIn(dir, eval + " --first-seed 1000000000001 --force").status, 0);
+  EXPECT_NE(Slurp(results), first);
+  // An explicit --out is the user's choice and is overwritten.
+  ASSERT_EQ(CliIn(dir, eval + " --out runs/eval-pure_pursuit").status, 0);
+  EXPECT_EQ(Slurp(results), first);
 }
 
 TEST(Cli, ErrorsAreOneLineAndNonZero) {
@@ -90,6 +172,26 @@ TEST(Cli, PathGenerateThenEvalOnThatPath) {
   const CliRun t = Cli("eval --controller pure_pursuit --tracks 1 --quiet --out " + out + "_seed");
   ASSERT_EQ(t.status, 0);
   EXPECT_EQ(Slurp(out + "/track_01.csv"), Slurp(out + "_seed/track_01.csv"));
+}
+
+TEST(Cli, CompareOnAUserPath) {
+  const std::string csv = Tmp("cmp.csv"), out = Tmp("compare_path"), eval = Tmp("compare_path_eval");
+  ASSERT_EQ(Cli("path generate --seed 1000000000002 --out " + csv).status, 0);
+  const CliRun r = Cli("compare --controllers pure_pursuit,stanley --path " + csv + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("| pure_pursuit |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| stanley |"), std::string::npos) << r.out;
+  ASSERT_EQ(Cli("eval --controller stanley --path " + csv + " --quiet --out " + eval).status, 0);
+  EXPECT_FALSE(Slurp(out + "/stanley/track_01.csv").empty());
+  EXPECT_EQ(Slurp(out + "/stanley/track_01.csv"), Slurp(eval + "/track_01.csv"));
+}
+
+TEST(Cli, CompareFromAFirstSeed) {
+  const std::string out = Tmp("compare_seed");
+  ASSERT_EQ(Cli("compare --controllers stanley --first-seed 1000000000004 --tracks 1 --out " + out).status, 0);
+  const auto j = nlohmann::json::parse(Slurp(out + "/stanley/results.json"));
+  ASSERT_EQ(j["tracks"].size(), 1u);
+  EXPECT_EQ(j["tracks"][0]["seed"], 1000000000004ULL);
 }
 
 TEST(Cli, MalformedPathFileNamesTheLine) {

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "eval/evaluate.h"
 
 namespace pf::cli {
 
@@ -19,6 +20,19 @@ const CLI::Validator kUnsigned64(
       return {};
     },
     "", "UINT64");
+
+namespace {
+
+// Seeds below kTestSeedBase are training seeds; evaluating on them would
+// report numbers on tracks the agent has seen.
+const CLI::Validator kTestSeed(
+    [](std::string& s) -> std::string {
+      if (std::strtoull(s.c_str(), nullptr, 10) >= kTestSeedBase) return {};
+      return s + " is a training seed; test seeds are >= " + std::to_string(kTestSeedBase);
+    },
+    "", "TEST_SEED");
+
+}  // namespace
 
 void AddConfigOptions(CLI::App& app, ConfigOptions& o, const std::string& set_example) {
   app.add_option("--config", o.file, "TOML config file (see `pathfollow config`)")->type_name("FILE");
@@ -43,7 +57,8 @@ void AddTrackOptions(CLI::App& app, TrackOptions& o) {
              "--first-seed", [&o](const std::uint64_t& v) { o.first_seed = v; },
              "seed of the first test track, >= 1e12 (default: eval.first_seed = 1e12)")
           ->type_name("S")
-          ->check(kUnsigned64);
+          ->check(kUnsigned64)
+          ->check(kTestSeed);
   app.add_option("--path", o.path_csv, "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
       ->type_name("FILE.csv")
       ->excludes(tracks)
