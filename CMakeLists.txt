@@ -41,15 +41,20 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)   # CRC-32 of the checkpoints
+find_package(CLI11 2 CONFIG REQUIRED)   # command-line parsing of the pathfollow binary only
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
-# new file in a concern needs no edit here; *_test.cc files are tests.
+# new file in a concern needs no edit here; *_test.cc files are tests. The
+# CLI's own sources (src/cli) build the pathfollow binary only.
 file(GLOB_RECURSE PF_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cc)
 set(PF_LIB_SOURCES ${PF_ALL_SOURCES})
 set(PF_TEST_SOURCES ${PF_ALL_SOURCES})
-list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/main\\.cc$)|(/python/)")
+set(PF_CLI_SOURCES ${PF_ALL_SOURCES})
+list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/)|(/python/)")
 list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
+list(FILTER PF_CLI_SOURCES INCLUDE REGEX "/cli/[^/]*\\.cc$")
+list(FILTER PF_CLI_SOURCES EXCLUDE REGEX "_test\\.cc$")
 
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
 target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
@@ -57,8 +62,11 @@ target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohma
                       PkgConfig::TOMLPP Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-add_executable(pathfollow src/cli/main.cc)
-target_link_libraries(pathfollow PRIVATE pathfollow_core)
+add_executable(pathfollow ${PF_CLI_SOURCES})
+# CLI11 comes from an imported target, so its headers are system headers and
+# their warnings (if any) do not mix with ours.
+target_link_libraries(pathfollow PRIVATE pathfollow_core CLI11::CLI11)
+target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
 
 # Tuning tool of the classical controllers (docs/controllers.md); run it
 # through scripts/tune_controllers.sh.
@@ -83,7 +91,7 @@ if(PATHFOLLOW_BUILD_TESTS)
   add_executable(pathfollow_tests ${PF_TEST_SOURCES})
   target_link_libraries(pathfollow_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(pathfollow_tests PRIVATE
-      PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>")
+      PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>" PATHFOLLOW_VERSION="${PROJECT_VERSION}")
   add_dependencies(pathfollow_tests pathfollow)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60

@@ -1,37 +1,67 @@
 #include "cli/robustness_command.h"
 
 #include <cstdio>
+#include <memory>
 
+#include "cli/options.h"
 #include "common/io.h"
 #include "config/config.h"
 #include "eval/robustness.h"
 
 namespace pf::cli {
 
+namespace {
+
+struct RobustnessOptions {
+  std::vector<std::string> policies;  // driven beside the controllers
+  std::string conditions_file;        // empty: the built-in grid
+  TrackOptions tracks;
+  std::optional<int> threads;
+  std::string out = "runs/robustness";
+  ConfigOptions config;
+};
+
 int RunRobustnessCommand(const RobustnessOptions& o) {
-  Config base = ResolveConfig(o.config_file, o.overrides);
-  base.eval.tracks = o.tracks;
-  base.eval.first_seed = o.first_seed;
+  if (!o.tracks.path_csv.empty()) throw UsageError("robustness: drives test tracks only (no --path)");
+  Config base = o.config.Resolve();
+  ApplyTrackOptions(o.tracks, base.eval);
   const std::vector<Condition> conditions =
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
   const std::vector<Entrant> entrants = DefaultEntrants(o.policies);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
   std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
-               conditions.size(), o.tracks);
+               conditions.size(), base.eval.tracks);
   const RobustnessResult r =
-      RunRobustness(base, conditions, entrants, base.eval, o.threads, [&](const RobustnessRow& row) {
+      RunRobustness(base, conditions, entrants, base.eval, o.threads.value_or(2), [&](const RobustnessRow& row) {
         ++done;
         std::fprintf(stderr, "pathfollow: [%zu/%zu] %-22s %-28s %2d/%zu completed, avg cte %.3f m\n", done, total,
                      row.entrant.c_str(), conditions[row.condition].name.c_str(), CompletedTracks(row.result),
                      row.result.tracks.size(), row.result.average.avg_cte);
       });
   WriteRobustness(r, o.out);
-  MakeDirs(o.out);
   WriteFileAtomic(o.out + "/config.toml", ConfigToToml(base));
   std::fputs(RobustnessMarkdown(r).c_str(), stdout);
-  std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json} and figures/\n", o.out.c_str());
+  std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json}, figures/ and config.toml\n", o.out.c_str());
   return 0;
+}
+
+}  // namespace
+
+Command AddRobustnessCommand(CLI::App& root) {
+  auto o = std::make_shared<RobustnessOptions>();
+  CLI::App* app = root.add_subcommand(
+      "robustness", "every controller and each --policy over a grid of real-world conditions, one table");
+  app->add_option("--policy", o->policies, "also drive this policy (repeatable)")->type_name("FILE");
+  app->add_option("--conditions", o->conditions_file,
+                  "TOML file of [[condition]] tables: name, group, magnitude, set = [\"section.key=value\", ...] "
+                  "(default: the built-in grid, docs/robustness.md)")
+      ->type_name("FILE");
+  AddTrackOptions(*app, o->tracks);
+  AddCountOption(*app, "--threads", o->threads, 64, "worker threads (default 2; the results do not depend on it)");
+  app->add_option("--out", o->out, "output folder (default: runs/robustness)")->type_name("DIR");
+  AddConfigOptions(*app, o->config);
+  return {app, [o] { return RunRobustnessCommand(*o); }};
 }
 
 }  // namespace pf::cli

@@ -1,23 +1,11 @@
-// `pathfollow robustness`: the options and the run, apart from the parser.
+// `pathfollow robustness`: every registered controller and each given policy
+// over a grid of conditions (eval/robustness.h, docs/robustness.md).
 #pragma once
 
-#include <cstdint>
-#include <string>
-#include <vector>
+#include "cli/commands.h"
 
 namespace pf::cli {
 
-struct RobustnessOptions {
-  std::vector<std::string> policies;   // policy files to drive beside the controllers
-  std::string conditions_file;         // empty: the built-in grid
-  int tracks = 10;
-  std::uint64_t first_seed = 1'000'000'000'000ULL;
-  std::string out = "runs/robustness";
-  std::string config_file;
-  std::vector<std::string> overrides;
-  int threads = 2;
-};
-
-int RunRobustnessCommand(const RobustnessOptions& o);
+Command AddRobustnessCommand(CLI::App& root);
 
 }  // namespace pf::cli
