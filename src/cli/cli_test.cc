@@ -31,7 +31,9 @@ CliRun Shell(const std::string& cmd) {
 CliRun Cli(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1"); }
 
 // The CLI run from `dir`, for its defaults relative to the working folder.
-CliRun CliIn(const std::string& dir, const std::string& args) { return Shell("cd " + dir + " && " + PATHFOLLOW_CLI + " " + args + " 2>&1"); }
+CliRun CliIn(const std::string& dir, const std::string& args) {
+  return Shell("cd " + dir + " && " + PATHFOLLOW_CLI + " " + args + " 2>&1");
+}
 
 bool IsOneLine(const std::string& out) { return !out.empty() && out.find('\n') == out.size() - 1; }
 
@@ -67,7 +69,8 @@ TEST(Cli, PathWithoutSubcommandIsAUsageError) {
 }
 
 TEST(Cli, UsageErrorsExitTwoWithOneLine) {
-  for (const char* bad : {"", "frobnicate", "eval --controller pure_pursuit --bogus", "eval --controller pure_pursuit --tracks",
+  for (const char* bad : {"", "frobnicate", "eval --controller pure_pursuit --bogus",
+                          "eval --controller pure_pursuit --tracks",
                           "eval --controller pure_pursuit --tracks zero", "eval --controller pure_pursuit --tracks 0",
                           "eval --controller pure_pursuit --first-seed -1",
                           "eval --controller pure_pursuit --first-seed 18446744073709551616",

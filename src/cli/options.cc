@@ -24,7 +24,8 @@ const CLI::Validator kUnsigned64(
 namespace {
 
 // Seeds below kTestSeedBase are training seeds; evaluating on them would
-// report numbers on tracks the agent has seen.
+// report numbers on tracks the agent has seen. Checked after kUnsigned64
+// (CLI11 stops at the first failing check), so the value is a number.
 const CLI::Validator kTestSeed(
     [](std::string& s) -> std::string {
       if (std::strtoull(s.c_str(), nullptr, 10) >= kTestSeedBase) return {};
@@ -59,7 +60,8 @@ void AddTrackOptions(CLI::App& app, TrackOptions& o) {
           ->type_name("S")
           ->check(kUnsigned64)
           ->check(kTestSeed);
-  app.add_option("--path", o.path_csv, "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
+  app.add_option("--path", o.path_csv,
+                 "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
       ->type_name("FILE.csv")
       ->excludes(tracks)
       ->excludes(first_seed);

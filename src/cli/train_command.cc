@@ -81,9 +81,11 @@ Command AddTrainCommand(CLI::App& root) {
   auto o = std::make_shared<TrainCommandOptions>();
   CLI::App* app = root.add_subcommand("train", "train a DDPG agent (resumable; Ctrl-C saves a checkpoint)");
   CLI::Option* out =
-      app->add_option("--out", o->out, "new run folder: config.toml, progress.csv, checkpoint.bin, policy.safetensors")
+      app->add_option("--out", o->out,
+                      "new run folder: config.toml, progress.csv, checkpoint.bin, policy.safetensors")
           ->type_name("RUN");
-  app->add_option("--resume", o->resume, "continue a stopped run from its checkpoint (its config is reused), instead of --out")
+  app->add_option("--resume", o->resume,
+                  "continue a stopped run from its checkpoint (its config is reused), instead of --out")
       ->type_name("RUN")
       ->excludes(out);
   AddCountOption(*app, "--stop-after", o->stop_after, 100000000,
