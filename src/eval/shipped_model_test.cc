@@ -46,7 +46,9 @@ TEST_P(ShippedModel, ReproducesItsCommittedTestTrackResults) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ShippedModel,
-                         ::testing::Values(ShippedEval{"default", "eval"}),
+                         ::testing::Values(ShippedEval{"default", "eval"}, ShippedEval{"robust", "eval"},
+                                           ShippedEval{"robust", "eval_delay"},
+                                           ShippedEval{"robust", "eval_realistic"}),
                          [](const auto& info) {
                            return std::string(info.param.model) + "_" + info.param.eval;
                          });
