@@ -144,7 +144,9 @@ TEST(Networks, InitFollowsTorchDefaults) {
       double max_abs = 0;
       for (std::size_t i = 0; i < t.size; ++i) max_abs = std::max(max_abs, std::abs(double(t.data[i])));
       EXPECT_LE(max_abs, bound) << name;
-      if (t.size > 50) EXPECT_GT(max_abs, 0.9 * bound) << name;  // uses the whole range
+      if (t.size > 50) {
+        EXPECT_GT(max_abs, 0.9 * bound) << name;  // uses the whole range
+      }
       return;
     }
     ADD_FAILURE() << "no tensor " << name;
