@@ -74,7 +74,8 @@ std::string ResultsCsv(const EvalResult& r) {
     const TrackMetrics& m = r.tracks[i].metrics;
     out += row(std::to_string(i + 1), std::to_string(m.seed), m, EndReasonName(m.end_reason));
   }
-  out += row("average", "", r.average, "");
+  // No average row: every row is one track, so pandas reads `track` and
+  // `seed` as integers; the average is in results.json and results.md.
   return out;
 }
 

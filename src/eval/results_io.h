@@ -14,7 +14,7 @@ namespace pf {
 
 std::string ResultsJson(const EvalResult& r);
 std::string ResultsMarkdown(const EvalResult& r);
-std::string ResultsCsv(const EvalResult& r);
+std::string ResultsCsv(const EvalResult& r);  // one row per track (no average row)
 std::string TrackLogCsv(const TrackResult& t);
 std::string TimingJson(const EvalResult& r);
 
