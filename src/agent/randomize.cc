@@ -1,6 +1,7 @@
 #include "agent/randomize.h"
 
 #include <cmath>
+#include "common/io.h"
 
 namespace pf {
 
@@ -43,7 +44,7 @@ PerturbParams RandomizeParams::Draw(const PerturbParams& base, double dt, std::u
 
 std::string RandomizeParams::Validate(double dt) const {
   auto bad = [](const char* key, double v, const char* why) {
-    return std::string("train.randomize.") + key + " = " + std::to_string(v) + ": " + why;
+    return std::string("train.randomize.") + key + " = " + FormatExact(v) + ": " + why;
   };
   if (!(probability >= 0.0 && probability <= 1.0)) return bad("probability", probability, "must be in [0, 1]");
   if (!(action_delay_max >= 0.0 && action_delay_max <= 1.0))

@@ -1,16 +1,23 @@
 #include "agent/train_params.h"
 
 #include <cmath>
+#include <cstdint>
+
+#include "common/io.h"
 
 namespace pf {
 
 namespace {
 
+// Integers as integers, doubles in their shortest exact form (1e-300, not 0.000000).
+std::string Text(int v) { return std::to_string(v); }
+std::string Text(std::uint64_t v) { return std::to_string(v); }
+std::string Text(double v) { return FormatExact(v); }
+
 template <typename T>
 std::string Range(const char* key, T v, T lo, T hi, const char* unit = "") {
   if (v >= lo && v <= hi) return {};
-  return std::string(key) + " = " + std::to_string(v) + ": must be in [" + std::to_string(lo) + ", " +
-         std::to_string(hi) + "]" + unit;
+  return std::string(key) + " = " + Text(v) + ": must be in [" + Text(lo) + ", " + Text(hi) + "]" + unit;
 }
 
 }  // namespace

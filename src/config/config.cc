@@ -345,25 +345,27 @@ namespace {
 
 // One table's keys; a sub-table ([train.randomize]) is the section
 // "train.randomize".
-void LoadSection(const std::string& file, const std::string& section, const toml::table& table, Config* cfg) {
+void LoadSection(const std::string& file, const std::string& section, const toml::table& table, Config* cfg,
+                 ConfigOrigins* origins) {
   for (const auto& [key_key, value] : table) {
     const std::string key(key_key.str());
     const std::string at = file + ":" + std::to_string(value.source().begin.line);
     if (const toml::table* sub = value.as_table()) {
       const std::string name = section + "." + key;
       if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "] (known: " + SectionList() + ")");
-      LoadSection(file, name, *sub, cfg);
+      LoadSection(file, name, *sub, cfg, origins);
       continue;
     }
     const ConfigField* f = FindField(section, key);
     if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
     SetFromToml(*f, cfg, value, at);
+    if (origins) (*origins)[f->name()] = at;
   }
 }
 
 }  // namespace
 
-void LoadConfigFile(const std::string& file, Config* cfg) {
+void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins) {
   const std::string text = ReadFile(file);
   toml::table root;
   try {
@@ -378,7 +380,7 @@ void LoadConfigFile(const std::string& file, Config* cfg) {
       throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
     const toml::table* table = section_node.as_table();
     if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
-    LoadSection(file, section, *table, cfg);
+    LoadSection(file, section, *table, cfg, origins);
   }
 }
 
@@ -413,11 +415,17 @@ PathFollowEnv MakeEnv(const Config& cfg) { return PathFollowEnv(cfg.vehicle, cfg
 
 Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides) {
   Config cfg;
-  if (!file.empty()) LoadConfigFile(file, &cfg);
-  for (const std::string& o : overrides) ApplyOverride(o, &cfg);
+  ConfigOrigins origins;
+  if (!file.empty()) LoadConfigFile(file, &cfg, &origins);
+  for (const std::string& o : overrides) {
+    ApplyOverride(o, &cfg);
+    origins[o.substr(0, o.find('='))] = "--set " + o;
+  }
   const std::string err = cfg.Validate();
-  if (!err.empty()) throw Error("config: " + err);
-  return cfg;
+  if (err.empty()) return cfg;
+  // Validation messages start with the key they are about ("section.key = ...").
+  const auto it = origins.find(err.substr(0, err.find(' ')));
+  throw Error((it != origins.end() ? it->second : std::string("config")) + ": " + err);
 }
 
 }  // namespace pf

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <variant>
 #include <vector>
@@ -54,9 +55,14 @@ struct ConfigField {
 // Every setting, in the order the resolved config lists them.
 const std::vector<ConfigField>& ConfigFields();
 
+// Where each setting was given ("FILE:LINE" or "--set KEY=VALUE"), by
+// "section.key", so that a value out of range is reported where it was set.
+using ConfigOrigins = std::map<std::string, std::string>;
+
 // Reads a TOML file over `cfg` (keys not in the file keep their values).
 // Throws pf::Error "FILE:LINE: ..." on any problem. Does not call Validate.
-void LoadConfigFile(const std::string& file, Config* cfg);
+// Records where each key was set in `origins` if given.
+void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins = nullptr);
 
 // Applies "section.key=value". Throws pf::Error naming the override.
 void ApplyOverride(const std::string& assignment, Config* cfg);

@@ -7,13 +7,14 @@
 #include <limits>
 
 #include "common/error.h"
+#include "common/io.h"
 #include "control/mpc_path.h"
 
 namespace pf {
 
 std::string MpcParams::Validate() const {
   auto bad = [](const char* key, double v, const char* why) {
-    return std::string("mpc.") + key + " = " + std::to_string(v) + ": " + why;
+    return std::string("mpc.") + key + " = " + FormatExact(v) + ": " + why;
   };
   auto badi = [](const char* key, int v, const char* why) {
     return std::string("mpc.") + key + " = " + std::to_string(v) + ": " + why;

@@ -1,6 +1,7 @@
 #include "control/stanley.h"
 
 #include <algorithm>
+#include "common/io.h"
 #include <cmath>
 
 #include "common/error.h"
@@ -10,7 +11,7 @@ namespace pf {
 
 std::string StanleyParams::Validate() const {
   auto bad = [](const char* key, double v, const char* why) {
-    return std::string("stanley.") + key + " = " + std::to_string(v) + ": " + why;
+    return std::string("stanley.") + key + " = " + FormatExact(v) + ": " + why;
   };
   if (!(k >= 0.0 && k <= 100.0)) return bad("k", k, "must be in [0, 100] 1/s");
   if (!(k_soft >= 0.0 && k_soft <= 100.0)) return bad("k_soft", k_soft, "must be in [0, 100] m/s");

@@ -1,6 +1,7 @@
 #include "env/env.h"
 
 #include <algorithm>
+#include "common/io.h"
 #include <cmath>
 
 #include "common/error.h"
@@ -20,7 +21,7 @@ const char* EndReasonName(EndReason r) {
 
 std::string RewardParams::Validate() const {
   auto bad = [](const char* f, double v, const char* why) {
-    return std::string("env.reward.") + f + " = " + std::to_string(v) + ": " + why;
+    return std::string("reward.") + f + " = " + FormatExact(v) + ": " + why;
   };
   const double all[] = {cte_max, base, w_cte, w_steer, w_speed, w_accel, speed_err_max, speed_err_penalty};
   for (double v : all)

@@ -1,6 +1,7 @@
 #include "sim/dynamic_bicycle.h"
 
 #include <algorithm>
+#include "common/io.h"
 #include <cmath>
 
 namespace pf {
@@ -13,7 +14,7 @@ namespace {
 constexpr double kMaxSubStep = 0.02;
 
 std::string Bad(const char* key, double value, const char* why) {
-  return std::string("vehicle.") + key + " = " + std::to_string(value) + ": " + why;
+  return std::string("vehicle.") + key + " = " + FormatExact(value) + ": " + why;
 }
 
 // Weight of the dynamic model at speed v: 0 below blend_speed_low, 1 above

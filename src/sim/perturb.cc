@@ -1,6 +1,7 @@
 #include "sim/perturb.h"
 
 #include <cmath>
+#include "common/io.h"
 
 namespace pf {
 
@@ -10,7 +11,7 @@ int PerturbParams::DelaySteps(double dt) const {
 
 std::string PerturbParams::Validate(double dt) const {
   auto bad = [](const char* key, double v, const char* why) {
-    return std::string("perturb.") + key + " = " + std::to_string(v) + ": " + why;
+    return std::string("perturb.") + key + " = " + FormatExact(v) + ": " + why;
   };
   if (!(action_delay >= 0.0 && action_delay <= 1.0)) return bad("action_delay", action_delay, "must be in [0, 1] s");
   if (std::abs(action_delay / dt - std::round(action_delay / dt)) > 1e-6)

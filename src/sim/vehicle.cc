@@ -1,12 +1,13 @@
 #include "sim/vehicle.h"
 
 #include <algorithm>
+#include "common/io.h"
 
 namespace pf {
 
 std::string VehicleParams::Validate() const {
   auto bad = [](const char* field, double v, const char* why) {
-    return std::string("vehicle.") + field + " = " + std::to_string(v) + ": " + why;
+    return std::string("vehicle.") + field + " = " + FormatExact(v) + ": " + why;
   };
   // A millisecond at least: finer steps only multiply the work (an episode
   // of a 400 m path would take millions of steps).

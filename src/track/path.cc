@@ -15,7 +15,7 @@ namespace pf {
 
 std::string PathGenParams::Validate() const {
   auto bad = [](const char* field, double v, const char* why) {
-    return std::string("path.") + field + " = " + std::to_string(v) + ": " + why;
+    return std::string("path.") + field + " = " + FormatExact(v) + ": " + why;
   };
   if (!(length > 0.0 && length <= 1e6)) return bad("length", length, "must be in (0, 1e6] m");
   if (!(waypoint_spacing >= 0.01 && waypoint_spacing <= length))
