@@ -62,6 +62,15 @@ TEST(Config, WrongTypeAndOutOfRange) {
   EXPECT_NE(ErrorOf([] { ResolveConfig("", {"eval.first_seed=5"}); }).find("eval.first_seed"), std::string::npos);
 }
 
+TEST(Config, OutOfRangeNamesWhereTheValueWasSet) {
+  const std::string f = Write("range_line.toml", "[vehicle]\nwheelbase = 2.7\n\n[ddpg]\ngamma = 1.5\n");
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":5: ddpg.gamma = 1.5: must be in [0, 1]");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"vehicle.dt=1e-300"}); }),
+            "--set vehicle.dt=1e-300: vehicle.dt = 1e-300: must be in [0.001, 1] s");
+  // A later --set is where the value came from, not the file.
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {"ddpg.gamma=2"}); }).rfind("--set ddpg.gamma=2: ", 0), 0u);
+}
+
 TEST(Config, TomlSyntaxErrorNamesTheLine) {
   const std::string f = Write("syntax.toml", "[vehicle]\ndt = = 0.1\n");
   EXPECT_NE(ErrorOf([&] { ResolveConfig(f, {}); }).find(f + ":2:"), std::string::npos);
