@@ -197,6 +197,12 @@ TEST(Cli, CompareFromAFirstSeed) {
   const auto j = nlohmann::json::parse(Slurp(out + "/stanley/results.json"));
   ASSERT_EQ(j["tracks"].size(), 1u);
   EXPECT_EQ(j["tracks"][0]["seed"], 1000000000004ULL);
+  // The long-format table: a header and one row per controller and track.
+  const std::string csv = Slurp(out + "/comparison.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "controller,track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason");
+  EXPECT_EQ(csv.substr(csv.find('\n') + 1, 24), "stanley,1,1000000000004,");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2);
 }
 
 TEST(Cli, MalformedPathFileNamesTheLine) {

@@ -85,6 +85,7 @@ int RunCompare(const CompareOptions& o) {
   const std::string table = ComparisonMarkdown(results);
   WriteFileAtomic(o.out + "/comparison.md", table);
   WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));
+  WriteFileAtomic(o.out + "/comparison.csv", ComparisonCsv(results));
   SaveConfig(cfg, o.out);
   std::fputs(table.c_str(), stdout);
   return 0;

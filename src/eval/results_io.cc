@@ -137,6 +137,20 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
   return j.dump(2) + "\n";
 }
 
+std::string ComparisonCsv(const std::vector<EvalResult>& results) {
+  std::string out =
+      "controller,track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason\n";
+  for (const EvalResult& r : results)
+    for (std::size_t i = 0; i < r.tracks.size(); ++i) {
+      const TrackMetrics& m = r.tracks[i].metrics;
+      out += r.controller + "," + std::to_string(i + 1) + "," + std::to_string(m.seed) + "," +
+             FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," + FormatFixed(m.avg_abs_dv, 6) +
+             "," + FormatFixed(m.max_abs_dv, 6) + "," + FormatFixed(m.completion_pct, 6) + "," +
+             std::to_string(m.steps) + "," + EndReasonName(m.end_reason) + "\n";
+    }
+  return out;
+}
+
 void WriteEvalResults(const EvalResult& r, const std::string& dir) {
   MakeDirs(dir);
   WriteFileAtomic(dir + "/results.json", ResultsJson(r));

@@ -22,6 +22,8 @@ std::string TimingJson(const EvalResult& r);
 // each, the number of tracks completed, and the compute time per control step.
 std::string ComparisonMarkdown(const std::vector<EvalResult>& results);
 std::string ComparisonJson(const std::vector<EvalResult>& results);
+// Long format for pandas: one row per controller and track.
+std::string ComparisonCsv(const std::vector<EvalResult>& results);
 
 // Writes all of the above into `dir` (created if needed), atomically per file.
 void WriteEvalResults(const EvalResult& r, const std::string& dir);
