@@ -159,44 +159,85 @@ std::string Trim(const std::string& s) {
 
 }  // namespace
 
+namespace {
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+// Lines ending in \n, \r\n or \r (Excel and old Mac files), without a
+// UTF-8 byte-order mark (Excel's "CSV UTF-8" writes one).
+std::vector<std::string> SplitLines(std::string text) {
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  std::vector<std::string> lines;
+  std::string cur;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\r' || text[i] == '\n') {
+      lines.push_back(cur);
+      cur.clear();
+      if (text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      cur += text[i];
+    }
+  }
+  if (!cur.empty()) lines.push_back(cur);
+  return lines;
+}
+
+}  // namespace
+
 Path LoadPathCsv(const std::string& file) {
-  const std::string text = ReadFile(file);
-  std::istringstream in(text);
-  std::string line;
+  const std::vector<std::string> lines = SplitLines(ReadFile(file));
   Path p;
   int lineno = 0;
   bool header_seen = false;
+  std::size_t columns = 0;
+  std::size_t col_x = 0, col_y = 0, col_v = 0;
   auto fail = [&](const std::string& why) {
     throw Error(file + ":" + std::to_string(lineno) + ": " + why);
   };
-  while (std::getline(in, line)) {
+  for (const std::string& line : lines) {
     ++lineno;
     const std::string t = Trim(line);
     if (t.empty() || t[0] == '#') continue;
+    const std::vector<std::string> fields = SplitCsvLine(t);
     if (!header_seen) {
-      std::string h;
-      for (char c : t) if (c != ' ' && c != '\t') h += c;
-      if (h != "x,y,v_ref") fail("expected the header 'x,y,v_ref', got '" + t + "'");
+      // Named columns in any order; others (e.g. the index pandas writes) are ignored.
+      const char* names[3] = {"x", "y", "v_ref"};
+      std::size_t* cols[3] = {&col_x, &col_y, &col_v};
+      for (int k = 0; k < 3; ++k) {
+        const auto n = std::count(fields.begin(), fields.end(), names[k]);
+        if (n == 0) fail("the header '" + t + "' has no column '" + names[k] + "' (it needs x, y and v_ref)");
+        if (n > 1) fail("the header '" + t + "' names column '" + names[k] + "' twice");
+        *cols[k] = static_cast<std::size_t>(std::find(fields.begin(), fields.end(), names[k]) - fields.begin());
+      }
+      columns = fields.size();
       header_seen = true;
       continue;
     }
+    if (fields.size() != columns)
+      fail("expected " + std::to_string(columns) + " comma-separated values as in the header, got " +
+           std::to_string(fields.size()));
     double vals[3];
-    std::size_t start = 0;
-    for (int c = 0; c < 3; ++c) {
-      const std::size_t comma = t.find(',', start);
-      if (c < 2 && comma == std::string::npos)
-        fail("expected 3 comma-separated values (x,y,v_ref), got " + std::to_string(c + 1));
-      const std::string field = Trim(t.substr(start, c < 2 ? comma - start : std::string::npos));
-      if (c == 2 && field.find(',') != std::string::npos) fail("expected 3 values (x,y,v_ref), got more");
-      if (field.empty()) fail("column " + std::to_string(c + 1) + " is empty");
+    const std::size_t cols[3] = {col_x, col_y, col_v};
+    for (int k = 0; k < 3; ++k) {
+      const std::string& field = fields[cols[k]];
+      const std::string column = "column " + std::to_string(cols[k] + 1);
+      if (field.empty()) fail(column + " is empty");
       char* end = nullptr;
       errno = 0;
-      vals[c] = std::strtod(field.c_str(), &end);
-      if (end != field.c_str() + field.size()) fail("column " + std::to_string(c + 1) + " '" + field + "' is not a number");
-      if (errno == ERANGE || !std::isfinite(vals[c])) fail("column " + std::to_string(c + 1) + " '" + field + "' is not finite");
-      start = comma + 1;
+      vals[k] = std::strtod(field.c_str(), &end);
+      if (end != field.c_str() + field.size()) fail(column + " '" + field + "' is not a number");
+      if (errno == ERANGE || !std::isfinite(vals[k])) fail(column + " '" + field + "' is not finite");
     }
-    if (!(vals[2] > 0.0)) fail("v_ref must be > 0, got " + Trim(t.substr(t.rfind(',') + 1)));
+    if (!(vals[2] > 0.0)) fail("v_ref must be > 0, got " + fields[col_v]);
     if (!p.x.empty() && std::hypot(vals[0] - p.x.back(), vals[1] - p.y.back()) <= 1e-9)
       fail("waypoint repeats the previous one (zero-length segment)");
     p.x.push_back(vals[0]);

@@ -203,11 +203,32 @@ TEST(PathCsv, MalformedFilesNameTheLine) {
   ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,0\n", ":3: v_ref must be > 0");
   ExpectLoadError("x,y,v_ref\n0,0,1\n0,0,1\n", ":3: waypoint repeats");
   ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,nan\n", ":3: column 3 'nan' is not finite");
-  ExpectLoadError("a,b,c\n0,0,1\n", ":1: expected the header");
+  ExpectLoadError("a,b,c\n0,0,1\n", ":1: the header 'a,b,c' has no column 'x'");
+  ExpectLoadError("x,y,x,v_ref\n0,0,1,1\n", ":1: the header 'x,y,x,v_ref' names column 'x' twice");
   ExpectLoadError("x,y,v_ref\n0,0,1\n", "at least 2 waypoints");
   ExpectLoadError("", "empty file");
-  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,1,5\n", ":3: expected 3 values");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,1,5\n", ":3: expected 3 comma-separated values as in the header, got 4");
   ExpectLoadError("x,y,v_ref\n0,0,1\n1,,1\n", ":3: column 2 is empty");
+}
+
+// What spreadsheets and pandas write: named columns in any order, an index
+// column, a UTF-8 byte-order mark, CRLF or CR line ends.
+TEST(PathCsv, AcceptsTheFilesToolsWrite) {
+  const std::vector<std::string> files = {
+      ",x,y,v_ref\n0,0,0,5\n1,1,0,6\n",       // pandas' to_csv with its index
+      "v_ref,y,x\n5,0,0\n6,0,1\n",            // any order
+      "\xEF\xBB\xBFx,y,v_ref\r\n0,0,5\r\n1,0,6\r\n",  // Excel "CSV UTF-8", CRLF
+      "x,y,v_ref\r0,0,5\r1,0,6\r",             // CR only
+      "x,y,v_ref,note\n0,0,5,start\n1,0,6,end\n",  // an extra column
+  };
+  for (const std::string& content : files) {
+    const Path p = LoadPathCsv(TempFile("tools.csv", content));
+    ASSERT_EQ(p.size(), 2u) << content;
+    EXPECT_EQ(p.x[1], 1.0) << content;
+    EXPECT_EQ(p.y[1], 0.0) << content;
+    EXPECT_EQ(p.v_ref[0], 5.0) << content;
+    EXPECT_EQ(p.v_ref[1], 6.0) << content;
+  }
 }
 
 TEST(PathCsv, MissingFileIsAClearError) {
