@@ -20,6 +20,14 @@ namespace pf::cli {
 
 namespace {
 
+// The registry's names, for help texts ("pure_pursuit, stanley, mpc").
+std::string RegisteredControllers() {
+  std::string names;
+  for (const std::string& n : ControllerNames()) names += (names.empty() ? "" : ", ") + n;
+  return names;
+}
+
+
 void SaveConfig(const Config& cfg, const std::string& dir) {
   MakeDirs(dir);
   WriteFileAtomic(dir + "/config.toml", ConfigToToml(cfg));
@@ -94,7 +102,7 @@ int RunCompare(const CompareOptions& o) {
 Command AddCompareCommand(CLI::App& root) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* app = root.add_subcommand("compare", "evaluate several controllers on the same tracks, one table");
-  app->add_option("--controllers", o->controllers, "controllers to compare (default: all classical ones)")
+  app->add_option("--controllers", o->controllers, "controllers to compare (default: all registered ones: " + RegisteredControllers() + ")")
       ->type_name("A,B,...")
       ->delimiter(',')
       ->allow_extra_args(false);
@@ -149,7 +157,7 @@ Command AddEvalCommand(CLI::App& root) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* app = root.add_subcommand("eval", "evaluate a controller or a policy on the test tracks or a path file");
   CLI::Option* controller =
-      app->add_option("--controller", o->controller, "classical controller: pure_pursuit, stanley, mpc")
+      app->add_option("--controller", o->controller, "classical controller: " + RegisteredControllers())
           ->type_name("NAME");
   app->add_option("--policy", o->policy_file, "a trained policy file (.safetensors), instead of --controller")
       ->type_name("FILE")
