@@ -92,6 +92,11 @@ if(PATHFOLLOW_BUILD_TESTS)
   target_link_libraries(pathfollow_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(pathfollow_tests PRIVATE
       PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>" PATHFOLLOW_VERSION="${PROJECT_VERSION}")
+  # The shipped models' results were written by this build configuration;
+  # only it reproduces them to the last digit (README, "byte-identical").
+  if(CMAKE_BUILD_TYPE STREQUAL "Release" AND PATHFOLLOW_NATIVE AND NOT PATHFOLLOW_SANITIZE)
+    target_compile_definitions(pathfollow_tests PRIVATE PATHFOLLOW_REFERENCE_BUILD=1)
+  endif()
   add_dependencies(pathfollow_tests pathfollow)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60
