@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cstdio>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -140,8 +140,7 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
   std::map<std::string, int> seen;
   for (const std::string& file : policy_files) {
     PolicyController probe(file);  // fails early on a bad file
-    std::string folder = file.substr(0, file.find_last_of('/') == std::string::npos ? 0 : file.find_last_of('/'));
-    folder = folder.substr(folder.find_last_of('/') == std::string::npos ? 0 : folder.find_last_of('/') + 1);
+    const std::string folder = std::filesystem::path(file).parent_path().filename().string();
     std::string name = "policy:" + (folder.empty() ? std::string("policy") : folder);
     if (seen[name]++ > 0) name += "#" + std::to_string(seen[name]);
     out.push_back({name, [file](const Config&) { return std::make_unique<PolicyController>(file); }});
