@@ -7,9 +7,9 @@
 #include <set>
 #include <sstream>
 
-#include <toml++/toml.h>
 
 #include "common/error.h"
+#include "config/toml_file.h"
 #include "common/io.h"
 
 namespace pf {
@@ -366,13 +366,7 @@ void LoadSection(const std::string& file, const std::string& section, const toml
 }  // namespace
 
 void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins) {
-  const std::string text = ReadFile(file);
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw Error(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
+  const toml::table root = ParseTomlFile(file);
   for (const auto& [section_key, section_node] : root) {
     const std::string section(section_key.str());
     const std::string where = file + ":" + std::to_string(section_node.source().begin.line);

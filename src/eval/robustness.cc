@@ -8,10 +8,10 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 
 #include "agent/policy.h"
 #include "common/error.h"
+#include "config/toml_file.h"
 #include "common/io.h"
 #include "config/controller_factory.h"
 #include "report/svg_plot.h"
@@ -64,13 +64,7 @@ std::vector<Condition> DefaultConditions() {
 }
 
 std::vector<Condition> LoadConditions(const std::string& file) {
-  const std::string text = ReadFile(file);
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw Error(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
+  const toml::table root = ParseTomlFile(file);
   const toml::array* list = root["condition"].as_array();
   if (!list || list->empty()) throw Error(file + ": expected [[condition]] tables");
   std::vector<Condition> out;
