@@ -118,17 +118,15 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
   std::vector<Entrant> out;
   for (const ControllerEntry& e : ControllerRegistry()) {
     out.push_back({e.name, e.make});
-    if (e.name == "stanley")
-      out.push_back({"stanley+dc", [](const Config& c) {
+    // The controllers that can compensate a dead time, and where its value goes.
+    double* (*delay_setting)(Config&) = nullptr;
+    if (e.name == "stanley") delay_setting = [](Config& k) { return &k.stanley.delay_compensation; };
+    if (e.name == "mpc") delay_setting = [](Config& k) { return &k.mpc.delay_compensation; };
+    if (delay_setting)
+      out.push_back({e.name + "+dc", [make = e.make, delay_setting](const Config& c) {
                        Config k = c;
-                       k.stanley.delay_compensation = c.perturb.action_delay;
-                       return MakeController("stanley", k);
-                     }});
-    if (e.name == "mpc")
-      out.push_back({"mpc+dc", [](const Config& c) {
-                       Config k = c;
-                       k.mpc.delay_compensation = c.perturb.action_delay;
-                       return MakeController("mpc", k);
+                       *delay_setting(k) = c.perturb.action_delay;
+                       return make(k);
                      }});
   }
   std::map<std::string, int> seen;
