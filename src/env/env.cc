@@ -186,12 +186,20 @@ void PathFollowEnv::AdvancePlant(const Action& applied) {
     return;
   }
   const ActuatorDynamics::Output u = actuators_.Step(delta_req, a_req, state_.delta);
-  if (dynamic_)
-    StepDynamicBicycle(true_vehicle_.dynamic, true_vehicle_.wheelbase, perturb_.friction, true_vehicle_.dt,
-                       u.road_wheel, u.accel, &state_, &dynamic_state_);
-  else
-    state_ = IntegrateKinematic(true_vehicle_, state_, u.road_wheel, u.accel);
-  state_.delta = u.next_delta;
+  const double dt = true_vehicle_.dt;
+  if (dynamic_) {
+    StepDynamicBicycle(true_vehicle_.dynamic, true_vehicle_.wheelbase, perturb_.friction, dt, u.road_wheel, u.accel,
+                       &state_, &dynamic_state_);
+    state_.delta = u.next_delta;
+    return;
+  }
+  VehicleState n;
+  n.x = state_.x + state_.v * std::cos(state_.theta) * dt;
+  n.y = state_.y + state_.v * std::sin(state_.theta) * dt;
+  n.theta = state_.theta + state_.v * std::tan(u.road_wheel) / true_vehicle_.wheelbase * dt;
+  n.v = state_.v + u.accel * dt;
+  n.delta = u.next_delta;
+  state_ = n;
 }
 
 void PathFollowEnv::Measure() {

@@ -24,23 +24,17 @@ std::string VehicleParams::Validate() const {
   return {};
 }
 
-VehicleState IntegrateKinematic(const VehicleParams& p, const VehicleState& s, double road_wheel, double accel) {
-  VehicleState n;
-  n.x = s.x + s.v * std::cos(s.theta) * p.dt;
-  n.y = s.y + s.v * std::sin(s.theta) * p.dt;
-  n.theta = s.theta + s.v * std::tan(road_wheel) / p.wheelbase * p.dt;
-  n.v = s.v + accel * p.dt;
-  n.delta = s.delta;
-  return n;
-}
-
 VehicleState StepVehicle(const VehicleParams& p, const VehicleState& s, double delta_req,
                          double a_req) {
   const double max_rate = p.max_steer_rate();
   const double max_steer = p.max_steer();
   const double rate = std::clamp((delta_req - s.delta) / p.dt, -max_rate, max_rate);
   const double a = std::clamp(a_req, -p.max_accel, p.max_accel);
-  VehicleState n = IntegrateKinematic(p, s, s.delta, a);
+  VehicleState n;
+  n.x = s.x + s.v * std::cos(s.theta) * p.dt;
+  n.y = s.y + s.v * std::sin(s.theta) * p.dt;
+  n.theta = s.theta + s.v * std::tan(s.delta) / p.wheelbase * p.dt;
+  n.v = s.v + a * p.dt;
   n.delta = std::clamp(s.delta + rate * p.dt, -max_steer, max_steer);
   return n;
 }

@@ -48,10 +48,4 @@ struct VehicleState {
 VehicleState StepVehicle(const VehicleParams& p, const VehicleState& s, double delta_req,
                          double a_req);
 
-// The explicit-Euler pose and speed update alone, with the road-wheel angle
-// [rad] and acceleration [m/s^2] that act during the step (already limited);
-// delta is left as it is (the caller's actuator model owns it). StepVehicle
-// is this with the rate-limited steering of the paper's actuators.
-VehicleState IntegrateKinematic(const VehicleParams& p, const VehicleState& s, double road_wheel, double accel);
-
 }  // namespace pf
