@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/io.h"
 #include "common/json_strict.h"
 
 namespace pf {
@@ -120,14 +121,29 @@ std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, 
 
 }  // namespace
 
-PolicyController::PolicyController(const std::string& policy_file) {
+std::string PolicyParams::Validate() const {
+  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
+    return "policy.delay_compensation = " + FormatExact(delay_compensation) + ": must be in [0, 1] s";
+  return "";
+}
+
+PolicyController::PolicyController(const std::string& policy_file, const PolicyParams& params) : params_(params) {
+  if (const std::string err = params.Validate(); !err.empty()) throw Error(err);
   const TensorFile f = LoadTensorFile(policy_file);
   settings_ = PolicySettingsFrom(f, policy_file);
   policy_ = BuildPolicy(f.tensors, settings_, policy_file);
 }
 
-PolicyController::PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings)
-    : settings_(settings), policy_(BuildPolicy(actor_tensors, settings, "policy")) {}
+PolicyController::PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
+                                   const PolicyParams& params)
+    : settings_(settings), params_(params), policy_(BuildPolicy(actor_tensors, settings, "policy")) {
+  if (const std::string err = params.Validate(); !err.empty()) throw Error(err);
+}
+
+void PolicyController::Reset(const ControlInput& in) {
+  history_.fill(0.0);
+  predictor_.Configure(params_.delay_compensation, in.vehicle.dt);
+}
 
 Action PolicyController::ActOnObservation(const Observation& obs) {
   const int history_len = 2 * settings_.action_history;
@@ -144,6 +160,18 @@ Action PolicyController::ActOnObservation(const Observation& obs) {
   return a;
 }
 
-Action PolicyController::Act(const ControlInput& in) { return ActOnObservation(in.observation); }
+Action PolicyController::Act(const ControlInput& in) {
+  if (!predictor_.active()) {
+    acted_on_ = &in.observation;
+    return ActOnObservation(in.observation);
+  }
+  acted_on_ = &predicted_obs_;
+  // The policy sees the car as it will be when this command reaches it.
+  const VehicleState ahead = predictor_.Predict(in.state, in.vehicle);
+  BuildObservation(in.path, ProjectPredicted(in, ahead, predictor_.steps()), ahead, &predicted_obs_);
+  const Action a = ActOnObservation(predicted_obs_);
+  predictor_.Record({std::clamp(a[0], -1.0, 1.0), std::clamp(a[1], -1.0, 1.0)});
+  return a;
+}
 
 }  // namespace pf

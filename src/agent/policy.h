@@ -11,6 +11,7 @@
 #include "agent/obs_scaling.h"
 #include "agent/policy_file.h"
 #include "control/controller.h"
+#include "control/delay_predictor.h"
 #include "nn/networks.h"
 #include "nn/policy.h"
 #include "sim/vehicle.h"
@@ -33,16 +34,27 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
 // Reads the settings from a policy file's metadata; throws pf::Error naming `where`.
 PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where);
 
+// How a learned policy is deployed ([policy] settings).
+struct PolicyParams {
+  // [s] nominal dead time between the command and the wheels: the policy
+  // acts on the observation of the state predicted, with the nominal model,
+  // through the commands still on their way (0: off; docs/robustness.md).
+  double delay_compensation = 0.0;  // in [0, 1]
+
+  std::string Validate() const;
+};
+
 class PolicyController : public Controller {
  public:
   // Loads and checks a policy file.
-  explicit PolicyController(const std::string& policy_file);
+  explicit PolicyController(const std::string& policy_file, const PolicyParams& params = PolicyParams{});
   // From tensors in memory, e.g. during training.
-  PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings);
+  PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
+                   const PolicyParams& params = PolicyParams{});
 
   std::string name() const override { return "ddpg"; }
-  // Forgets the action history (a new episode).
-  void Reset(const ControlInput&) override { history_.fill(0.0); }
+  // Forgets the action history and the pending commands (a new episode).
+  void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
 
   // The policy's action for a raw (unscaled) observation. A policy with an
@@ -50,10 +62,17 @@ class PolicyController : public Controller {
   // exactly the history the environment appends in training.
   Action ActOnObservation(const Observation& obs);
   const PolicySettings& settings() const { return settings_; }
+  // The raw observation the last Act acted on: the input's, or with delay
+  // compensation the one of the predicted state.
+  const Observation& acted_on() const { return *acted_on_; }
 
  private:
   PolicySettings settings_;
+  PolicyParams params_;
   std::unique_ptr<nn::Policy> policy_;
+  DelayPredictor predictor_;
+  Observation predicted_obs_{};
+  const Observation* acted_on_ = &predicted_obs_;
   AgentObservation obs_{};
   ActionHistory history_{};
 };

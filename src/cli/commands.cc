@@ -48,7 +48,7 @@ std::string TracksDescription(const EvalParams& eval, const TrackOptions& o) {
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg) {
   if (policy_file.empty()) return MakeController(name, cfg);
-  auto policy = std::make_unique<PolicyController>(policy_file);
+  auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
   const VehicleParams& pv = policy->settings().vehicle;
   if (pv.dt != cfg.vehicle.dt || pv.max_steer_deg != cfg.vehicle.max_steer_deg ||
       pv.max_accel != cfg.vehicle.max_accel || pv.wheelbase != cfg.vehicle.wheelbase ||

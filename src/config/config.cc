@@ -203,6 +203,9 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
       PF_FIELD("mpc", "delay_compensation", mpc.delay_compensation,
                "[s] nominal dead time: plan from the state predicted through the commands sent (0: off)"),
+      PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
+               "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
+               "(0: off)"),
   });
   return f;
 }
@@ -336,7 +339,7 @@ std::string Config::Validate() const {
   for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), perturb.Validate(vehicle.dt),
                                train.randomize.Validate(vehicle.dt), eval.Validate(),
                                train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
-                               mpc.Validate()})
+                               mpc.Validate(), policy.Validate()})
     if (!e.empty()) return e;
   return {};
 }

@@ -17,6 +17,7 @@
 #include <variant>
 #include <vector>
 
+#include "agent/policy.h"
 #include "agent/train_params.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
@@ -39,6 +40,7 @@ struct Config {
   PurePursuitParams pure_pursuit;  // [pure_pursuit]
   StanleyParams stanley;           // [stanley]
   MpcParams mpc;                   // [mpc]
+  PolicyParams policy;             // [policy]: how a learned policy is deployed
 
   // Empty if valid, else the first problem, naming section.key.
   std::string Validate() const;

@@ -6,9 +6,11 @@
 // It then acts on that predicted state. docs/robustness.md.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "control/mpc_path.h"
 #include "env/env.h"
 
 namespace pf {
@@ -49,5 +51,18 @@ class DelayPredictor {
   std::vector<Action> pending_;  // ring: pending_[head_] is the oldest
   std::size_t head_ = 0;
 };
+
+// The projection of a predicted rear axle `ahead`, `steps` steps past the
+// estimate's projection: searched forward from the estimate's segment.
+inline Projection ProjectPredicted(const ControlInput& in, const VehicleState& ahead, int steps) {
+  const LocalProjection lp = ProjectLocal(in.path, ahead.x, ahead.y, in.projection.segment,
+                                          in.projection.s + std::abs(ahead.v) * in.vehicle.dt * steps + 5.0);
+  Projection p;
+  p.segment = std::min(lp.segment, in.path.segments() - 1);
+  p.s = lp.s;
+  p.cte = std::abs(lp.lateral);
+  p.v_ref = in.path.VRefAt(lp.s);
+  return p;
+}
 
 }  // namespace pf

@@ -43,14 +43,7 @@ Action StanleyController::Act(const ControlInput& in) {
   if (!predictor_.active()) return Law(in, in.state, in.projection);
   // The law acts on the state the car will have when this command arrives.
   const VehicleState ahead = predictor_.Predict(in.state, in.vehicle);
-  const LocalProjection lp = ProjectLocal(in.path, ahead.x, ahead.y, in.projection.segment,
-                                          in.projection.s + std::abs(ahead.v) * in.vehicle.dt *
-                                          predictor_.steps() + 5.0);
-  Projection rear;
-  rear.segment = std::min(lp.segment, in.path.segments() - 1);
-  rear.s = lp.s;
-  rear.cte = std::abs(lp.lateral);
-  rear.v_ref = in.path.VRefAt(lp.s);
+  const Projection rear = ProjectPredicted(in, ahead, predictor_.steps());
   const Action a = Law(in, ahead, rear);
   predictor_.Record(a);
   return a;

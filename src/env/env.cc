@@ -207,23 +207,24 @@ void PathFollowEnv::Measure() {
   if (sensors_.noisy()) est_tracker_.Update(estimated_.x, estimated_.y);
 }
 
-void PathFollowEnv::ComputeObservation() {
-  const Projection& p = estimated_projection();
-  const std::size_t n = path_.size();
+void PathFollowEnv::ComputeObservation() { BuildObservation(path_, estimated_projection(), estimated_, &obs_); }
+
+void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* out) {
+  Observation& obs = *out;
+  const std::size_t n = path.size();
   // First waypoint with arc length greater than s.
   std::size_t first = p.segment + 1;
-  while (first < n && path_.s[first] <= p.s) ++first;
-  const VehicleState& est = estimated_;
+  while (first < n && path.s[first] <= p.s) ++first;
   const double c = std::cos(est.theta), s = std::sin(est.theta);
   for (int k = 0; k < kLookaheadWaypoints; ++k) {
     const std::size_t i = std::min(first + static_cast<std::size_t>(k), n - 1);
-    const double dx = path_.x[i] - est.x, dy = path_.y[i] - est.y;
-    obs_[2 * k] = c * dx + s * dy;       // forward
-    obs_[2 * k + 1] = -s * dx + c * dy;  // left
-    obs_[2 * kLookaheadWaypoints + k] = est.v - path_.v_ref[i];
+    const double dx = path.x[i] - est.x, dy = path.y[i] - est.y;
+    obs[2 * k] = c * dx + s * dy;       // forward
+    obs[2 * k + 1] = -s * dx + c * dy;  // left
+    obs[2 * kLookaheadWaypoints + k] = est.v - path.v_ref[i];
   }
-  obs_[3 * kLookaheadWaypoints] = est.v;
-  obs_[3 * kLookaheadWaypoints + 1] = est.delta;
+  obs[3 * kLookaheadWaypoints] = est.v;
+  obs[3 * kLookaheadWaypoints + 1] = est.delta;
 }
 
 }  // namespace pf

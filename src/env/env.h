@@ -89,6 +89,12 @@ struct ControlInput {
   const Observation& observation;  // the 77 numbers, from the estimated state
 };
 
+// The 77-number observation (docs/environment.md) of a state `est` whose
+// rear axle projects to `p` on `path`. The environment builds it from the
+// estimated state; a controller that predicts ahead builds it from its
+// prediction.
+void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* obs);
+
 class PathFollowEnv {
  public:
   // `vehicle` is the nominal model (also the action scale and the path

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "agent/policy.h"
 #include "common/error.h"
+#include "config/config.h"
 #include "config/controller_factory.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
@@ -221,6 +223,57 @@ TEST(Perturb, DelayCompensationRestoresTheMpcUnderDeadTime) {
   const EvalResult b = EvaluateOnSeeds(*compensated, env, tracks, false);
   EXPECT_LT(CompletedTracks(a), 2);
   EXPECT_EQ(CompletedTracks(b), 2);
+}
+
+// On a car that is exactly the nominal model, the predictor is exact: the
+// observation the compensated policy acts on is the one the car produces
+// when the command arrives, d steps later.
+TEST(Perturb, PolicyDelayCompensationActsOnTheObservationTheCarWillHave) {
+  constexpr int kDelaySteps = 2;
+  PerturbParams p;
+  p.action_delay = kDelaySteps * VehicleParams{}.dt;
+  PathFollowEnv env = MakePerturbedEnv(p);
+  PolicyParams dc;
+  dc.delay_compensation = p.action_delay;
+  PolicyController policy(std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors", dc);
+  env.Reset(1'000'000'000'000ULL);
+  policy.Reset(env.control_input());
+  std::vector<Observation> acted_on, seen;
+  for (int k = 0; k < 200 && !env.done(); ++k) {
+    seen.push_back(env.observation());
+    const Action a = policy.Act(env.control_input());
+    acted_on.push_back(policy.acted_on());
+    env.Step(a);
+  }
+  ASSERT_GT(seen.size(), 100u);
+  for (std::size_t k = 0; k + kDelaySteps < seen.size(); ++k)
+    for (int i = 0; i < kObsSize; ++i)
+      ASSERT_NEAR(acted_on[k][i], seen[k + kDelaySteps][i], 1e-9) << "step " << k << " entry " << i;
+}
+
+TEST(Perturb, DelayCompensationRestoresThePolicyUnderDeadTime) {
+  Config cfg;
+  cfg.perturb.action_delay = 0.1;
+  PathFollowEnv env = MakeEnv(cfg);
+  EvalParams tracks;
+  tracks.tracks = 3;
+  const std::string file = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors";
+  PolicyController plain(file);
+  PolicyParams dc;
+  dc.delay_compensation = 0.1;
+  PolicyController compensated(file, dc);
+  EXPECT_LT(CompletedTracks(EvaluateOnSeeds(plain, env, tracks, false)), 2);
+  EXPECT_EQ(CompletedTracks(EvaluateOnSeeds(compensated, env, tracks, false)), 3);
+}
+
+TEST(Perturb, PolicyDelayCompensationIsRangeChecked) {
+  PolicyParams dc;
+  dc.delay_compensation = -0.1;
+  EXPECT_NE(dc.Validate(), "");
+  dc.delay_compensation = 2.0;
+  EXPECT_NE(dc.Validate(), "");
+  dc.delay_compensation = 0.2;
+  EXPECT_EQ(dc.Validate(), "");
 }
 
 }  // namespace

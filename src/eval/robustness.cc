@@ -135,7 +135,12 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
     const std::string folder = std::filesystem::path(file).parent_path().filename().string();
     std::string name = "policy:" + (folder.empty() ? std::string("policy") : folder);
     if (seen[name]++ > 0) name += "#" + std::to_string(seen[name]);
-    out.push_back({name, [file](const Config&) { return std::make_unique<PolicyController>(file); }});
+    out.push_back({name, [file](const Config& c) { return std::make_unique<PolicyController>(file, c.policy); }});
+    out.push_back({name + "+dc", [file](const Config& c) {
+                     PolicyParams dc = c.policy;
+                     dc.delay_compensation = c.perturb.action_delay;
+                     return std::make_unique<PolicyController>(file, dc);
+                   }});
   }
   return out;
 }
