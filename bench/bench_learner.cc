@@ -33,7 +33,7 @@ const pf::ReplayBuffer& FullBuffer() {
 
 void BM_DdpgStep(benchmark::State& state) {
   const pf::ReplayBuffer& rb = FullBuffer();
-  pf::DdpgLearner learner(pf::DdpgLearnerParams{}, 2);
+  pf::DdpgLearner learner(pf::LearnerParams{}, pf::NetworkShape{}, 2);
   pf::Rng rng(3);
   for (int i = 0; i < 20; ++i) learner.Update(rb, rng);
   for (auto _ : state) {
@@ -46,7 +46,7 @@ BENCHMARK(BM_DdpgStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_PolicyAct(benchmark::State& state) {
   const pf::ReplayBuffer& rb = FullBuffer();
-  pf::DdpgLearner learner(pf::DdpgLearnerParams{}, 4);
+  pf::DdpgLearner learner(pf::LearnerParams{}, pf::NetworkShape{}, 4);
   pf::Rng rng(5);
   for (int i = 0; i < 20; ++i) learner.Update(rb, rng);
   float action[2];

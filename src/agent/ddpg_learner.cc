@@ -16,8 +16,6 @@ namespace {
 constexpr char kMagic[8] = {'P', 'F', 'D', 'D', 'P', 'G', '0', '1'};
 constexpr int kActionDim = 2;
 
-std::string Bad(const std::string& field, const std::string& why) { return "ddpg." + field + " " + why; }
-
 bool Finite(double v) { return std::isfinite(v); }
 
 template <typename V>
@@ -46,61 +44,32 @@ void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
     if (!std::isfinite(data[i])) throw Error(std::string("ddpg: learner checkpoint holds a non-finite value (") + what + ")");
 }
 
-const DdpgLearnerParams& Checked(const DdpgLearnerParams& p) {
-  const std::string err = p.Validate();
+const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
+  std::string err = p.Validate();
+  if (err.empty()) err = shape.Validate();
+  if (err.empty() && shape.batch_norm && p.batch_size < 2)
+    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
   if (!err.empty()) throw Error(err);
   return p;
 }
 
 }  // namespace
 
-std::string DdpgLearnerParams::Validate() const {
-  if (!Finite(gamma) || gamma < 0 || gamma > 1) return Bad("gamma", "must be in [0, 1]");
-  if (!Finite(tau) || tau <= 0 || tau > 1) return Bad("tau", "must be in (0, 1]");
-  if (!Finite(actor_lr) || actor_lr <= 0) return Bad("actor_lr", "must be > 0");
-  if (!Finite(critic_lr) || critic_lr <= 0) return Bad("critic_lr", "must be > 0");
-  if (batch_size < 1 || batch_size > 65536) return Bad("batch_size", "must be in [1, 65536]");
-  if (batch_norm && batch_size < 2) return Bad("batch_size", "must be >= 2 with batch_norm (batch statistics)");
-  if (!Finite(critic_weight_decay) || critic_weight_decay < 0) return Bad("critic_weight_decay", "must be >= 0");
-  for (auto [field, v] : {std::pair{"actor_hidden", actor_hidden},
-                          {"actor_head_hidden", actor_head_hidden},
-                          {"critic_hidden", critic_hidden},
-                          {"obs_dim", obs_dim}})
-    if (v < 1 || v > 65536) return Bad(field, "must be in [1, 65536], got " + std::to_string(v));
-  return "";
-}
-
-nn::ActorSettings DdpgLearnerParams::actor_settings() const {
-  nn::ActorSettings s;
-  s.obs_dim = obs_dim;
-  s.hidden = actor_hidden;
-  s.head_hidden = actor_head_hidden;
-  s.batch_norm = batch_norm;
-  return s;
-}
-
-nn::CriticSettings DdpgLearnerParams::critic_settings() const {
-  nn::CriticSettings s;
-  s.obs_dim = obs_dim;
-  s.action_dim = kActionDim;
-  s.hidden = critic_hidden;
-  return s;
-}
-
 template <typename T>
-DdpgLearnerT<T>::DdpgLearnerT(const DdpgLearnerParams& params, std::uint64_t seed)
-    : p_(Checked(params)),
-      actor_(p_.actor_settings(), p_.batch_size),
-      actor_targ_(p_.actor_settings(), p_.batch_size),
-      critic_(p_.critic_settings(), p_.batch_size),
-      critic_targ_(p_.critic_settings(), p_.batch_size),
+DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
+    : p_(Checked(params, shape)),
+      shape_(shape),
+      actor_(shape_.actor_settings(), p_.batch_size),
+      actor_targ_(shape_.actor_settings(), p_.batch_size, nn::kForwardOnly),
+      critic_(shape_.critic_settings(), p_.batch_size),
+      critic_targ_(shape_.critic_settings(), p_.batch_size, nn::kForwardOnly),
       actor_adam_(actor_.params_size(), nn::AdamParams{p_.actor_lr}),
       critic_adam_(critic_.params_size(), nn::AdamParams{p_.critic_lr, 0.9, 0.999, 1e-8, p_.critic_weight_decay}),
-      sampled_(p_.obs_dim, kActionDim, p_.batch_size) {
-  if constexpr (!std::is_same_v<T, float>) batch_.Resize(p_.obs_dim, kActionDim, p_.batch_size);
+      sampled_(shape_.obs_dim, kActionDim, p_.batch_size) {
+  if constexpr (!std::is_same_v<T, float>) batch_.Resize(shape_.obs_dim, kActionDim, p_.batch_size);
   y_.setZero(1, p_.batch_size);
   dq_.setZero(1, p_.batch_size);
-  act_obs_.setZero(p_.obs_dim, 1);
+  act_obs_.setZero(shape_.obs_dim, 1);
   std::uint64_t s = seed;
   Rng actor_rng(Rng::SplitMix64(s));
   Rng critic_rng(Rng::SplitMix64(s));
@@ -113,9 +82,9 @@ DdpgLearnerT<T>::DdpgLearnerT(const DdpgLearnerParams& params, std::uint64_t see
 template <typename T>
 void DdpgLearnerT<T>::Act(const float* obs, float* action) {
   if constexpr (std::is_same_v<T, float>) {
-    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, p_.obs_dim, 1), nn::BnMode::kEval);
+    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
   } else {
-    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, p_.obs_dim, 1).cast<T>();
+    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
     actor_.Forward(act_obs_, nn::BnMode::kEval);
   }
   action[0] = static_cast<float>(actor_.output(1)(0, 0));
@@ -191,7 +160,7 @@ template <typename T>
 void DdpgLearnerT<T>::Save(std::ostream& out) const {
   out.write(kMagic, sizeof(kMagic));
   Put<std::uint32_t>(out, sizeof(T));
-  for (int v : {p_.obs_dim, p_.actor_hidden, p_.actor_head_hidden, p_.critic_hidden, p_.batch_norm ? 1 : 0})
+  for (int v : {shape_.obs_dim, shape_.actor_hidden, shape_.actor_head_hidden, shape_.critic_hidden, shape_.batch_norm ? 1 : 0})
     Put<std::int32_t>(out, v);
   for (const nn::Network<T>* net :
        {static_cast<const nn::Network<T>*>(&actor_), static_cast<const nn::Network<T>*>(&actor_targ_),
@@ -215,7 +184,7 @@ void DdpgLearnerT<T>::Load(std::istream& in) {
   if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
     throw Error("ddpg: not a learner checkpoint (bad magic)");
   if (Get<std::uint32_t>(in) != sizeof(T)) throw Error("ddpg: learner checkpoint has another number type");
-  for (int v : {p_.obs_dim, p_.actor_hidden, p_.actor_head_hidden, p_.critic_hidden, p_.batch_norm ? 1 : 0})
+  for (int v : {shape_.obs_dim, shape_.actor_hidden, shape_.actor_head_hidden, shape_.critic_hidden, shape_.batch_norm ? 1 : 0})
     if (Get<std::int32_t>(in) != v)
       throw Error("ddpg: learner checkpoint was made with another architecture (obs_dim / widths / batch_norm)");
   for (nn::Network<T>* net : {static_cast<nn::Network<T>*>(&actor_), static_cast<nn::Network<T>*>(&actor_targ_),

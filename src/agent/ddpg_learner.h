@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/learner.h"
 #include "agent/replay_buffer.h"
 #include "common/rng.h"
 #include "nn/adam.h"
@@ -34,56 +35,30 @@
 
 namespace pf {
 
-struct DdpgLearnerParams {
-  double gamma = 0.99;       // discount factor
-  double tau = 0.005;        // Polyak rate rho of the target networks
-  double actor_lr = 1e-4;    // Adam learning rate of the actor (DDPG paper)
-  double critic_lr = 1e-3;   // Adam learning rate of the critic (DDPG paper)
-  int batch_size = 64;       // transitions per update (DDPG paper)
-  bool batch_norm = true;    // BatchNorm in the actor (docs/training.md)
-  int actor_hidden = 128;        // width of the actor's two trunk layers
-  int actor_head_hidden = 128;   // width of each actor head's hidden layer
-  int critic_hidden = 128;       // width of the critic's three hidden layers
-  double critic_weight_decay = 0.0;  // L2 on all critic parameters, torch Adam style
-  int obs_dim = 77;          // observation size (docs/environment.md); the action size is 2
-
-  // "" if valid, else a message naming the bad field as "ddpg.<field>".
-  std::string Validate() const;
-
-  nn::ActorSettings actor_settings() const;
-  nn::CriticSettings critic_settings() const;
-};
-
-// Values of the last Update, for logging.
-struct DdpgStats {
-  double critic_loss = 0.0;  // mean_batch (Q(s, a) - y)^2 before the critic step
-  double actor_loss = 0.0;   // -mean_batch Q(s, mu(s)) before the actor step
-  double mean_q = 0.0;       // mean_batch Q(s, a) before the critic step
-};
-
-// T is the arithmetic type of the networks: float to train, double for the
-// PyTorch reference test. The replay buffer always holds floats.
+// T is the arithmetic type of the networks (agent/learner.h).
 template <typename T>
-class DdpgLearnerT {
+class DdpgLearnerT : public LearnerT<T> {
  public:
-  // Throws pf::Error on invalid params. Initialises the networks from `seed`
-  // (actor then critic, each from its own stream derived by SplitMix64).
-  DdpgLearnerT(const DdpgLearnerParams& params, std::uint64_t seed);
+  // Throws pf::Error on invalid params or shape. Initialises the networks
+  // from `seed` (actor then critic, each from its own stream derived by
+  // SplitMix64).
+  DdpgLearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed);
 
   // The online actor on one observation (obs_dim floats), running BatchNorm
   // statistics; writes 2 actions in [-1, 1]. Allocates nothing.
-  void Act(const float* obs, float* action);
+  void Act(const float* obs, float* action) override;
 
   // One training step on a batch sampled from `buffer` with `rng` (see the
   // top of this file). Allocates nothing. Throws pf::Error if the buffer is
   // empty or its dimensions differ.
-  void Update(const ReplayBuffer& buffer, Rng& rng);
+  void Update(const ReplayBuffer& buffer, Rng& rng) override;
   // Steps 2-5 on a given batch (batch.size columns; >= 2 with BatchNorm).
   void UpdateOnBatch(const ReplayBatchT<T>& batch);
 
-  void SetLearningRates(double actor_lr, double critic_lr);
-  const DdpgStats& stats() const { return stats_; }
-  const DdpgLearnerParams& params() const { return p_; }
+  void SetLearningRates(double actor_lr, double critic_lr) override;
+  const LearnerStats& stats() const override { return stats_; }
+  const LearnerParams& params() const { return p_; }
+  const NetworkShape& shape() const { return shape_; }
 
   // Full state (all networks incl. targets and BN statistics, both Adams'
   // moments, step counts and learning rates) as a binary stream:
@@ -94,17 +69,17 @@ class DdpgLearnerT {
   //   otherwise it throws pf::Error, as it does for a non-finite value, a
   //   negative second moment or step count, or a learning rate <= 0 (the
   //   learner is then partly overwritten and must not be used).
-  void Save(std::ostream& out) const;
-  void Load(std::istream& in);
+  void Save(std::ostream& out) const override;
+  void Load(std::istream& in) override;
 
   // The online actor's tensors (float copies, state_dict names) for a policy
   // file; nn::Policy builds a standalone actor from them.
-  std::vector<nn::Tensor> ActorTensors() const;
+  std::vector<nn::Tensor> ActorTensors() const override;
 
   // Views of every state tensor, named "actor/fc1.weight",
   // "actor_target/...", "critic/...", "critic_target/...",
   // "actor_adam/exp_avg/...", "actor_adam/exp_avg_sq/...", "critic_adam/...".
-  std::vector<nn::TensorView<T>> StateTensors();
+  std::vector<nn::TensorView<T>> StateTensors() override;
 
   nn::Actor<T>& actor() { return actor_; }
   nn::Actor<T>& actor_target() { return actor_targ_; }
@@ -114,14 +89,15 @@ class DdpgLearnerT {
   nn::Adam<T>& critic_adam() { return critic_adam_; }
 
  private:
-  DdpgLearnerParams p_;
+  LearnerParams p_;
+  NetworkShape shape_;
   nn::Actor<T> actor_, actor_targ_;
   nn::Critic<T> critic_, critic_targ_;
   nn::Adam<T> actor_adam_, critic_adam_;
   ReplayBatch sampled_;           // what the buffer fills (float)
   ReplayBatchT<T> batch_;         // the same in T (used only when T != float)
   nn::Mat<T> y_, dq_, act_obs_;   // [1, B] target and loss gradient; [obs_dim, 1]
-  DdpgStats stats_;
+  LearnerStats stats_;
 };
 
 using DdpgLearner = DdpgLearnerT<float>;

@@ -19,6 +19,11 @@ Action Exploration::UniformAction(Rng& rng) { return {rng.Uniform(-1.0, 1.0), rn
 Action Exploration::Explore(const Action& policy_action, double t, Rng& rng) const {
   if (uniform_) return UniformAction(rng);
   Action a;
+  if (gaussian_) {
+    for (int i = 0; i < kActionSize; ++i)
+      a[i] = std::clamp(policy_action[i] + p_.gaussian_sigma * rng.Normal(), -1.0, 1.0);
+    return a;
+  }
   for (int i = 0; i < kActionSize; ++i) {
     const double mean = noise_.amp * std::sin(noise_.omega * t + noise_.phi[i]);
     const double eps = mean + noise_.sigma * rng.Normal();

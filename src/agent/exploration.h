@@ -8,6 +8,8 @@
 // omega ~ |N(0, s_omega^2)|, phi_steer, phi_accel ~ U(-pi, pi). At time t the
 // noise on action i is  m * (A sin(omega t + phi_i) + sigma z),  z ~ N(0, 1),
 // and the executed action is clip(mu(s) + noise, -1, 1).
+// With train.exploration = "gaussian" the noise is instead gaussian_sigma z
+// per step and action (the TD3 paper's), without the amplitude multiplier.
 #pragma once
 
 #include "agent/train_params.h"
@@ -23,7 +25,7 @@ struct EpisodeNoise {
 
 class Exploration {
  public:
-  explicit Exploration(const TrainParams& p) : p_(p) {}
+  explicit Exploration(const TrainParams& p) : p_(p), gaussian_(p.exploration == "gaussian") {}
 
   // Begins episode `episode` (0-based): picks the phase and draws the
   // episode's noise parameters from `rng`.
@@ -35,13 +37,15 @@ class Exploration {
   double amplitude() const { return amplitude_; }
   const EpisodeNoise& noise() const { return noise_; }
 
-  // The executed action at time t [s] given the policy's action.
+  // The executed action at time t [s] given the policy's action: uniform in
+  // the uniform phase, else with train.exploration's noise.
   Action Explore(const Action& policy_action, double t, Rng& rng) const;
   // A uniform random action in [-1, 1]^2.
   static Action UniformAction(Rng& rng);
 
  private:
   TrainParams p_;
+  bool gaussian_;  // train.exploration = "gaussian"
   bool uniform_ = true;
   double amplitude_ = 1.0;
   EpisodeNoise noise_;

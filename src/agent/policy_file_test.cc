@@ -29,11 +29,11 @@ struct Fixture {
 
 const Fixture& Good() {
   static const Fixture f = [] {
-    DdpgLearnerParams p;
-    p.actor_hidden = p.actor_head_hidden = p.critic_hidden = 16;
-    DdpgLearner learner(p, 5);
+    NetworkShape shape;
+    shape.actor_hidden = shape.actor_head_hidden = shape.critic_hidden = 16;
+    DdpgLearner learner(LearnerParams{}, shape, 5);
     PolicySettings s;
-    s.actor = p.actor_settings();
+    s.actor = shape.actor_settings();
     TensorFile tf = ExportPolicy(learner.ActorTensors(), s, "# config\n");
     Fixture out;
     out.good = EncodeSafetensors(tf);

@@ -51,6 +51,17 @@ struct ReplayBatchT {
 };
 using ReplayBatch = ReplayBatchT<float>;
 
+// `from` in another number type (the double learners of the reference tests).
+template <typename T>
+void CastBatch(const ReplayBatch& from, ReplayBatchT<T>* to) {
+  to->obs = from.obs.template cast<T>();
+  to->action = from.action.template cast<T>();
+  to->reward = from.reward.template cast<T>();
+  to->next_obs = from.next_obs.template cast<T>();
+  to->done = from.done.template cast<T>();
+  to->size = from.size;
+}
+
 class ReplayBuffer {
  public:
   static constexpr std::size_t kDefaultCapacity = 100000;

@@ -1,4 +1,4 @@
-// Settings of a DDPG training run (docs/training.md): the schedule, the
+// Settings of a training run (docs/training.md): the schedule, the
 // exploration, the learner's hyperparameters and the agent's fixed
 // observation scaling. Defaults are the paper's where it gives them; the
 // values it leaves open are chosen by measurement (docs/training.md).
@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "agent/learner_params.h"
 #include "agent/randomize.h"
 
 namespace pf {
@@ -24,6 +25,11 @@ struct TrainParams {
   double noise_amp_scale = 0.3;         // A ~ |N(0, this^2)| per episode
   double noise_omega_scale = 1.0;       // omega ~ |N(0, this^2)| per episode [rad/s]
   double noise_decay = 0.9996;          // noise amplitude multiplier, x this after every episode
+  // The noise added to a deterministic policy (ddpg, td3; sac samples its
+  // own): "sinusoidal" (the paper's, above) or "gaussian" (a = clip(mu(s) +
+  // N(0, gaussian_sigma^2)), independent per step, as in the TD3 paper).
+  std::string exploration = "sinusoidal";
+  double gaussian_sigma = 0.1;
 
   // --- policy selection ---------------------------------------------------
   // DDPG's policy keeps moving until the last episode, so the last weights
@@ -50,20 +56,14 @@ struct TrainParams {
   RandomizeParams randomize;
 
   // --- learner ------------------------------------------------------------
+  // The algorithm and its hyperparameters ([agent], [ddpg], [td3], [sac]).
+  LearnerParams learner;
   int replay_capacity = 100000;    // transitions (paper: 100,000)
-  int batch_size = 64;             // minibatch per update
   int learning_starts = 1000;      // transitions in the buffer before updates start
   // One gradient step per 2 environment steps: on seed 1 the same quality
   // as one per step, in half the time (8 vs 15 min; docs/training.md).
   int update_every = 2;            // environment steps between rounds of updates
   int updates_per_step = 1;        // gradient steps per round (per update_every env steps)
-  // 0.99 with critic_lr 1e-3 diverged (Q far above the largest possible
-  // return); 0.98 with 3e-4 is stable and tracks better (docs/training.md).
-  double gamma = 0.98;             // discount
-  double tau = 0.005;              // Polyak rate rho: target <- (1 - rho) target + rho online
-  double actor_lr = 1e-4;          // Adam learning rate of the actor in epoch 0
-  double critic_lr = 3e-4;         // Adam learning rate of the critic in epoch 0
-  double critic_weight_decay = 0.0;  // L2 on the critic's parameters (torch Adam weight_decay)
   double lr_decay = 0.7;           // both rates x this at every new epoch (per-epoch step schedule)
   // The epoch where the per-epoch schedule starts: the rates of epoch e are
   // lr * lr_decay^max(0, e - lr_decay_start_epoch), so epochs 0 .. this one
@@ -73,8 +73,6 @@ struct TrainParams {
   // policy starts to drive (episode 1000); it halves the speed error
   // (docs/training.md has the comparison over seeds).
   int lr_decay_start_epoch = 2;
-  int hidden = 128;                // width of every hidden layer (paper: 128)
-  bool batch_norm = true;          // BatchNorm in the actor (paper: on)
   // What the critic's target bootstraps from on the step that reaches the
   // path's end (a truncation, so it bootstraps either way):
   //   "next": the observation after that step (the literal reading);

@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "agent/ddpg_learner.h"
 #include "agent/exploration.h"
+#include "agent/learner.h"
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
 #include "agent/replay_buffer.h"
@@ -44,30 +44,10 @@ constexpr char kCheckpointMagicV2[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '2'};
 // The sections, in file order: the run's own state, the learner, the buffer.
 constexpr const char* kSectionTags[3] = {"RUN ", "LRNR", "RPLB"};
 constexpr const char* kSectionNames[3] = {"run state", "learner", "replay buffer"};
-constexpr const char* kProgressHeader =
-    "episode,epoch,steps,total_steps,return,reward_per_step,avg_cte,avg_abs_dv,cte_per_m,abs_dv_per_m,"
-    "distance_m,completion_pct,end_reason,phase,noise_amplitude,actor_lr,critic_lr,critic_loss,actor_loss,"
-    "mean_q,wall_s\n";
 constexpr const char* kValidationHeader =
     "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
     "avg_max_abs_dv,best\n";
 
-
-DdpgLearnerParams LearnerParams(const TrainParams& t, int action_history) {
-  DdpgLearnerParams p;
-  p.gamma = t.gamma;
-  p.tau = t.tau;
-  p.actor_lr = t.actor_lr;
-  p.critic_lr = t.critic_lr;
-  p.critic_weight_decay = t.critic_weight_decay;
-  p.batch_size = t.batch_size;
-  p.batch_norm = t.batch_norm;
-  p.actor_hidden = t.hidden;
-  p.actor_head_hidden = t.hidden;
-  p.critic_hidden = t.hidden;
-  p.obs_dim = kObsSize + 2 * action_history;
-  return p;
-}
 
 ObsScaling Scaling(const Config& cfg) {
   ObsScaling s;
@@ -97,6 +77,67 @@ void PutSection(std::string* file, const char* tag, const std::string& bytes) {
   file->append(reinterpret_cast<const char*>(&crc), sizeof crc);
 }
 
+// What one episode leaves in progress.csv.
+struct EpisodeLog {
+  int episode = 0, epoch = 0, steps = 0;
+  long total_steps = 0;
+  double ret = 0.0, cte_sum = 0.0, dv_sum = 0.0;  // sums over the episode's steps
+  double progress = 0.0;                         // the largest fraction of the path reached
+  double s = 0.0;                                // arc length reached [m]
+  EndReason end_reason = EndReason::kNone;
+  std::string phase;                             // "uniform" or the exploration in use
+  double noise_amplitude = 0.0, actor_lr = 0.0, critic_lr = 0.0;
+  LearnerStats stats;                            // of the episode's last update
+  double wall = 0.0;                             // seconds of the whole run so far
+  double distance() const { return std::max(s, 1e-9); }
+};
+
+std::string Fmt(double v, int decimals) { return FormatFixed(v, decimals); }
+
+// The columns of progress.csv, declared once: the header and every row.
+struct ProgressColumn {
+  const char* name;
+  std::string (*value)(const EpisodeLog&);
+};
+const ProgressColumn kProgressColumns[] = {
+    {"episode", [](const EpisodeLog& e) { return std::to_string(e.episode); }},
+    {"epoch", [](const EpisodeLog& e) { return std::to_string(e.epoch); }},
+    {"steps", [](const EpisodeLog& e) { return std::to_string(e.steps); }},
+    {"total_steps", [](const EpisodeLog& e) { return std::to_string(e.total_steps); }},
+    {"return", [](const EpisodeLog& e) { return Fmt(e.ret, 4); }},
+    {"reward_per_step", [](const EpisodeLog& e) { return Fmt(e.ret / e.steps, 6); }},
+    {"avg_cte", [](const EpisodeLog& e) { return Fmt(e.cte_sum / e.steps, 6); }},
+    {"avg_abs_dv", [](const EpisodeLog& e) { return Fmt(e.dv_sum / e.steps, 6); }},
+    {"cte_per_m", [](const EpisodeLog& e) { return Fmt(e.cte_sum / e.distance(), 6); }},
+    {"abs_dv_per_m", [](const EpisodeLog& e) { return Fmt(e.dv_sum / e.distance(), 6); }},
+    {"distance_m", [](const EpisodeLog& e) { return Fmt(e.s, 3); }},
+    {"completion_pct", [](const EpisodeLog& e) { return Fmt(100.0 * e.progress, 3); }},
+    {"end_reason", [](const EpisodeLog& e) { return std::string(EndReasonName(e.end_reason)); }},
+    {"phase", [](const EpisodeLog& e) { return e.phase; }},
+    {"noise_amplitude", [](const EpisodeLog& e) { return Fmt(e.noise_amplitude, 6); }},
+    {"actor_lr", [](const EpisodeLog& e) { return FormatExact(e.actor_lr); }},
+    {"critic_lr", [](const EpisodeLog& e) { return FormatExact(e.critic_lr); }},
+    {"critic_loss", [](const EpisodeLog& e) { return Fmt(e.stats.critic_loss, 6); }},
+    {"actor_loss", [](const EpisodeLog& e) { return Fmt(e.stats.actor_loss, 6); }},
+    {"mean_q", [](const EpisodeLog& e) { return Fmt(e.stats.mean_q, 6); }},
+    {"wall_s", [](const EpisodeLog& e) { return Fmt(e.wall, 1); }},
+};
+
+std::string ProgressHeader() {
+  std::string out;
+  for (const ProgressColumn& c : kProgressColumns) out += (out.empty() ? "" : ",") + std::string(c.name);
+  return out + "\n";
+}
+
+std::string ProgressRow(const EpisodeLog& e) {
+  std::string out;
+  for (const ProgressColumn& c : kProgressColumns) {
+    if (!out.empty()) out += ",";
+    out += c.value(e);
+  }
+  return out + "\n";
+}
+
 // A validation's score: more tracks completed wins, then the higher value
 // (train.select_metric: the reward per step, or minus the table1 score).
 struct ValidationScore {
@@ -122,7 +163,7 @@ struct RunState {
 };
 
 // `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
-void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_total, const DdpgLearner& learner,
+void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_total, const Learner& learner,
                     const ReplayBuffer& buffer) {
   std::ostringstream run(std::ios::binary), lrnr(std::ios::binary), rplb(std::ios::binary);
   Put(run, static_cast<std::int64_t>(st.next_episode));
@@ -144,7 +185,7 @@ void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_tota
   PutSection(&file, kSectionTags[1], lrnr.str());
   PutSection(&file, kSectionTags[2], rplb.str());
   WriteFileAtomic(dir + "/checkpoint.bin", file);
-  WriteFileAtomic(dir + "/progress.csv", kProgressHeader + st.progress_rows);
+  WriteFileAtomic(dir + "/progress.csv", ProgressHeader() + st.progress_rows);
   WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
 
@@ -187,7 +228,7 @@ std::array<std::string_view, 3> CheckpointSections(const std::string& bytes, con
 // writes nothing anywhere. `total_episodes` and `validation_tracks` are the
 // run's schedule; `config_crc` the CRC-32 of the run's config.toml now.
 void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t config_crc, RunState* st,
-                    DdpgLearner* learner, ReplayBuffer* buffer) {
+                    Learner* learner, ReplayBuffer* buffer) {
   const std::string where = dir + "/checkpoint.bin";
   const std::string bytes = ReadFile(where);
   const std::array<std::string_view, 3> sec = CheckpointSections(bytes, where);
@@ -276,8 +317,6 @@ class CheckpointClock {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-std::string Fmt(double v, int decimals) { return FormatFixed(v, decimals); }
-
 // Running means over the last `n` episodes, for the live line.
 struct Recent {
   explicit Recent(std::size_t n) : n_(n) {}
@@ -321,7 +360,7 @@ std::string BestSelection(const TrainParams& tp, const RunState& st) {
 // they score best so far. Uses its own env, so training's state, paths and
 // random streams are untouched.
 template <typename PolicyBytes>
-void ValidatePolicy(const Config& cfg, const std::string& run_dir, const DdpgLearner& learner,
+void ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner& learner,
                     const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
   const TrainParams& tp = cfg.train;
   PolicyController policy(learner.ActorTensors(), settings);
@@ -385,168 +424,261 @@ Config LoadRunConfig(const std::string& run_dir) {
   return ResolveConfig(file, {});
 }
 
-TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
+namespace {
+
+// One training run, its steps in the order Train() calls them (the loop at
+// the top of trainer.h).
+class TrainingRun {
+ public:
+  TrainingRun(const Config& cfg, const TrainOptions& opts)
+      : cfg_(cfg),
+        tp_(cfg.train),
+        opts_(opts),
+        total_episodes_(tp_.epochs * tp_.episodes_per_epoch),
+        config_toml_(ConfigToToml(cfg)),
+        env_(MakeEnv(cfg)),
+        validation_env_(MakeEnv(cfg)),
+        history_len_(env_.action_history_size()),
+        shape_(NetworkShape::From(tp_.learner, kObsSize + history_len_)),
+        seed_stream_(tp_.seed),
+        learner_(MakeLearner(tp_.learner, shape_, Rng::SplitMix64(seed_stream_))),
+        buffer_(static_cast<std::size_t>(tp_.replay_capacity), shape_.obs_dim, kActionSize),
+        exploration_(tp_),
+        scaling_(Scaling(cfg)),
+        checkpoint_clock_(opts.checkpoint_seconds) {
+    policy_settings_.actor = shape_.actor_settings();
+    policy_settings_.action_history = cfg.env.action_history;
+    policy_settings_.scaling = scaling_;
+    policy_settings_.vehicle = cfg.vehicle;
+    st_.rng_explore.Seed(Rng::SplitMix64(seed_stream_));
+    st_.rng_replay.Seed(Rng::SplitMix64(seed_stream_));
+  }
+
+  // A new run writes its config.toml; a resumed one loads and verifies the
+  // whole checkpoint before the folder is touched.
+  void StartOrResume() {
+    if (opts_.resume) {
+      LoadCheckpoint(opts_.run_dir, tp_, Crc32(ReadFile(opts_.run_dir + "/config.toml")), &st_, learner_.get(),
+                     &buffer_);
+      RemoveStaleTempFiles(opts_.run_dir);
+    } else {
+      if (FileExists(opts_.run_dir + "/checkpoint.bin"))
+        throw Error(opts_.run_dir + " already holds a run; use --resume to continue it or choose another --out");
+      RemoveStaleTempFiles(opts_.run_dir);
+      WriteFileAtomic(opts_.run_dir + "/config.toml", config_toml_);
+      st_.config_crc = Crc32(config_toml_);
+    }
+    steps_at_start_ = st_.total_steps;
+  }
+
+  TrainSummary Run() {
+    TrainSummary summary;
+    while (st_.next_episode < total_episodes_) {
+      EpisodeLog log = RunEpisode(st_.next_episode);
+      LogEpisode(log);
+      const bool last = st_.next_episode == total_episodes_;
+      if (ValidationDue(last)) ValidatePolicy(cfg_, opts_.run_dir, *learner_, policy_settings_, validation_env_, &st_,
+                                              [this](const std::string& sel) { return PolicyBytes(sel); });
+      const bool stop_now = StopRequested();
+      if (opts_.progress_line) PrintProgressLine(log.epoch, last || stop_now);
+      if (CheckpointDue(last, stop_now)) {
+        SaveCheckpoint(opts_.run_dir, st_, Wall(), *learner_, buffer_);
+        checkpoint_clock_.Restart();
+        ++summary.checkpoints_written;
+      }
+      if (stop_now && !last) {
+        summary.interrupted = true;
+        break;
+      }
+    }
+    if (opts_.progress_line && tty_) std::fputc('\n', stderr);
+    Finish(&summary);
+    return summary;
+  }
+
+ private:
   using Clock = std::chrono::steady_clock;
-  const auto t_start = Clock::now();
+
+  // The learning rates of episode `episode`'s epoch (trainer.h).
+  double LrScale(int epoch) const { return std::pow(tp_.lr_decay, std::max(0, epoch - tp_.lr_decay_start_epoch)); }
+
+  // Drives one training episode: act (with exploration), step, store the
+  // transition, update the learner every update_every steps.
+  EpisodeLog RunEpisode(int episode) {
+    EpisodeLog log;
+    log.episode = episode;
+    log.epoch = episode / tp_.episodes_per_epoch;
+    const double lr_scale = LrScale(log.epoch);
+    log.actor_lr = tp_.learner.actor_lr * lr_scale;
+    log.critic_lr = tp_.learner.critic_lr * lr_scale;
+    learner_->SetLearningRates(log.actor_lr, log.critic_lr);
+
+    const std::uint64_t episode_seed = TrainEpisodeSeed(tp_.seed, episode);
+    if (tp_.randomize.active()) env_.SetPerturb(tp_.randomize.Draw(cfg_.perturb, cfg_.vehicle.dt, episode_seed));
+    env_.Reset(episode_seed);
+    exploration_.BeginEpisode(episode, st_.rng_explore);
+    scaling_.Apply(env_.observation(), env_.action_history().data(), history_len_, obs_.data());
+    StepResult r;
+    while (!r.done()) {
+      r = env_.Step(ExploringAction());
+      scaling_.Apply(env_.observation(), env_.action_history().data(), history_len_, next_obs_.data());
+      StoreTransition(r);
+      obs_ = next_obs_;
+      ++st_.total_steps;
+      log.ret += r.reward;
+      log.cte_sum += r.info.cte;
+      log.dv_sum += std::abs(env_.state().v - r.info.v_ref);
+      log.progress = std::max(log.progress, r.info.progress);
+      if (static_cast<long>(buffer_.size()) >= tp_.learning_starts && st_.total_steps % tp_.update_every == 0)
+        for (int u = 0; u < tp_.updates_per_step; ++u) learner_->Update(buffer_, st_.rng_replay);
+    }
+    log.steps = env_.steps();
+    log.total_steps = st_.total_steps;
+    log.s = r.info.s;
+    log.end_reason = r.info.end_reason;
+    log.phase = PhaseName();
+    log.noise_amplitude = exploration_.amplitude();
+    log.stats = learner_->stats();
+    return log;
+  }
+
+  // Uniform in the uniform phase; else the learner's own sample (SAC) or
+  // its deterministic action with the exploration noise.
+  Action ExploringAction() {
+    Action policy_action{0.0, 0.0};
+    if (!exploration_.uniform_phase()) {
+      if (learner_->SamplesItsOwnExploration()) {
+        learner_->ActExploring(obs_.data(), st_.rng_explore, act_);
+        return {act_[0], act_[1]};
+      }
+      learner_->Act(obs_.data(), act_);
+      policy_action = {act_[0], act_[1]};
+    }
+    return exploration_.Explore(policy_action, env_.time(), st_.rng_explore);
+  }
+
+  // The executed action as the env applied it, and the observation the
+  // critic's target bootstraps from (ddpg.end_bootstrap).
+  void StoreTransition(const StepResult& r) {
+    const float a_stored[kActionSize] = {static_cast<float>(env_.last_action()[0]),
+                                         static_cast<float>(env_.last_action()[1])};
+    buffer_.Add(obs_.data(), a_stored, static_cast<float>(r.reward),
+                BootstrapObservation(tp_.end_bootstrap, r.info.end_reason, obs_.data(), next_obs_.data()),
+                r.terminated);
+  }
+
+  std::string PhaseName() const {
+    if (exploration_.uniform_phase()) return "uniform";
+    if (learner_->SamplesItsOwnExploration()) return "policy";
+    return tp_.exploration;
+  }
+
+  void LogEpisode(EpisodeLog& log) {
+    log.wall = Wall();
+    st_.progress_rows += ProgressRow(log);
+    recent_.Add(log.ret, log.cte_sum / log.steps, 100.0 * log.progress, Wall());
+    ++st_.next_episode;
+    ++episodes_this_process_;
+  }
+
+  // Every validate_every episodes after the uniform phase, and after the last.
+  bool ValidationDue(bool last) const {
+    return tp_.validate_every > 0 && st_.next_episode >= tp_.initial_explore_episodes &&
+           (st_.next_episode % tp_.validate_every == 0 || last);
+  }
+
+  bool StopRequested() const {
+    return (opts_.interrupt && opts_.interrupt->load()) ||
+           (opts_.stop_after_episodes >= 0 && episodes_this_process_ >= opts_.stop_after_episodes);
+  }
+
+  bool CheckpointDue(bool last, bool stop_now) const {
+    const bool periodic = tp_.checkpoint_every > 0 && st_.next_episode % tp_.checkpoint_every == 0;
+    return periodic || last || stop_now || checkpoint_clock_.Due();
+  }
+
+  // The live line on stderr: every second on a terminal, every 30 s in a log.
+  void PrintProgressLine(int epoch, bool force) {
+    const auto now = Clock::now();
+    if (!force && now - last_print_ <= std::chrono::seconds(tty_ ? 1 : 30)) return;
+    last_print_ = now;
+    const double secs = std::chrono::duration<double>(now - t_start_).count();
+    const double sps = static_cast<double>(st_.total_steps - steps_at_start_) / std::max(secs, 1e-9);
+    const double eta = recent_.SecondsPerEpisode() * (total_episodes_ - st_.next_episode);
+    std::fprintf(stderr,
+                 "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
+                 "completed %.1f %%%s",
+                 tty_ ? "\r\033[K" : "", st_.next_episode, total_episodes_, epoch,
+                 exploration_.uniform_phase() ? "uniform" : "noise", sps, static_cast<int>(eta) / 60,
+                 static_cast<int>(eta) % 60, recent_.ret_.size(), Recent::Mean(recent_.ret_),
+                 Recent::Mean(recent_.cte_), Recent::Mean(recent_.compl_), tty_ ? "" : "\n");
+  }
+
+  // After the whole schedule: policy_last, policy_best and the selected
+  // policy.safetensors.
+  void Finish(TrainSummary* summary) {
+    summary->episodes_done = st_.next_episode;
+    summary->total_steps = st_.total_steps;
+    summary->finished = st_.next_episode == total_episodes_;
+    summary->wall_seconds = std::chrono::duration<double>(Clock::now() - t_start_).count();
+    if (!summary->finished) return;
+    const std::string last_selection = "last: the weights after episode " + std::to_string(total_episodes_);
+    const std::string last_policy = PolicyBytes(last_selection);
+    WriteFileAtomic(opts_.run_dir + "/policy_last.safetensors", last_policy);
+    if (st_.best_episode >= 0) WriteFileAtomic(opts_.run_dir + "/policy_best.safetensors", st_.best_policy);
+    const bool use_best = tp_.select_policy == "best" && st_.best_episode >= 0;
+    summary->selection = use_best ? BestSelection(tp_, st_) : last_selection;
+    summary->policy_file = opts_.run_dir + "/policy.safetensors";
+    WriteFileAtomic(summary->policy_file, use_best ? st_.best_policy : last_policy);
+  }
+
+  // The actor's current weights as a policy file; `selection` says which.
+  std::string PolicyBytes(const std::string& selection) const {
+    TensorFile f = ExportPolicy(learner_->ActorTensors(), policy_settings_, config_toml_);
+    f.metadata["selection"] = selection;
+    return EncodeSafetensors(f);
+  }
+
+  // Wall seconds of the whole run so far (earlier processes + this one).
+  double Wall() const { return st_.wall_before + std::chrono::duration<double>(Clock::now() - t_start_).count(); }
+
+  const Config& cfg_;
+  const TrainParams& tp_;
+  const TrainOptions& opts_;
+  const Clock::time_point t_start_ = Clock::now();
+  const int total_episodes_;
+  const std::string config_toml_;
+  PathFollowEnv env_, validation_env_;
+  const int history_len_;
+  const NetworkShape shape_;
+  std::uint64_t seed_stream_;
+  std::unique_ptr<Learner> learner_;
+  ReplayBuffer buffer_;
+  Exploration exploration_;
+  const ObsScaling scaling_;
+  PolicySettings policy_settings_;
+  RunState st_;
+  AgentObservation obs_{}, next_obs_{};
+  float act_[kActionSize] = {0.0f, 0.0f};
+  int episodes_this_process_ = 0;
+  long steps_at_start_ = 0;
+  const bool tty_ = ::isatty(2);
+  Recent recent_{50};
+  Clock::time_point last_print_ = Clock::now() - std::chrono::hours(1);
+  CheckpointClock checkpoint_clock_;
+};
+
+}  // namespace
+
+TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   if (const std::string err = cfg.Validate(); !err.empty()) throw Error("config: " + err);
-  const TrainParams& tp = cfg.train;
-  const int total_episodes = tp.epochs * tp.episodes_per_epoch;
+  const int total_episodes = cfg.train.epochs * cfg.train.episodes_per_epoch;
   if (total_episodes > 1'000'000) throw Error("train: at most 1000000 episodes per run");
   MakeDirs(opts.run_dir);
   const RunLock lock(opts.run_dir);  // one writer per run folder, until Train returns
-  const std::string config_toml = ConfigToToml(cfg);
-
-  PathFollowEnv env = MakeEnv(cfg);
-  std::uint64_t seed_stream = tp.seed;
-  const int history_len = env.action_history_size();
-  const int obs_dim = kObsSize + history_len;
-  DdpgLearner learner(LearnerParams(tp, cfg.env.action_history), Rng::SplitMix64(seed_stream));
-  ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), obs_dim, kActionSize);
-  Exploration exploration(tp);
-  const ObsScaling scaling = Scaling(cfg);
-  PolicySettings policy_settings;
-  policy_settings.actor = LearnerParams(tp, cfg.env.action_history).actor_settings();
-  policy_settings.action_history = cfg.env.action_history;
-  policy_settings.scaling = scaling;
-  policy_settings.vehicle = cfg.vehicle;
-  // The actor's current weights as a policy file; `selection` says which.
-  auto policy_bytes = [&](const std::string& selection) {
-    TensorFile f = ExportPolicy(learner.ActorTensors(), policy_settings, config_toml);
-    f.metadata["selection"] = selection;
-    return EncodeSafetensors(f);
-  };
-  PathFollowEnv validation_env = MakeEnv(cfg);
-
-  RunState st;
-  st.rng_explore.Seed(Rng::SplitMix64(seed_stream));
-  st.rng_replay.Seed(Rng::SplitMix64(seed_stream));
-  if (opts.resume) {
-    // Everything is verified before the folder is touched.
-    LoadCheckpoint(opts.run_dir, tp, Crc32(ReadFile(opts.run_dir + "/config.toml")), &st, &learner, &buffer);
-    RemoveStaleTempFiles(opts.run_dir);
-  } else {
-    if (FileExists(opts.run_dir + "/checkpoint.bin"))
-      throw Error(opts.run_dir + " already holds a run; use --resume to continue it or choose another --out");
-    RemoveStaleTempFiles(opts.run_dir);
-    WriteFileAtomic(opts.run_dir + "/config.toml", config_toml);
-    st.config_crc = Crc32(config_toml);
-  }
-
-  const bool tty = ::isatty(2);
-  TrainSummary summary;
-  Recent recent(50);
-  AgentObservation obs{}, next_obs{};
-  float act_f[kActionSize];
-  int episodes_this_process = 0;
-  const long steps_at_start = st.total_steps;
-  auto last_print = Clock::now() - std::chrono::hours(1);
-  CheckpointClock checkpoint_clock(opts.checkpoint_seconds);
-  auto wall = [&] { return st.wall_before + std::chrono::duration<double>(Clock::now() - t_start).count(); };
-
-  while (st.next_episode < total_episodes) {
-    const int episode = st.next_episode;
-    const int epoch = episode / tp.episodes_per_epoch;
-    const double lr_scale = std::pow(tp.lr_decay, std::max(0, epoch - tp.lr_decay_start_epoch));
-    learner.SetLearningRates(tp.actor_lr * lr_scale, tp.critic_lr * lr_scale);
-
-    const std::uint64_t episode_seed = TrainEpisodeSeed(tp.seed, episode);
-    if (tp.randomize.active()) env.SetPerturb(tp.randomize.Draw(cfg.perturb, cfg.vehicle.dt, episode_seed));
-    env.Reset(episode_seed);
-    exploration.BeginEpisode(episode, st.rng_explore);
-    scaling.Apply(env.observation(), env.action_history().data(), history_len, obs.data());
-    double ret = 0.0, cte_sum = 0.0, dv_sum = 0.0, progress = 0.0;
-    StepResult r;
-    while (!r.done()) {
-      Action policy_action{0.0, 0.0};
-      if (!exploration.uniform_phase()) {
-        learner.Act(obs.data(), act_f);
-        policy_action = {act_f[0], act_f[1]};
-      }
-      const Action a = exploration.Explore(policy_action, env.time(), st.rng_explore);
-      r = env.Step(a);
-      scaling.Apply(env.observation(), env.action_history().data(), history_len, next_obs.data());
-      const float a_stored[kActionSize] = {static_cast<float>(env.last_action()[0]),
-                                           static_cast<float>(env.last_action()[1])};
-      buffer.Add(obs.data(), a_stored, static_cast<float>(r.reward),
-                 BootstrapObservation(tp.end_bootstrap, r.info.end_reason, obs.data(), next_obs.data()),
-                 r.terminated);
-      obs = next_obs;
-      ++st.total_steps;
-      ret += r.reward;
-      cte_sum += r.info.cte;
-      dv_sum += std::abs(env.state().v - r.info.v_ref);
-      progress = std::max(progress, r.info.progress);
-      if (static_cast<long>(buffer.size()) >= tp.learning_starts && st.total_steps % tp.update_every == 0)
-        for (int u = 0; u < tp.updates_per_step; ++u) learner.Update(buffer, st.rng_replay);
-    }
-
-    const int steps = env.steps();
-    const double distance = std::max(r.info.s, 1e-9);
-    const DdpgStats& ds = learner.stats();
-    std::string row = std::to_string(episode) + "," + std::to_string(epoch) + "," + std::to_string(steps) + "," +
-                      std::to_string(st.total_steps) + "," + Fmt(ret, 4) + "," + Fmt(ret / steps, 6) + "," +
-                      Fmt(cte_sum / steps, 6) + "," + Fmt(dv_sum / steps, 6) + "," + Fmt(cte_sum / distance, 6) +
-                      "," + Fmt(dv_sum / distance, 6) + "," + Fmt(r.info.s, 3) + "," + Fmt(100.0 * progress, 3) +
-                      "," + EndReasonName(r.info.end_reason) + "," +
-                      (exploration.uniform_phase() ? "uniform" : "sinusoidal") + "," +
-                      Fmt(exploration.amplitude(), 6) + "," + FormatExact(tp.actor_lr * lr_scale) + "," +
-                      FormatExact(tp.critic_lr * lr_scale) + "," + Fmt(ds.critic_loss, 6) + "," +
-                      Fmt(ds.actor_loss, 6) + "," + Fmt(ds.mean_q, 6) + "," + Fmt(wall(), 1) + "\n";
-    st.progress_rows += row;
-    recent.Add(ret, cte_sum / steps, 100.0 * progress, wall());
-    ++st.next_episode;
-    ++episodes_this_process;
-
-    const bool last = st.next_episode == total_episodes;
-    if (tp.validate_every > 0 && st.next_episode >= tp.initial_explore_episodes &&
-        (st.next_episode % tp.validate_every == 0 || last))
-      ValidatePolicy(cfg, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
-    const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
-                          (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
-    if (opts.progress_line) {
-      const auto now = Clock::now();
-      if (last || stop_now || now - last_print > std::chrono::seconds(tty ? 1 : 30)) {
-        last_print = now;
-        const double secs = std::chrono::duration<double>(now - t_start).count();
-        const double sps = static_cast<double>(st.total_steps - steps_at_start) / std::max(secs, 1e-9);
-        const double eta = recent.SecondsPerEpisode() * (total_episodes - st.next_episode);
-        std::fprintf(stderr,
-                     "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
-                     "completed %.1f %%%s",
-                     tty ? "\r\033[K" : "", st.next_episode, total_episodes, epoch,
-                     exploration.uniform_phase() ? "uniform" : "noise", sps, static_cast<int>(eta) / 60,
-                     static_cast<int>(eta) % 60, recent.ret_.size(), Recent::Mean(recent.ret_),
-                     Recent::Mean(recent.cte_), Recent::Mean(recent.compl_), tty ? "" : "\n");
-      }
-    }
-    const bool periodic = tp.checkpoint_every > 0 && st.next_episode % tp.checkpoint_every == 0;
-    if (periodic || last || stop_now || checkpoint_clock.Due()) {
-      SaveCheckpoint(opts.run_dir, st, wall(), learner, buffer);
-      checkpoint_clock.Restart();
-      ++summary.checkpoints_written;
-    }
-    if (stop_now && !last) {
-      summary.interrupted = true;
-      break;
-    }
-  }
-  if (opts.progress_line && tty) std::fputc('\n', stderr);
-
-  summary.episodes_done = st.next_episode;
-  summary.total_steps = st.total_steps;
-  summary.finished = st.next_episode == total_episodes;
-  summary.wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
-  if (summary.finished) {
-    const std::string last_selection = "last: the weights after episode " + std::to_string(total_episodes);
-    const std::string last_policy = policy_bytes(last_selection);
-    WriteFileAtomic(opts.run_dir + "/policy_last.safetensors", last_policy);
-    if (st.best_episode >= 0) WriteFileAtomic(opts.run_dir + "/policy_best.safetensors", st.best_policy);
-    const bool use_best = tp.select_policy == "best" && st.best_episode >= 0;
-    summary.selection = use_best ? BestSelection(tp, st) : last_selection;
-    summary.policy_file = opts.run_dir + "/policy.safetensors";
-    WriteFileAtomic(summary.policy_file, use_best ? st.best_policy : last_policy);
-  }
-  return summary;
+  TrainingRun run(cfg, opts);
+  run.StartOrResume();
+  return run.Run();
 }
 
 }  // namespace pf

@@ -1,4 +1,4 @@
-// DDPG training run (docs/training.md), top to bottom:
+// A training run (docs/training.md; the algorithms: docs/algorithms.md), top to bottom:
 //
 //   for epoch in 0..epochs-1:                       learning rates x lr_decay per epoch
 //                                                   after epoch lr_decay_start_epoch
@@ -10,7 +10,7 @@
 //               clip(mu(s) + m * noise(t))     afterwards
 //         s', r, terminated, truncated <- env.step(a)
 //         store (s, a, r, s', d = terminated)  never d = 1 for a truncation
-//         after learning_starts transitions: updates_per_step DDPG updates
+//         after learning_starts transitions: updates_per_step learner updates
 //       log a progress row; checkpoint every checkpoint_every episodes, and
 //       after any episode that ends kCheckpointSeconds after the last checkpoint
 //       every validate_every episodes after the uniform phase, and after the

@@ -243,8 +243,8 @@ TEST(Trainer, LearningRatesDecayPerEpochFromTheStartEpoch) {
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
     ASSERT_GE(f.size(), 17u);
     const int epoch = std::stoi(f[1]);
-    EXPECT_DOUBLE_EQ(std::stod(f[15]), cfg.train.actor_lr * expected[epoch]) << line;
-    EXPECT_DOUBLE_EQ(std::stod(f[16]), cfg.train.critic_lr * expected[epoch]) << line;
+    EXPECT_DOUBLE_EQ(std::stod(f[15]), cfg.train.learner.actor_lr * expected[epoch]) << line;
+    EXPECT_DOUBLE_EQ(std::stod(f[16]), cfg.train.learner.critic_lr * expected[epoch]) << line;
     ++rows;
   }
   EXPECT_EQ(rows, 8);

@@ -35,7 +35,7 @@ struct Config {
   EnvParams env;                   // [env] and [reward]
   PerturbParams perturb;           // [perturb]: the simulated world's departures from the ideal one
   EvalParams eval;                 // [eval]
-  TrainParams train;               // [train] and [ddpg]
+  TrainParams train;               // [train], [agent], [ddpg], [td3], [sac]
   PurePursuitParams pure_pursuit;  // [pure_pursuit]
   StanleyParams stanley;           // [stanley]
   MpcParams mpc;                   // [mpc]

@@ -31,7 +31,7 @@ TEST(Config, FileOverridesDefaults) {
   const Config c = ResolveConfig(f, {});
   EXPECT_DOUBLE_EQ(c.vehicle.dt, 0.05);
   EXPECT_DOUBLE_EQ(c.vehicle.max_accel, 4.0);  // an integer is accepted for a number
-  EXPECT_FALSE(c.train.batch_norm);
+  EXPECT_FALSE(c.train.learner.batch_norm);
   EXPECT_DOUBLE_EQ(c.vehicle.wheelbase, 2.7);
 }
 
@@ -97,7 +97,7 @@ TEST(Config, ResolvedTomlRoundTrips) {
   const Config d = ResolveConfig(f, {});
   EXPECT_EQ(ConfigToToml(d), text);
   EXPECT_DOUBLE_EQ(d.vehicle.dt, 0.05);
-  EXPECT_FALSE(d.train.batch_norm);
+  EXPECT_FALSE(d.train.learner.batch_norm);
   EXPECT_EQ(d.train.seed, 7u);
   // Every field appears, with its help.
   for (const ConfigField& field : ConfigFields()) {

@@ -63,7 +63,7 @@ std::string CriticSettings::Validate(const std::string& prefix) const {
 template <typename T>
 void Network<T>::Allocate() {
   params_.setZero(static_cast<Eigen::Index>(param_layout_.total()));
-  grads_.setZero(static_cast<Eigen::Index>(param_layout_.total()));
+  if (trainable_) grads_.setZero(static_cast<Eigen::Index>(param_layout_.total()));
   buffers_.setZero(static_cast<Eigen::Index>(buffer_layout_.total()));
 }
 
@@ -98,7 +98,8 @@ void Network<T>::PolyakFrom(const Network& src, T rho) {
 // ---------------------------------------------------------------- Actor
 
 template <typename T>
-Actor<T>::Actor(const ActorSettings& settings, int max_batch) : Network<T>(max_batch), s_(settings) {
+Actor<T>::Actor(const ActorSettings& settings, int max_batch, Trainability t)
+    : Network<T>(max_batch, t), s_(settings) {
   const std::string err = s_.Validate();
   if (!err.empty()) throw Error(err);
   if (max_batch < 1) throw Error("actor: max_batch must be >= 1");
@@ -137,15 +138,14 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch) : Network<T>(max_b
   this->Allocate();
 
   T* p = this->params_.data();
-  T* g = this->grads_.data();
   T* b = this->buffers_.data();
   auto dense = [&](int in, int out, std::size_t w, std::size_t bias) {
-    return Dense<T>{in, out, p + w, p + bias, g + w, g + bias};
+    return Dense<T>{in, out, p + w, p + bias, this->grad_at(w), this->grad_at(bias)};
   };
   auto norm = [&](int f, std::size_t gamma, std::size_t beta, std::size_t rm, std::size_t rv) {
     BatchNorm<T> n;
     n.features = f;
-    n.gamma = p + gamma, n.beta = p + beta, n.dgamma = g + gamma, n.dbeta = g + beta;
+    n.gamma = p + gamma, n.beta = p + beta, n.dgamma = this->grad_at(gamma), n.dbeta = this->grad_at(beta);
     n.running_mean = b + rm, n.running_var = b + rv;
     return n;
   };
@@ -175,6 +175,7 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch) : Network<T>(max_b
     yh_.setZero(2 * hh, max_batch);
   }
   out_.setZero(2, max_batch);
+  if (!this->trainable_) return;
   g1_.setZero(h, max_batch);
   g2_.setZero(h, max_batch);
   gh_.setZero(2 * hh, max_batch);
@@ -240,6 +241,7 @@ template <typename T>
 void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
   const Eigen::Index n = d_out.cols();
   CheckBatch("actor backward", n, this->max_batch_);
+  if (!this->trainable_) throw Error("actor: Backward on a forward-only network");
   const bool bn = s_.batch_norm;
   if (bn && last_mode_ != BnMode::kTrain) throw Error("actor: Backward needs a training-mode Forward");
   const int hh = s_.head_hidden;
@@ -280,7 +282,8 @@ void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
 // ---------------------------------------------------------------- Critic
 
 template <typename T>
-Critic<T>::Critic(const CriticSettings& settings, int max_batch) : Network<T>(max_batch), s_(settings) {
+Critic<T>::Critic(const CriticSettings& settings, int max_batch, Trainability t)
+    : Network<T>(max_batch, t), s_(settings) {
   const std::string err = s_.Validate();
   if (!err.empty()) throw Error(err);
   if (max_batch < 1) throw Error("critic: max_batch must be >= 1");
@@ -292,8 +295,9 @@ Critic<T>::Critic(const CriticSettings& settings, int max_batch) : Network<T>(ma
   const auto w4 = P.Add("out.weight", {1, h}), b4 = P.Add("out.bias", {1});
   this->Allocate();
   T* p = this->params_.data();
-  T* g = this->grads_.data();
-  auto dense = [&](int i, int o, std::size_t w, std::size_t b) { return Dense<T>{i, o, p + w, p + b, g + w, g + b}; };
+  auto dense = [&](int i, int o, std::size_t w, std::size_t b) {
+    return Dense<T>{i, o, p + w, p + b, this->grad_at(w), this->grad_at(b)};
+  };
   fc1_ = dense(in, h, w1, b1);
   fc2_ = dense(h, h, w2, b2);
   fc3_ = dense(h, h, w3, b3);
@@ -303,6 +307,7 @@ Critic<T>::Critic(const CriticSettings& settings, int max_batch) : Network<T>(ma
   h2_.setZero(h, max_batch);
   h3_.setZero(h, max_batch);
   q_.setZero(1, max_batch);
+  if (!this->trainable_) return;
   g1_.setZero(h, max_batch);
   g2_.setZero(h, max_batch);
   d_in_.setZero(in, max_batch);
@@ -336,6 +341,7 @@ template <typename T>
 void Critic<T>::Backward(const CMatRef<T>& d_q, Grads which) {
   const Eigen::Index n = d_q.cols();
   CheckBatch("critic backward", n, this->max_batch_);
+  if (!this->trainable_) throw Error("critic: Backward on a forward-only network");
   const int h = s_.hidden;
   auto g1 = g1_.leftCols(n);
   auto g2 = g2_.leftCols(n);

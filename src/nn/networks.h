@@ -42,6 +42,10 @@ enum class BnMode {
   kEval,   // running statistics (acting, target networks)
 };
 
+// A target network is only ever evaluated: kForwardOnly allocates no
+// gradients and no backward workspace (Backward then throws).
+enum Trainability { kTrainable, kForwardOnly };
+
 struct ActorSettings {
   int obs_dim = 77;       // input size (docs/environment.md)
   int hidden = 128;       // width of the two trunk layers
@@ -76,6 +80,7 @@ class Network {
   const TensorLayout& param_layout() const { return param_layout_; }
   const TensorLayout& buffer_layout() const { return buffer_layout_; }
   int max_batch() const { return max_batch_; }
+  bool trainable() const { return trainable_; }
 
   // Parameters then buffers, as named views (a state_dict).
   std::vector<TensorView<T>> Tensors(const std::string& prefix = "");
@@ -89,11 +94,14 @@ class Network {
   void PolyakFrom(const Network& src, T rho);
 
  protected:
-  Network(int max_batch) : max_batch_(max_batch) {}
-  void Allocate();  // sizes params_, grads_, buffers_ from the layouts
+  Network(int max_batch, Trainability t) : max_batch_(max_batch), trainable_(t == kTrainable) {}
+  void Allocate();  // sizes params_, grads_ (if trainable), buffers_ from the layouts
+  // Where gradient offset `offset` lives, nullptr for a forward-only network.
+  T* grad_at(std::size_t offset) { return trainable_ ? grads_.data() + offset : nullptr; }
   TensorLayout param_layout_, buffer_layout_;
   Vec<T> params_, grads_, buffers_;
   int max_batch_;
+  bool trainable_;
 };
 
 template <typename T>
@@ -101,7 +109,7 @@ class Actor : public Network<T> {
  public:
   // Throws pf::Error on invalid settings or max_batch < 1. Parameters start
   // at zero (BN at its identity); call Init or load tensors.
-  Actor(const ActorSettings& settings, int max_batch);
+  Actor(const ActorSettings& settings, int max_batch, Trainability t = kTrainable);
 
   void Init(Rng& rng);
 
@@ -134,7 +142,7 @@ class Actor : public Network<T> {
 template <typename T>
 class Critic : public Network<T> {
  public:
-  Critic(const CriticSettings& settings, int max_batch);
+  Critic(const CriticSettings& settings, int max_batch, Trainability t = kTrainable);
 
   void Init(Rng& rng);
 
