@@ -4,6 +4,7 @@
 
 #include "agent/ddpg_learner.h"
 #include "agent/learner.h"
+#include "agent/td3_learner.h"
 #include "common/error.h"
 
 namespace pf {
@@ -26,6 +27,7 @@ std::unique_ptr<Learner> Make(const LearnerParams& p, const NetworkShape& s, std
 const std::vector<LearnerEntry>& Registry() {
   static const std::vector<LearnerEntry> entries = {
       {"ddpg", Make<DdpgLearner>},
+      {"td3", Make<Td3Learner>},
   };
   return entries;
 }

@@ -1,0 +1,190 @@
+#include "agent/td3_learner.h"
+
+#include <type_traits>
+
+#include "agent/learner_state.h"
+#include "common/error.h"
+#include "nn/policy.h"
+
+namespace pf {
+
+namespace {
+
+constexpr char kMagic[9] = "PFTD3S01";
+constexpr int kActionDim = 2;
+
+const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
+  std::string err = p.Validate();
+  if (err.empty()) err = shape.Validate();
+  if (err.empty() && shape.batch_norm && p.batch_size < 2)
+    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
+  if (!err.empty()) throw Error(err);
+  return p;
+}
+
+}  // namespace
+
+template <typename T>
+Td3LearnerT<T>::Td3LearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
+    : p_(Checked(params, shape)),
+      shape_(shape),
+      actor_(shape_.actor_settings(), p_.batch_size),
+      actor_targ_(shape_.actor_settings(), p_.batch_size, nn::kForwardOnly),
+      critic1_(shape_.critic_settings(), p_.batch_size),
+      critic1_targ_(shape_.critic_settings(), p_.batch_size, nn::kForwardOnly),
+      critic2_(shape_.critic_settings(), p_.batch_size),
+      critic2_targ_(shape_.critic_settings(), p_.batch_size, nn::kForwardOnly),
+      actor_adam_(actor_.params_size(), nn::AdamParams{p_.actor_lr}),
+      critic1_adam_(critic1_.params_size(), nn::AdamParams{p_.critic_lr, 0.9, 0.999, 1e-8, p_.critic_weight_decay}),
+      critic2_adam_(critic2_.params_size(), nn::AdamParams{p_.critic_lr, 0.9, 0.999, 1e-8, p_.critic_weight_decay}),
+      sampled_(shape_.obs_dim, kActionDim, p_.batch_size) {
+  if constexpr (!std::is_same_v<T, float>) batch_.Resize(shape_.obs_dim, kActionDim, p_.batch_size);
+  y_.setZero(1, p_.batch_size);
+  dq_.setZero(1, p_.batch_size);
+  z_.setZero(kActionDim, p_.batch_size);
+  a_next_.setZero(kActionDim, p_.batch_size);
+  act_obs_.setZero(shape_.obs_dim, 1);
+  std::uint64_t s = seed;
+  Rng actor_rng(Rng::SplitMix64(s));
+  Rng critic1_rng(Rng::SplitMix64(s));
+  Rng critic2_rng(Rng::SplitMix64(s));
+  actor_.Init(actor_rng);
+  critic1_.Init(critic1_rng);
+  critic2_.Init(critic2_rng);
+  actor_targ_.CopyFrom(actor_);
+  critic1_targ_.CopyFrom(critic1_);
+  critic2_targ_.CopyFrom(critic2_);
+}
+
+template <typename T>
+void Td3LearnerT<T>::Act(const float* obs, float* action) {
+  if constexpr (std::is_same_v<T, float>) {
+    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
+  } else {
+    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
+    actor_.Forward(act_obs_, nn::BnMode::kEval);
+  }
+  action[0] = static_cast<float>(actor_.output(1)(0, 0));
+  action[1] = static_cast<float>(actor_.output(1)(1, 0));
+}
+
+template <typename T>
+void Td3LearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
+  buffer.Sample(rng, p_.batch_size, &sampled_);
+  for (int j = 0; j < sampled_.size; ++j)
+    for (int i = 0; i < kActionDim; ++i) z_(i, j) = static_cast<T>(rng.Normal());
+  if constexpr (std::is_same_v<T, float>) {
+    UpdateOnBatch(sampled_, z_);
+  } else {
+    CastBatch(sampled_, &batch_);
+    UpdateOnBatch(batch_, z_);
+  }
+}
+
+template <typename T>
+double Td3LearnerT<T>::CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n) {
+  auto dq = dq_.leftCols(n);
+  critic.Forward(b.obs.leftCols(n), b.action.leftCols(n));
+  dq = critic.q(n) - y_.leftCols(n);
+  const double loss = static_cast<double>(dq.squaredNorm()) / n;
+  dq *= T(2) / T(n);
+  critic.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
+  adam.Step(critic.params(), critic.grads());
+  return loss;
+}
+
+template <typename T>
+void Td3LearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& z) {
+  const int n = b.size;
+  if (n < 1 || n > p_.batch_size) throw Error("td3: batch size " + std::to_string(n) + " out of range");
+  if (z.rows() != kActionDim || z.cols() < n) throw Error("td3: smoothing noise has the wrong size");
+  const auto s = b.obs.leftCols(n);
+  const auto s_next = b.next_obs.leftCols(n);
+  auto y = y_.leftCols(n);
+  auto a_next = a_next_.leftCols(n);
+  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
+  const T sigma = static_cast<T>(p_.td3.policy_noise), clip = static_cast<T>(p_.td3.noise_clip);
+
+  // Target: a' = clip(mu_targ(s') + clip(sigma z, -c, c), -1, 1), the smaller target Q.
+  actor_targ_.Forward(s_next, nn::BnMode::kEval);
+  a_next = (actor_targ_.output(n).array() + (sigma * z.leftCols(n).array()).cwiseMax(-clip).cwiseMin(clip))
+               .cwiseMax(T(-1))
+               .cwiseMin(T(1));
+  critic1_targ_.Forward(s_next, a_next);
+  critic2_targ_.Forward(s_next, a_next);
+  y = b.reward.leftCols(n).array() + gamma * (T(1) - b.done.leftCols(n).array()) *
+                                         critic1_targ_.q(n).array().min(critic2_targ_.q(n).array());
+
+  // Both critics towards y.
+  stats_.critic_loss = CriticStep(critic1_, critic1_adam_, b, n);
+  stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
+  stats_.critic_loss += CriticStep(critic2_, critic2_adam_, b, n);
+  if (critic1_adam_.step_count() % p_.td3.policy_delay != 0) return;
+
+  // Delayed: the actor on Q1 (train mode), then all three targets.
+  auto dq = dq_.leftCols(n);
+  actor_.Forward(s, nn::BnMode::kTrain);
+  critic1_.Forward(s, actor_.output(n));
+  stats_.actor_loss = -static_cast<double>(critic1_.q(n).sum()) / n;
+  dq.setConstant(T(-1) / T(n));
+  critic1_.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
+  actor_.Backward(critic1_.d_action(n));
+  actor_adam_.Step(actor_.params(), actor_.grads());
+  actor_targ_.PolyakFrom(actor_, tau);
+  critic1_targ_.PolyakFrom(critic1_, tau);
+  critic2_targ_.PolyakFrom(critic2_, tau);
+}
+
+template <typename T>
+void Td3LearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
+  if (!std::isfinite(actor_lr) || actor_lr <= 0 || !std::isfinite(critic_lr) || critic_lr <= 0)
+    throw Error("td3: learning rates must be finite and > 0");
+  actor_adam_.set_lr(actor_lr);
+  critic1_adam_.set_lr(critic_lr);
+  critic2_adam_.set_lr(critic_lr);
+}
+
+template <typename T>
+void Td3LearnerT<T>::Save(std::ostream& out) const {
+  // StateTensors hands out writable views; saving only reads them.
+  auto* self = const_cast<Td3LearnerT*>(this);
+  SaveLearnerState<T>(out, kMagic, shape_, self->StateTensors(), {&actor_adam_, &critic1_adam_, &critic2_adam_});
+}
+
+template <typename T>
+void Td3LearnerT<T>::Load(std::istream& in) {
+  LoadLearnerState<T>(in, kMagic, shape_, StateTensors(), Adams(), "td3");
+}
+
+template <typename T>
+std::vector<nn::Tensor> Td3LearnerT<T>::ActorTensors() const {
+  return nn::ToTensors(actor_);
+}
+
+template <typename T>
+std::vector<nn::TensorView<T>> Td3LearnerT<T>::StateTensors() {
+  std::vector<nn::TensorView<T>> out;
+  auto add = [&](std::vector<nn::TensorView<T>> v) {
+    for (auto& t : v) out.push_back(std::move(t));
+  };
+  add(actor_.Tensors("actor/"));
+  add(actor_targ_.Tensors("actor_target/"));
+  add(critic1_.Tensors("critic1/"));
+  add(critic1_targ_.Tensors("critic1_target/"));
+  add(critic2_.Tensors("critic2/"));
+  add(critic2_targ_.Tensors("critic2_target/"));
+  const std::pair<const char*, std::pair<nn::Network<T>*, nn::Adam<T>*>> adams[] = {
+      {"actor_adam/", {&actor_, &actor_adam_}},
+      {"critic1_adam/", {&critic1_, &critic1_adam_}},
+      {"critic2_adam/", {&critic2_, &critic2_adam_}}};
+  for (const auto& [prefix, na] : adams) {
+    add(nn::Views<T>(na.first->param_layout(), na.second->exp_avg().data(), std::string(prefix) + "exp_avg/"));
+    add(nn::Views<T>(na.first->param_layout(), na.second->exp_avg_sq().data(), std::string(prefix) + "exp_avg_sq/"));
+  }
+  return out;
+}
+
+template class Td3LearnerT<float>;
+template class Td3LearnerT<double>;
+
+}  // namespace pf
