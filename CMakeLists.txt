@@ -104,6 +104,11 @@ if(PATHFOLLOW_BUILD_TESTS)
 endif()
 
 if(PATHFOLLOW_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/src/python)
+  # Debian's interpreter, whose numpy, torch and pytest the module and its
+  # tests use (another python3 may come first on PATH).
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
   find_package(Python3 COMPONENTS Interpreter Development)
   find_package(pybind11 CONFIG QUIET)
   if(pybind11_FOUND)

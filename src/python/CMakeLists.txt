@@ -1,0 +1,29 @@
+# The Python package (docs/python.md): the extension pathfollow._core and the
+# pure-Python files of src/python/pathfollow, assembled in
+# <build>/python/pathfollow so that PYTHONPATH=<build>/python imports it.
+set(PF_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+file(GLOB PF_PYTHON_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+pybind11_add_module(_core ${PF_PYTHON_BINDINGS})
+target_link_libraries(_core PRIVATE pathfollow_core)
+set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PF_PYTHON_DIR}/pathfollow)
+
+# Copied on every build (cheap), so an edited .py file is never stale.
+add_custom_target(pathfollow_python_files ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/pathfollow ${PF_PYTHON_DIR}/pathfollow
+  COMMENT "Python package files -> ${PF_PYTHON_DIR}/pathfollow")
+add_dependencies(_core pathfollow_python_files)
+
+# The pytest suite (src/python/tests), one ctest entry per file so ctest -j
+# runs them side by side. PATHFOLLOW_CLI lets the parity tests run the binary.
+if(PATHFOLLOW_BUILD_TESTS)
+  file(GLOB PF_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  foreach(test_file ${PF_PYTHON_TESTS})
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME python.${test_name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(python.${test_name} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PF_PYTHON_DIR};PATHFOLLOW_CLI=$<TARGET_FILE:pathfollow>;PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 600)
+  endforeach()
+endif()

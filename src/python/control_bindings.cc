@@ -1,0 +1,189 @@
+// _core.Controller, _core.Policy, make_controller, load_policy and evaluate:
+// the registry's controllers, trained policies and Python callables all
+// driven by the C++ evaluation harness (eval/evaluate.h).
+#include <algorithm>
+#include <memory>
+#include <string>
+
+#include "agent/policy.h"
+#include "bindings.h"
+#include "common/error.h"
+#include "common/io.h"
+#include "config/controller_factory.h"
+#include "env_handle.h"
+#include "eval/evaluate.h"
+#include "eval/results_io.h"
+
+namespace pf::python {
+
+namespace {
+
+// A Python callable as a Controller: called with the agent's observation
+// (float32, the 77 numbers then the action history, exactly what
+// PathFollowEnv.step returns) and returning (steering, acceleration). If it
+// has a reset() method, that is called before every track.
+class CallableController : public Controller {
+ public:
+  CallableController(py::object fn, int action_history)
+      : fn_(std::move(fn)), history_len_(2 * action_history) {
+    name_ = py::hasattr(fn_, "name") && py::isinstance<py::str>(fn_.attr("name"))
+                ? fn_.attr("name").cast<std::string>()
+                : py::str(py::type::of(fn_).attr("__name__")).cast<std::string>();
+  }
+  ~CallableController() override {
+    py::gil_scoped_acquire gil;
+    fn_ = py::object();
+  }
+
+  std::string name() const override { return name_; }
+
+  void Reset(const ControlInput&) override {
+    history_.fill(0.0);
+    py::gil_scoped_acquire gil;
+    if (py::hasattr(fn_, "reset")) fn_.attr("reset")();
+  }
+
+  Action Act(const ControlInput& in) override {
+    py::gil_scoped_acquire gil;
+    F32Array obs(kObsSize + history_len_);
+    float* o = obs.mutable_data();
+    for (int k = 0; k < kObsSize; ++k) o[k] = static_cast<float>(in.observation[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < history_len_; ++k) o[kObsSize + k] = static_cast<float>(history_[static_cast<std::size_t>(k)]);
+    const auto out = F64Array::ensure(fn_(obs));
+    if (!out || out.size() != kActionSize)
+      throw Error("evaluate: " + name_ + " must return 2 numbers (steering, acceleration)");
+    const Action a{out.data()[0], out.data()[1]};
+    if (history_len_ > 0) {
+      std::copy_backward(history_.begin(), history_.begin() + history_len_ - 2, history_.begin() + history_len_);
+      history_[0] = std::clamp(a[0], -1.0, 1.0);
+      history_[1] = std::clamp(a[1], -1.0, 1.0);
+    }
+    return a;
+  }
+
+ private:
+  py::object fn_;
+  std::string name_;
+  int history_len_;
+  ActionHistory history_{};
+};
+
+py::array_t<double> ActionArray(const Action& a) { return py::array_t<double>(2, a.data()); }
+
+// The per-step log as named float64 columns (the columns of track_NN.csv).
+py::dict LogColumns(const std::vector<StepRecord>& log) {
+  static const char* names[] = {"t",   "x",     "y",   "theta",      "v",     "delta", "a0",
+                                "a1",  "cte",   "v_ref", "s",        "reward", "signed_cte", "est_x",
+                                "est_y", "est_theta", "est_v", "applied_a0", "applied_a1"};
+  constexpr std::size_t kColumns = std::size(names);
+  static_assert(sizeof(StepRecord) == kColumns * sizeof(double), "StepRecord is a row of doubles");
+  py::dict d;
+  const auto n = static_cast<py::ssize_t>(log.size());
+  for (std::size_t c = 0; c < kColumns; ++c) {
+    py::array_t<double> col(n);
+    double* dst = col.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) dst[i] = reinterpret_cast<const double*>(&log[static_cast<std::size_t>(i)])[c];
+    d[names[c]] = col;
+  }
+  return d;
+}
+
+py::dict PathColumns(const Path& p) {
+  py::dict d;
+  d["x"] = py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.x.data());
+  d["y"] = py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.y.data());
+  d["v_ref"] = py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.v_ref.data());
+  return d;
+}
+
+// Drives `controller` (a _core.Controller or a Python callable) on the
+// config's test tracks or on `path` (a CSV file name, or x, y, v_ref arrays).
+py::dict Evaluate(py::object controller, const std::string& config_file, const std::vector<std::string>& overrides,
+                  const std::string& path_csv, const std::optional<py::tuple>& path_arrays, bool keep_log,
+                  const std::string& out_dir) {
+  const Config cfg = ResolveFromPython(config_file, overrides);
+  std::unique_ptr<Controller> adapter;
+  Controller* c = nullptr;
+  if (py::isinstance<Controller>(controller)) {
+    c = controller.cast<Controller*>();
+  } else if (PyCallable_Check(controller.ptr())) {
+    adapter = std::make_unique<CallableController>(controller, cfg.env.action_history);
+    c = adapter.get();
+  } else {
+    throw Error("evaluate: give a controller, a policy or a callable observation -> action");
+  }
+  std::optional<Path> path;
+  if (!path_csv.empty()) path = LoadPathCsv(path_csv);
+  if (path_arrays) {
+    if (path_arrays->size() != 3) throw Error("evaluate: path must be (x, y, v_ref) arrays or a CSV file name");
+    Path p;
+    p.x = (*path_arrays)[0].cast<std::vector<double>>();
+    p.y = (*path_arrays)[1].cast<std::vector<double>>();
+    p.v_ref = (*path_arrays)[2].cast<std::vector<double>>();
+    if (p.x.size() != p.y.size() || p.x.size() != p.v_ref.size())
+      throw Error("path: x, y and v_ref must have the same length");
+    p.ComputeArcLength();
+    if (const std::string err = p.Validate(); !err.empty()) throw Error("path: " + err);
+    path = std::move(p);
+  }
+  PathFollowEnv env = MakeEnv(cfg);
+  EvalResult r;
+  {
+    py::gil_scoped_release release;  // a callable takes it back for each step
+    r = path ? EvaluateOnPath(*c, env, *path, keep_log) : EvaluateOnSeeds(*c, env, cfg.eval, keep_log);
+  }
+  if (!out_dir.empty()) {
+    WriteEvalResults(r, out_dir);
+    WriteFileAtomic(out_dir + "/config.toml", ConfigToToml(cfg));
+  }
+  py::list tracks;
+  for (const TrackResult& t : r.tracks) {
+    py::dict d;
+    d["log"] = LogColumns(t.log);
+    d["path"] = PathColumns(t.path);
+    d["act_seconds"] = py::array_t<double>(static_cast<py::ssize_t>(t.act_seconds.size()), t.act_seconds.data());
+    tracks.append(d);
+  }
+  py::dict d;
+  d["results_json"] = ResultsJson(r);
+  d["timing_json"] = TimingJson(r);
+  d["results_md"] = ResultsMarkdown(r);
+  d["tracks"] = tracks;
+  return d;
+}
+
+}  // namespace
+
+void BindControl(py::module_& m) {
+  py::class_<Controller>(m, "Controller")
+      .def_property_readonly("name", &Controller::name)
+      .def("reset", [](Controller& c, EnvHandle& e) { c.Reset(e.env().control_input()); }, py::arg("env"))
+      .def("act", [](Controller& c, EnvHandle& e) { return ActionArray(c.Act(e.env().control_input())); },
+           py::arg("env"));
+
+  py::class_<PolicyController, Controller>(m, "Policy")
+      .def("act_on_observation",
+           [](PolicyController& p, const F64Array& obs) {
+             if (obs.ndim() != 1 || obs.size() != kObsSize)
+               throw Error("policy: the observation must have shape (77,)");
+             Observation o;
+             std::copy(obs.data(), obs.data() + kObsSize, o.begin());
+             return ActionArray(p.ActOnObservation(o));
+           },
+           py::arg("observation"))
+      .def_property_readonly("action_history", [](const PolicyController& p) { return p.settings().action_history; });
+
+  m.def("controller_names", &ControllerNames);
+  m.def(
+      "make_controller",
+      [](const std::string& name, const std::string& config_file, const std::vector<std::string>& overrides) {
+        return MakeController(name, ResolveFromPython(config_file, overrides));
+      },
+      py::arg("name"), py::arg("config_file"), py::arg("overrides"));
+  m.def("load_policy", [](const std::string& file) { return std::make_unique<PolicyController>(file); },
+        py::arg("file"));
+  m.def("evaluate", &Evaluate, py::arg("controller"), py::arg("config_file"), py::arg("overrides"),
+        py::arg("path_csv"), py::arg("path_arrays"), py::arg("keep_log"), py::arg("out_dir"));
+}
+
+}  // namespace pf::python

@@ -1,0 +1,24 @@
+// pathfollow._core: see bindings.h.
+#include "bindings.h"
+
+#include "common/error.h"
+#include "env/env.h"
+
+PYBIND11_MODULE(_core, m) {
+  namespace py = pybind11;
+  m.doc() = "pathfollow's C++ core (use the pathfollow package, docs/python.md)";
+  // Every pf::Error (bad config, path, policy file, action) arrives as
+  // pathfollow.Error with the same one-line message the CLI prints.
+  py::register_exception<pf::Error>(m, "Error", PyExc_ValueError);
+  m.attr("OBS_SIZE") = pf::kObsSize;
+  m.attr("ACTION_SIZE") = pf::kActionSize;
+  m.attr("LOOKAHEAD_WAYPOINTS") = pf::kLookaheadWaypoints;
+  py::list reasons;
+  for (pf::EndReason r : {pf::EndReason::kNone, pf::EndReason::kCteExceeded, pf::EndReason::kStopped,
+                          pf::EndReason::kPathCompleted, pf::EndReason::kTimeLimit})
+    reasons.append(pf::EndReasonName(r));
+  m.attr("END_REASONS") = reasons;  // indexed by the end_reason codes of VectorEnv
+  pf::python::BindEnv(m);
+  pf::python::BindControl(m);
+  pf::python::BindTrain(m);
+}

@@ -1,0 +1,17 @@
+"""pathfollow from Python: the path-following environment (Gymnasium API), a
+fast vector environment, the classical controllers, trained policies, the
+evaluation harness and the trainer, all running in the C++ core.
+See docs/python.md."""
+
+from ._core import ACTION_SIZE, END_REASONS, LOOKAHEAD_WAYPOINTS, OBS_SIZE, Controller, Error, Policy
+from ._gym import HAVE_GYMNASIUM, register_with_gymnasium
+from .api import EvalResult, controller_names, evaluate, load_policy, make_controller, train
+from .env import PathFollowEnv
+from .vector import VectorEnv
+
+ENV_ID = "pathfollow/PathFollow-v0"
+register_with_gymnasium(ENV_ID, "pathfollow.env:PathFollowEnv")
+
+__all__ = ["PathFollowEnv", "VectorEnv", "make_controller", "load_policy", "evaluate", "train",
+           "controller_names", "EvalResult", "Controller", "Policy", "Error", "END_REASONS", "OBS_SIZE",
+           "ACTION_SIZE", "LOOKAHEAD_WAYPOINTS", "HAVE_GYMNASIUM", "ENV_ID"]

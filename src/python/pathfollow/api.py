@@ -1,0 +1,109 @@
+"""Controllers, policies, the evaluation harness and the trainer from Python
+(docs/python.md). All of it runs in C++: a Python callable is measured by the
+same harness and metrics as `pathfollow eval`."""
+
+import json
+import os
+import threading
+
+import numpy as np
+
+from . import _core
+from ._config import config_args
+from .env import _path_arrays
+
+
+def controller_names():
+    """The registered classical controllers ("pure_pursuit", "stanley", "mpc")."""
+    return list(_core.controller_names())
+
+
+def make_controller(name, config=None, overrides=None):
+    """A registered controller with the settings of its config section."""
+    return _core.make_controller(name, *config_args(config, overrides))
+
+
+def load_policy(file):
+    """A trained policy (.safetensors, e.g. models/default/policy.safetensors)."""
+    return _core.load_policy(os.fspath(file))
+
+
+class EvalResult:
+    """One evaluation: `metrics` is results.json as a dict (same numbers as
+    `pathfollow eval`), `tracks` its per-track rows, `average` its average,
+    `logs[i]` track i's per-step log (the columns of track_NN.csv as float64
+    arrays), `paths[i]` its waypoints, `timing` the compute time per step."""
+
+    def __init__(self, raw):
+        self._json = raw["results_json"]
+        self.metrics = json.loads(self._json)
+        self.controller = self.metrics["controller"]
+        self.tracks = self.metrics["tracks"]
+        self.average = self.metrics["average"]
+        self.completed = sum(t["end_reason"] == "path_completed" for t in self.tracks)
+        self.logs = [t["log"] for t in raw["tracks"]]
+        self.paths = [t["path"] for t in raw["tracks"]]
+        self.act_seconds = [t["act_seconds"] for t in raw["tracks"]]
+        self.timing = json.loads(raw["timing_json"])
+        self.markdown = raw["results_md"]
+
+    def to_json(self):
+        """The text of results.json."""
+        return self._json
+
+    def tracks_frame(self):
+        """The per-track metrics as a pandas DataFrame (one row per track)."""
+        import pandas as pd
+        return pd.DataFrame(self.tracks)
+
+    def log_frame(self, track=0):
+        """Track `track`'s per-step log as a pandas DataFrame."""
+        import pandas as pd
+        return pd.DataFrame(self.logs[track])
+
+    def __repr__(self):
+        a = self.average
+        return (f"EvalResult({self.controller}: {self.completed}/{len(self.tracks)} completed, "
+                f"avg cte {a['avg_cte']:.3f} m, avg |dv| {a['avg_abs_dv']:.3f} m/s)")
+
+
+def evaluate(controller, tracks=None, first_seed=None, path=None, config=None, overrides=None,
+             keep_log=True, out=None):
+    """Drives `controller` on the test tracks (or on `path`) with the C++
+    harness and returns an EvalResult.
+
+    controller: a registered controller name, make_controller(...),
+                load_policy(...), or a callable obs -> action (obs as
+                PathFollowEnv returns it; a reset() method is called before
+                each track; a `name` attribute names it)
+    tracks, first_seed: the test tracks (eval.tracks, eval.first_seed)
+    path:       a user path instead (CSV file, (N, 3) array, arrays, DataFrame)
+    out:        also write results.{json,md,csv}, track logs and config.toml
+                there, as `pathfollow eval --out` does
+    """
+    extra = []
+    if tracks is not None:
+        extra.append(f"eval.tracks={int(tracks)}")
+    if first_seed is not None:
+        extra.append(f"eval.first_seed={int(first_seed)}")
+    file, sets = config_args(config, overrides, extra)
+    if isinstance(controller, str):
+        controller = _core.make_controller(controller, file, sets)
+    path_csv, path_arrays = "", None
+    if path is not None:
+        path_arrays = _path_arrays(path)
+        if path_arrays is None:
+            path_csv = os.fspath(path)
+    raw = _core.evaluate(controller, file, sets, path_csv, path_arrays, bool(keep_log),
+                         "" if out is None else os.fspath(out))
+    return EvalResult(raw)
+
+
+def train(out, config=None, overrides=None, resume=False, stop_after_episodes=None, quiet=False):
+    """Runs (or with resume=True continues) a training run in folder `out`,
+    as `pathfollow train --no-eval` does; returns its summary as a dict.
+    Ctrl-C writes a checkpoint and raises KeyboardInterrupt."""
+    file, sets = config_args(config, overrides)
+    return _core.train(os.fspath(out), file, sets, bool(resume),
+                       -1 if stop_after_episodes is None else int(stop_after_episodes), not quiet,
+                       threading.current_thread() is threading.main_thread())

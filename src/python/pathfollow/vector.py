@@ -1,0 +1,78 @@
+"""pathfollow.VectorEnv: num_envs environments stepped in one C++ call with
+the GIL released, with Gymnasium 1.x's VectorEnv interface and its default
+next-step autoreset (docs/python.md, "Autoreset")."""
+
+import numpy as np
+
+from . import _core
+from ._config import config_args
+from ._gym import NEXT_STEP, BaseVectorEnv, Box, batch_space
+
+_INFO_KEYS = ("cte", "v_ref", "s", "progress", "end_reason", "path_seed")
+
+
+class VectorEnv(BaseVectorEnv):
+    """num_envs independent PathFollowEnvs of one config.
+
+    reset(seed=s) seeds environment i with s + i (as gymnasium's
+    SyncVectorEnv does), so environment i drives the same paths as
+    PathFollowEnv().reset(seed=s + i). step(actions) takes a (num_envs, 2)
+    array and returns observations (num_envs, obs_size) float32, rewards
+    float64, terminations and truncations bool, and infos: a dict of arrays
+    (cte, v_ref, s, progress, end_reason codes into pathfollow.END_REASONS,
+    path_seed), each with its gymnasium "_key" mask (all True).
+
+    Autoreset (next step): an environment whose episode ended in step t is
+    reset in step t + 1 instead of stepped; its action there is ignored and
+    it reports the new episode's first observation, reward 0, both flags False.
+    """
+
+    def __init__(self, num_envs, config=None, overrides=None):
+        self._core = _core.VectorEnv(int(num_envs), *config_args(config, overrides))
+        self.num_envs = self._core.num_envs
+        self.single_observation_space = Box(-np.inf, np.inf, shape=(self._core.obs_size,), dtype=np.float32)
+        self.single_action_space = Box(-1.0, 1.0, shape=(_core.ACTION_SIZE,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.metadata = {"autoreset_mode": NEXT_STEP, "render_modes": [],
+                         "render_fps": round(1.0 / self._core.dt)}
+        self._started = False
+
+    def reset(self, *, seed=None, options=None):
+        """seed: None (continue each environment's stream; random seeds the
+        first time), an int s (environment i gets s + i) or a list of ints."""
+        if options:
+            raise _core.Error(f"VectorEnv.reset: options are not supported, got {sorted(options)}")
+        if seed is None:
+            seeds = None if self._started else self.np_random.integers(0, 2**63, size=self.num_envs, dtype=np.uint64)
+        elif isinstance(seed, (int, np.integer)):
+            super().reset(seed=int(seed))
+            seeds = np.arange(self.num_envs, dtype=np.uint64) + np.uint64(seed)
+        else:
+            seeds = np.asarray(seed)
+            if seeds.shape != (self.num_envs,) or seeds.dtype.kind not in "iu" or (seeds < 0).any():
+                raise _core.Error(f"VectorEnv.reset: seed must be None, an int or {self.num_envs} non-negative ints")
+            seeds = seeds.astype(np.uint64)
+        out = self._core.reset(seeds)
+        self._started = True
+        return out[0], self._infos(out)
+
+    def step(self, actions):
+        """Steps every environment (float32 actions are read as they are,
+        others as float64; the array is not modified)."""
+        a = actions if isinstance(actions, np.ndarray) else np.asarray(actions, dtype=np.float64)
+        out = self._core.step(a)
+        return out[0], out[1], out[2], out[3], self._infos(out)
+
+    def _infos(self, out):
+        infos = {}
+        for key, value in zip(_INFO_KEYS, out[4:]):
+            infos[key] = value
+            infos["_" + key] = np.ones(self.num_envs, dtype=bool)
+        return infos
+
+    def close_extras(self, **kwargs):
+        pass
+
+    def __repr__(self):
+        return f"pathfollow.VectorEnv(num_envs={self.num_envs})"
