@@ -22,13 +22,17 @@ import pathfollow
 
 
 def measure(vec, actions_for_step, seconds):
+    """Steps/s and seconds per vector step, in CPU time of this process (the
+    machine may be shared; one thread does all the work)."""
     vec.reset(seed=0)
-    steps, t0 = 0, time.perf_counter()
+    for k in range(200):  # warm-up: fills a path cache, reaches a steady mix of episode ages
+        vec.step(actions_for_step(k))
+    steps, t0 = 0, time.process_time()
     while True:
         for _ in range(50):
             vec.step(actions_for_step(steps))
             steps += 1
-        elapsed = time.perf_counter() - t0
+        elapsed = time.process_time() - t0
         if elapsed >= seconds:
             return steps * vec.num_envs / elapsed, elapsed / steps
 
@@ -48,18 +52,20 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--num-envs", type=int, default=256)
     p.add_argument("--seconds", type=float, default=5.0)
+    p.add_argument("--path-seeds", type=int, default=1000, help="the cached-path variant's path_seeds")
     p.add_argument("--build-dir", default=os.environ.get("PATHFOLLOW_BUILD", "build"))
     args = p.parse_args()
-    vec = pathfollow.VectorEnv(args.num_envs)
     rng = np.random.default_rng(0)
     pool = rng.uniform(-1, 1, size=(64, args.num_envs, 2)).astype(np.float32)
-    fixed, t_fixed = measure(vec, lambda k: pool[k % len(pool)], args.seconds)
-    drawn, t_drawn = measure(vec, lambda k: rng.uniform(-1, 1, size=(args.num_envs, 2)).astype(np.float32),
-                             args.seconds)
-    print(f"VectorEnv({args.num_envs}), random actions drawn beforehand: {fixed / 1e6:.2f} M steps/s "
-          f"({t_fixed * 1e6:.0f} us per vector step)")
-    print(f"VectorEnv({args.num_envs}), random actions drawn each step:  {drawn / 1e6:.2f} M steps/s "
-          f"({t_drawn * 1e6:.0f} us per vector step)")
+    for label, kwargs in (("", {}), (f", path_seeds={args.path_seeds}", {"path_seeds": args.path_seeds})):
+        vec = pathfollow.VectorEnv(args.num_envs, **kwargs)
+        fixed, t_fixed = measure(vec, lambda k: pool[k % len(pool)], args.seconds)
+        drawn, t_drawn = measure(vec, lambda k: rng.uniform(-1, 1, size=(args.num_envs, 2)).astype(np.float32),
+                                 args.seconds)
+        print(f"VectorEnv({args.num_envs}{label}), random actions drawn beforehand: {fixed / 1e6:.2f} M steps/s "
+              f"({t_fixed * 1e6:.0f} us per vector step)")
+        print(f"VectorEnv({args.num_envs}{label}), random actions drawn each step:  {drawn / 1e6:.2f} M steps/s "
+              f"({t_drawn * 1e6:.0f} us per vector step)")
     cpp = cpp_env_step(pathlib.Path(args.build_dir))
     if cpp:
         print(f"C++ BM_EnvStep (one env, a simple controller):      {cpp / 1e6:.2f} M steps/s")

@@ -42,6 +42,7 @@ def parse_args(argv=None):
     p.add_argument("--policy-noise", type=float, default=0.2)
     p.add_argument("--noise-clip", type=float, default=0.5)
     p.add_argument("--policy-frequency", type=int, default=2)
+    p.add_argument("--updates", type=int, default=4, help="gradient steps per vector step (of num_envs env steps)")
     p.add_argument("--eval-tracks", type=int, default=10)
     p.add_argument("--save", default="", help="save the actor's state_dict here (.pt)")
     return p.parse_args(argv)
@@ -132,7 +133,7 @@ def train(args):
         autoreset = done
         obs = next_obs
 
-        if global_step >= args.learning_starts:
+        for update in range(args.updates if global_step >= args.learning_starts else 0):
             b_obs, b_next, b_act, b_rew, b_term = rb.sample(rng, args.batch_size)
             with torch.no_grad():
                 noise = (torch.randn_like(b_act) * args.policy_noise).clamp(-args.noise_clip, args.noise_clip)
@@ -143,7 +144,7 @@ def train(args):
             q_optimizer.zero_grad()
             q_loss.backward()
             q_optimizer.step()
-            if it % args.policy_frequency == 0:
+            if (it * args.updates + update) % args.policy_frequency == 0:
                 actor_loss = -qf1(b_obs, actor(b_obs)).mean()
                 actor_optimizer.zero_grad()
                 actor_loss.backward()

@@ -10,6 +10,9 @@
 #   libcli11-dev           command-line parsing of the pathfollow binary (subcommands, checked options)
 #   googletest libgtest-dev libbenchmark-dev   tests and benchmarks
 #   pybind11-dev python3-dev                   Python bindings
+#   python3-pytest                             the Python package's tests (run by ctest)
+#   python3-pandas python3-matplotlib          the Python examples (examples/) and their tests
+#   python3-venv python3-setuptools python3-pip  offline `pip install` of the package into a venv (docs/python.md)
 #   python3-torch python3-numpy                PyTorch reference test and peer benchmark
 #   libopenblas0-pthread   fast BLAS for the PyTorch peer (Debian's default
 #                          reference BLAS is ~5x slower and would make the
@@ -18,6 +21,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
+      python3-pytest python3-pandas python3-matplotlib python3-venv python3-setuptools python3-pip
       python3-torch python3-numpy libopenblas0-pthread chromium)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -73,11 +73,11 @@ void PathFollowEnv::Reset(std::uint64_t seed) {
   StartEpisode(seed);
 }
 
-void PathFollowEnv::Reset(const Path& path) {
+void PathFollowEnv::Reset(const Path& path, std::uint64_t noise_seed) {
   const std::string err = path.Validate();
   if (!err.empty()) throw Error("path: " + err);
   path_ = path;
-  StartEpisode(0);
+  StartEpisode(noise_seed);
 }
 
 namespace {

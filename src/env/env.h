@@ -103,7 +103,9 @@ class PathFollowEnv {
   // Starts an episode on the path generated from `seed`.
   void Reset(std::uint64_t seed);
   // Starts an episode on a given path (validated; throws pf::Error if unusable).
-  void Reset(const Path& path);
+  // `noise_seed` seeds the sensor noise: Reset(GeneratePath(seed, ...), seed)
+  // is exactly Reset(seed), e.g. with the generated path taken from a cache.
+  void Reset(const Path& path, std::uint64_t noise_seed = 0);
 
   // Advances one step. Throws pf::Error on a NaN or infinite action, or when
   // the episode has already ended.

@@ -17,14 +17,22 @@ void WriteAgentObservation(const PathFollowEnv& env, float* dst) {
     dst[kObsSize + k] = static_cast<float>(h[static_cast<std::size_t>(k)]);
 }
 
-VectorEnv::VectorEnv(int num_envs, const std::function<PathFollowEnv()>& make_env) {
+std::string VectorEnvOptions::Validate() const {
+  if (path_seeds > 1'000'000) return "VectorEnv: path_seeds = " + std::to_string(path_seeds) + ": must be in [0, 1000000]";
+  return {};
+}
+
+VectorEnv::VectorEnv(int num_envs, const std::function<PathFollowEnv()>& make_env, const VectorEnvOptions& options)
+    : options_(options) {
   if (num_envs < 1 || num_envs > 1'000'000)
     throw Error("VectorEnv: num_envs = " + std::to_string(num_envs) + ": must be in [1, 1000000]");
+  if (const std::string err = options.Validate(); !err.empty()) throw Error(err);
   // Reserved first: the environments must not move once they hold a path
   // (their path trackers point into it).
   envs_.reserve(static_cast<std::size_t>(num_envs));
   for (int i = 0; i < num_envs; ++i) envs_.push_back(make_env());
-  streams_.resize(envs_.size());
+  streams_.assign(envs_.size(), EpisodeSeeds(0, options.path_seeds > 0 ? options.path_seeds : kTestSeedBase));
+  path_cache_.resize(options.path_seeds);
   path_seeds_.assign(envs_.size(), 0);
   autoreset_.assign(envs_.size(), 0);
   obs_size_ = AgentObservationSize(envs_[0]);
@@ -43,8 +51,16 @@ void VectorEnv::WriteRow(std::size_t i, const VectorEnvOutput& out) {
 }
 
 void VectorEnv::StartEpisode(std::size_t i, const VectorEnvOutput& out) {
-  path_seeds_[i] = streams_[i].Next();
-  envs_[i].Reset(path_seeds_[i]);
+  const std::uint64_t seed = streams_[i].Next();
+  path_seeds_[i] = seed;
+  if (options_.path_seeds == 0) {
+    envs_[i].Reset(seed);
+  } else {
+    // The same episode as Reset(seed), with the path generated only once.
+    Path& cached = path_cache_[seed];
+    if (cached.size() == 0) cached = GeneratePath(seed, envs_[i].path_params(), envs_[i].vehicle_params());
+    envs_[i].Reset(cached, seed);
+  }
   autoreset_[i] = 0;
   out.reward[i] = 0.0;
   out.terminated[i] = false;

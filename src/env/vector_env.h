@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "common/rng.h"
@@ -26,16 +27,28 @@
 namespace pf {
 
 // The generated paths one environment drives, episode after episode: a
-// seeded stream of path seeds below kTestSeedBase (training seeds), so a
-// learner driving it never sees a test or validation track.
+// seeded stream of path seeds below `limit` (at most kTestSeedBase: training
+// seeds), so a learner driving it never sees a test or validation track.
 class EpisodeSeeds {
  public:
-  explicit EpisodeSeeds(std::uint64_t seed = 0) : rng_(seed) {}
+  explicit EpisodeSeeds(std::uint64_t seed = 0, std::uint64_t limit = kTestSeedBase) : rng_(seed), limit_(limit) {}
   void Seed(std::uint64_t seed) { rng_.Seed(seed); }
-  std::uint64_t Next() { return rng_.Below(kTestSeedBase); }
+  std::uint64_t Next() { return rng_.Below(limit_); }
 
  private:
   Rng rng_;
+  std::uint64_t limit_;
+};
+
+// Settings of a VectorEnv beyond its environments' config.
+struct VectorEnvOptions {
+  // 0: every episode drives a new generated path (any training seed).
+  // K > 0: episodes drive the paths of seeds 0 .. K-1 (drawn uniformly by
+  // each environment's stream), each generated once and kept, so a reset
+  // costs a copy instead of a generation (about 20 us, docs/python.md).
+  std::uint64_t path_seeds = 0;  // in [0, 1000000]
+
+  std::string Validate() const;
 };
 
 // Length of the observation an agent gets: the 77 numbers, then the action
@@ -62,7 +75,8 @@ struct VectorEnvOutput {
 class VectorEnv {
  public:
   // `make_env` builds each environment (e.g. MakeEnv of a config).
-  VectorEnv(int num_envs, const std::function<PathFollowEnv()>& make_env);
+  VectorEnv(int num_envs, const std::function<PathFollowEnv()>& make_env,
+            const VectorEnvOptions& options = VectorEnvOptions{});
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int obs_size() const { return obs_size_; }
@@ -87,8 +101,10 @@ class VectorEnv {
   void StartEpisode(std::size_t i, const VectorEnvOutput& out);
   void WriteRow(std::size_t i, const VectorEnvOutput& out);
 
+  VectorEnvOptions options_;
   std::vector<PathFollowEnv> envs_;
   std::vector<EpisodeSeeds> streams_;
+  std::vector<Path> path_cache_;         // options_.path_seeds > 0: by seed, empty until first driven
   std::vector<std::uint64_t> path_seeds_;
   std::vector<char> autoreset_;  // episode ended in the last Step
   int obs_size_ = kObsSize;

@@ -42,10 +42,11 @@ TEST(EpisodeSeeds, DrawsTrainingSeedsOnly) {
 }
 
 // Environment i of a vector reset with seed s drives the episodes of one
-// environment whose stream is seeded with s + i, across autoresets, bit for bit.
-TEST(VectorEnv, EachEnvironmentIsASingleEnvironmentWithNextStepAutoreset) {
+// environment whose stream is seeded with s + i, across autoresets, bit for
+// bit; with path_seeds = K the stream draws below K.
+void ExpectSingleEnvironmentsWithNextStepAutoreset(const VectorEnvOptions& options) {
   const int n = 3;
-  VectorEnv vec(n, MakeDefaultEnv);
+  VectorEnv vec(n, MakeDefaultEnv, options);
   Buffers buf(n, vec.obs_size());
   const std::vector<std::uint64_t> seeds = {100, 101, 102};
   vec.Reset(seeds.data(), buf.out());
@@ -55,7 +56,8 @@ TEST(VectorEnv, EachEnvironmentIsASingleEnvironmentWithNextStepAutoreset) {
   single.reserve(n);
   for (int i = 0; i < n; ++i) {
     single.push_back(MakeDefaultEnv());
-    streams.emplace_back(seeds[static_cast<std::size_t>(i)]);
+    streams.emplace_back(seeds[static_cast<std::size_t>(i)],
+                         options.path_seeds > 0 ? options.path_seeds : kTestSeedBase);
     single.back().Reset(streams.back().Next());
   }
   std::vector<char> ended(n, 0);
@@ -84,12 +86,25 @@ TEST(VectorEnv, EachEnvironmentIsASingleEnvironmentWithNextStepAutoreset) {
       ASSERT_EQ(buf.terminated[k], term);
       ASSERT_EQ(buf.truncated[k], trunc);
       ASSERT_EQ(buf.cte[k], single[k].info().cte);
+      if (options.path_seeds > 0) ASSERT_LT(buf.path_seed[k], options.path_seeds);
       std::vector<float> expected(static_cast<std::size_t>(vec.obs_size()));
       WriteAgentObservation(single[k], expected.data());
       ASSERT_EQ(0, std::memcmp(expected.data(), buf.obs.data() + k * expected.size(), expected.size() * 4));
     }
   }
   EXPECT_GT(autoresets, 3);  // random actions end episodes within 400 steps
+}
+
+TEST(VectorEnv, EachEnvironmentIsASingleEnvironmentWithNextStepAutoreset) {
+  ExpectSingleEnvironmentsWithNextStepAutoreset(VectorEnvOptions{});
+}
+
+TEST(VectorEnv, CachedPathSeedsGiveTheEpisodesOfResetBySeed) {
+  VectorEnvOptions options;
+  options.path_seeds = 4;
+  ExpectSingleEnvironmentsWithNextStepAutoreset(options);
+  options.path_seeds = 2'000'000;
+  EXPECT_THROW(VectorEnv(1, MakeDefaultEnv, options), Error);
 }
 
 TEST(VectorEnv, ANonFiniteActionStepsNothingAndNamesItsIndex) {

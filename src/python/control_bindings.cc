@@ -2,6 +2,7 @@
 // the registry's controllers, trained policies and Python callables all
 // driven by the C++ evaluation harness (eval/evaluate.h).
 #include <algorithm>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -72,18 +73,28 @@ py::array_t<double> ActionArray(const Action& a) { return py::array_t<double>(2,
 
 // The per-step log as named float64 columns (the columns of track_NN.csv).
 py::dict LogColumns(const std::vector<StepRecord>& log) {
-  static const char* names[] = {"t",   "x",     "y",   "theta",      "v",     "delta", "a0",
-                                "a1",  "cte",   "v_ref", "s",        "reward", "signed_cte", "est_x",
-                                "est_y", "est_theta", "est_v", "applied_a0", "applied_a1"};
-  constexpr std::size_t kColumns = std::size(names);
-  static_assert(sizeof(StepRecord) == kColumns * sizeof(double), "StepRecord is a row of doubles");
+  struct Column {
+    const char* name;
+    double StepRecord::*field;
+  };
+  static const Column columns[] = {
+      {"t", &StepRecord::t},           {"x", &StepRecord::x},
+      {"y", &StepRecord::y},           {"theta", &StepRecord::theta},
+      {"v", &StepRecord::v},           {"delta", &StepRecord::delta},
+      {"a0", &StepRecord::a0},         {"a1", &StepRecord::a1},
+      {"cte", &StepRecord::cte},       {"v_ref", &StepRecord::v_ref},
+      {"s", &StepRecord::s},           {"reward", &StepRecord::reward},
+      {"signed_cte", &StepRecord::signed_cte}, {"est_x", &StepRecord::est_x},
+      {"est_y", &StepRecord::est_y},   {"est_theta", &StepRecord::est_theta},
+      {"est_v", &StepRecord::est_v},   {"applied_a0", &StepRecord::applied_a0},
+      {"applied_a1", &StepRecord::applied_a1}};
+  static_assert(sizeof(StepRecord) == std::size(columns) * sizeof(double), "every StepRecord field is a column");
   py::dict d;
-  const auto n = static_cast<py::ssize_t>(log.size());
-  for (std::size_t c = 0; c < kColumns; ++c) {
-    py::array_t<double> col(n);
+  for (const Column& c : columns) {
+    py::array_t<double> col(static_cast<py::ssize_t>(log.size()));
     double* dst = col.mutable_data();
-    for (py::ssize_t i = 0; i < n; ++i) dst[i] = reinterpret_cast<const double*>(&log[static_cast<std::size_t>(i)])[c];
-    d[names[c]] = col;
+    for (std::size_t i = 0; i < log.size(); ++i) dst[i] = log[i].*c.field;
+    d[c.name] = col;
   }
   return d;
 }

@@ -40,8 +40,10 @@ struct VectorArrays {
 
 class VectorHandle {
  public:
-  VectorHandle(int num_envs, const std::string& config_file, const std::vector<std::string>& overrides)
-      : cfg_(ResolveFromPython(config_file, overrides)), vec_(num_envs, [this] { return MakeEnv(cfg_); }) {}
+  VectorHandle(int num_envs, const std::string& config_file, const std::vector<std::string>& overrides,
+               std::uint64_t path_seeds)
+      : cfg_(ResolveFromPython(config_file, overrides)),
+        vec_(num_envs, [this] { return MakeEnv(cfg_); }, Options(path_seeds)) {}
 
   py::tuple Reset(const std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>>& seeds) {
     if (seeds && (seeds->ndim() != 1 || seeds->size() != vec_.num_envs()))
@@ -84,6 +86,11 @@ class VectorHandle {
   double dt() const { return cfg_.vehicle.dt; }
 
  private:
+  static VectorEnvOptions Options(std::uint64_t path_seeds) {
+    VectorEnvOptions o;
+    o.path_seeds = path_seeds;
+    return o;
+  }
   static std::string ShapeText(const py::array& a) {
     std::string s = "(";
     for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
@@ -98,8 +105,8 @@ class VectorHandle {
 
 void BindEnv(py::module_& m) {
   py::class_<EnvHandle>(m, "Env")
-      .def(py::init<const std::string&, const std::vector<std::string>&>(), py::arg("config_file"),
-           py::arg("overrides"))
+      .def(py::init<const std::string&, const std::vector<std::string>&, std::uint64_t>(), py::arg("config_file"),
+           py::arg("overrides"), py::arg("path_seeds"))
       .def("seed", &EnvHandle::Seed)
       .def("reset_generated", &EnvHandle::ResetGenerated)
       .def("reset_seed", &EnvHandle::ResetSeed)
@@ -119,8 +126,8 @@ void BindEnv(py::module_& m) {
       .def("config_toml", [](EnvHandle& h) { return ConfigToToml(h.config()); });
 
   py::class_<VectorHandle>(m, "VectorEnv")
-      .def(py::init<int, const std::string&, const std::vector<std::string>&>(), py::arg("num_envs"),
-           py::arg("config_file"), py::arg("overrides"))
+      .def(py::init<int, const std::string&, const std::vector<std::string>&, std::uint64_t>(),
+           py::arg("num_envs"), py::arg("config_file"), py::arg("overrides"), py::arg("path_seeds"))
       .def("reset", &VectorHandle::Reset, py::arg("seeds"))
       .def("step", &VectorHandle::Step, py::arg("actions"))
       .def_property_readonly("num_envs", &VectorHandle::num_envs)

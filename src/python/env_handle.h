@@ -22,8 +22,10 @@ using F64Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 // single environment and environment i of a VectorEnv drive the same paths.
 class EnvHandle {
  public:
-  EnvHandle(const std::string& config_file, const std::vector<std::string>& overrides)
-      : cfg_(ResolveFromPython(config_file, overrides)), env_(MakeEnv(cfg_)) {}
+  // path_seeds as VectorEnvOptions::path_seeds (0: any training seed).
+  EnvHandle(const std::string& config_file, const std::vector<std::string>& overrides, std::uint64_t path_seeds)
+      : cfg_(ResolveFromPython(config_file, overrides)), env_(MakeEnv(cfg_)),
+        seeds_(0, PathSeedLimit(path_seeds)) {}
 
   void Seed(std::uint64_t seed) { seeds_.Seed(seed); }
   void ResetGenerated() { ResetSeed(seeds_.Next()); }
@@ -84,6 +86,12 @@ class EnvHandle {
   const Config& config() const { return cfg_; }
 
  private:
+  static std::uint64_t PathSeedLimit(std::uint64_t path_seeds) {
+    VectorEnvOptions o;
+    o.path_seeds = path_seeds;
+    if (const std::string err = o.Validate(); !err.empty()) throw Error(err);
+    return path_seeds > 0 ? path_seeds : kTestSeedBase;
+  }
   static py::array_t<double> ToArray(const std::vector<double>& v) {
     return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
   }

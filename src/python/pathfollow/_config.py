@@ -24,3 +24,13 @@ def config_args(config=None, overrides=None, extra=()):
     else:
         sets = [str(s) for s in overrides]
     return file, sets + list(extra)
+
+
+def path_seed_count(path_seeds):
+    """The path_seeds argument as the core takes it (0: no cache)."""
+    if path_seeds is None:
+        return 0
+    if not isinstance(path_seeds, int) or isinstance(path_seeds, bool) or path_seeds < 1:
+        from . import _core
+        raise _core.Error(f"path_seeds = {path_seeds!r}: must be None or a positive integer")
+    return path_seeds

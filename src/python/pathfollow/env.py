@@ -7,7 +7,7 @@ import numpy as np
 
 from . import _core
 from ._gym import Box, Env
-from ._config import config_args
+from ._config import config_args, path_seed_count
 from ._render import render_rgb
 
 _UNSEEDED = object()
@@ -39,14 +39,16 @@ class PathFollowEnv(Env):
     path:      a user path driven by every reset: CSV file name, (N, 3) array
                of x, y, v_ref rows, (x, y, v_ref) arrays or a DataFrame
     render_mode: None or "rgb_array"
+    path_seeds: None (every generated episode drives a new training path) or
+               K: the paths of seeds 0 .. K-1 only, as VectorEnv(path_seeds=K)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, config=None, overrides=None, path=None, render_mode=None):
+    def __init__(self, config=None, overrides=None, path=None, render_mode=None, path_seeds=None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise _core.Error(f"render_mode {render_mode!r}: must be None or 'rgb_array'")
-        self._core = _core.Env(*config_args(config, overrides))
+        self._core = _core.Env(*config_args(config, overrides), path_seed_count(path_seeds))
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._core.dt))
         self.render_mode = render_mode
         n = self._core.obs_size

@@ -5,7 +5,7 @@ next-step autoreset (docs/python.md, "Autoreset")."""
 import numpy as np
 
 from . import _core
-from ._config import config_args
+from ._config import config_args, path_seed_count
 from ._gym import NEXT_STEP, BaseVectorEnv, Box, batch_space
 
 _INFO_KEYS = ("cte", "v_ref", "s", "progress", "end_reason", "path_seed")
@@ -25,10 +25,15 @@ class VectorEnv(BaseVectorEnv):
     Autoreset (next step): an environment whose episode ended in step t is
     reset in step t + 1 instead of stepped; its action there is ignored and
     it reports the new episode's first observation, reward 0, both flags False.
+
+    path_seeds=K: episodes drive the paths of seeds 0 .. K-1 only, each
+    generated once and kept in memory (about 13 kB a path), which takes path
+    generation (about 20 us a reset) out of the loop; None: a new training
+    path every episode.
     """
 
-    def __init__(self, num_envs, config=None, overrides=None):
-        self._core = _core.VectorEnv(int(num_envs), *config_args(config, overrides))
+    def __init__(self, num_envs, config=None, overrides=None, path_seeds=None):
+        self._core = _core.VectorEnv(int(num_envs), *config_args(config, overrides), path_seed_count(path_seeds))
         self.num_envs = self._core.num_envs
         self.single_observation_space = Box(-np.inf, np.inf, shape=(self._core.obs_size,), dtype=np.float32)
         self.single_action_space = Box(-1.0, 1.0, shape=(_core.ACTION_SIZE,), dtype=np.float32)

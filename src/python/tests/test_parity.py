@@ -64,9 +64,21 @@ def test_env_replays_a_classical_controller_of_the_cpp_evaluation():
 
 
 def test_vector_env_equals_single_envs_across_autoresets():
+    expect_vector_equals_single_envs()
+
+
+def test_vector_env_with_cached_path_seeds_equals_single_envs():
+    seeds = expect_vector_equals_single_envs(path_seeds=5)
+    assert seeds and max(seeds) < 5
+
+
+def expect_vector_equals_single_envs(**kwargs):
+    """Drives a VectorEnv(4, **kwargs) and four PathFollowEnv(**kwargs) with
+    the same random actions; returns the path seeds driven."""
     n, seed = 4, 77
-    vec = pathfollow.VectorEnv(n)
-    singles = [pathfollow.PathFollowEnv() for _ in range(n)]
+    vec = pathfollow.VectorEnv(n, **kwargs)
+    singles = [pathfollow.PathFollowEnv(**kwargs) for _ in range(n)]
+    driven = set()
     obs, infos = vec.reset(seed=seed)
     single_obs = [e.reset(seed=seed + i) for i, e in enumerate(singles)]
     for i in range(n):
@@ -91,7 +103,9 @@ def test_vector_env_equals_single_envs_across_autoresets():
             assert (rewards[i], terms[i], truncs[i]) == (r, te, tr)
             assert infos["cte"][i] == info["cte"] and infos["path_seed"][i] == info["path_seed"]
             assert pathfollow.END_REASONS[infos["end_reason"][i]] == info["end_reason"]
+            driven.add(info["path_seed"])
     assert resets >= n  # random actions end every environment's episodes
+    return driven
 
 
 def test_python_evaluation_equals_the_cli(cli, tmp_path, repo):

@@ -95,5 +95,9 @@ def test_errors():
         pathfollow.VectorEnv(0)
     with pytest.raises(pathfollow.Error, match="seed must be"):
         vec.reset(seed=[1, 2, 3])
+    with pytest.raises(pathfollow.Error, match="path_seeds = 0"):
+        pathfollow.VectorEnv(2, path_seeds=0)
+    with pytest.raises(pathfollow.Error, match="path_seeds = 2000000: must be in"):
+        pathfollow.VectorEnv(2, path_seeds=2_000_000)
     with pytest.raises(pathfollow.Error, match="env.cte_terminate"):
         pathfollow.VectorEnv(2, overrides={"env.cte_terminate": 0})
