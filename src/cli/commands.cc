@@ -6,6 +6,7 @@
 
 #include "agent/policy.h"
 #include "cli/options.h"
+#include "cli/sweep_command.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -14,6 +15,7 @@
 #include "eval/results_io.h"
 #include "report/report.h"
 #include "report/summary.h"
+#include "sweep/sweep.h"
 #include "track/path.h"
 
 namespace pf::cli {
@@ -240,6 +242,7 @@ struct SummarizeOptions {
 int RunSummarize(const SummarizeOptions& o) {
   if (o.eval_dir.empty() || o.eval_dir.find("..") != std::string::npos)
     throw UsageError("summarize: --eval " + o.eval_dir + ": expected a folder name inside the run, e.g. eval_last");
+  if (o.run_dirs.size() == 1 && IsSweepFolder(o.run_dirs[0])) return RunSummarizeSweep(o.run_dirs[0], o.eval_dir, o.out);
   std::vector<RunSummary> runs;
   for (const std::string& dir : o.run_dirs) runs.push_back(SummarizeRun(dir, TableOneBar{}, o.eval_dir));
   const std::string md = SummaryMarkdown(runs);
@@ -258,11 +261,12 @@ int RunSummarize(const SummarizeOptions& o) {
 
 Command AddSummarizeCommand(CLI::App& root) {
   auto o = std::make_shared<SummarizeOptions>();
-  CLI::App* app = root.add_subcommand("summarize", "one table over several runs (seeds, ablations): mean and spread");
-  app->add_option("runs", o->run_dirs, "run folders, e.g. runs/s0 runs/s1")->type_name("RUN")->required();
+  CLI::App* app = root.add_subcommand("summarize", "one table over several runs (seeds, ablations), or per setting of a sweep folder: mean, spread, "
+                                      "bootstrap CIs, IQM, curves");
+  app->add_option("runs", o->run_dirs, "run folders, e.g. runs/s0 runs/s1, or one sweep folder")->type_name("RUN")->required();
   app->add_option("--eval", o->eval_dir, "the evaluation folder inside each run (default: eval, the selected policy)")
       ->type_name("NAME");
-  app->add_option("--out", o->out, "also write the table there (and FILE.json beside it)")->type_name("FILE.md");
+  app->add_option("--out", o->out, "also write the table there (and FILE.json beside it); for a sweep: default DIR/summary/summary.md")->type_name("FILE.md");
   return {app, [o] { return RunSummarize(*o); }};
 }
 

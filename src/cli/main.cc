@@ -15,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "cli/robustness_command.h"
+#include "cli/sweep_command.h"
 #include "common/error.h"
 
 namespace {
@@ -158,7 +159,7 @@ int ParseAndRun(int argc, char** argv) {
   const std::vector<pf::cli::Command> commands = {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
       pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
-      pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root)};
+      pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root),   pf::cli::AddSweepCommand(root)};
   CollectUnrecognisedArguments(root);
   root.footer("pathfollow COMMAND --help prints the options of a command.");  // after the commands: not inherited
 

@@ -46,4 +46,33 @@ RunSummary SummarizeRun(const std::string& run_dir, const TableOneBar& bar = {},
 std::string SummaryMarkdown(const std::vector<RunSummary>& runs);
 std::string SummaryJson(const std::vector<RunSummary>& runs);
 
+// ---- groups of runs: the settings of a sweep (docs/sweeps.md) ----
+
+// The runs of one setting, e.g. its seeds.
+struct RunGroup {
+  std::string name;
+  std::vector<std::string> run_dirs;
+  std::vector<std::string> labels;  // the runs' names in the tables (same length as run_dirs)
+};
+
+struct GroupSummary {
+  std::string name;
+  std::vector<RunSummary> runs;  // run = the label
+};
+
+std::vector<GroupSummary> SummarizeGroups(const std::vector<RunGroup>& groups, const TableOneBar& bar = {},
+                                          const std::string& eval_dir = "eval");
+
+// Per group: the table of SummaryMarkdown and below it the 95 % bootstrap
+// confidence interval of the mean, the interquartile mean and its interval
+// (report/seed_stats.h), and the share of runs meeting the bar.
+std::string GroupSummaryMarkdown(const std::vector<GroupSummary>& groups);
+std::string GroupSummaryJson(const std::vector<GroupSummary>& groups);
+
+// Training curves of each group over its runs' progress.csv: per block of
+// episodes the mean over the runs with a 95 % bootstrap band; one SVG per
+// metric, as (file name, content) pairs: curve_completion.svg,
+// curve_cte.svg, curve_abs_dv.svg, curve_reward.svg.
+std::vector<std::pair<std::string, std::string>> GroupCurveFigures(const std::vector<RunGroup>& groups);
+
 }  // namespace pf
