@@ -15,10 +15,13 @@
 #                          reference BLAS is ~5x slower and would make the
 #                          comparison unfair); pathfollow itself does not link BLAS
 #   chromium               headless rendering test of report.html
+#   slurm-wlm munge        the sweep test's one-node Slurm cluster (scripts/local_slurm.sh,
+#                          docs/sweeps.md); `pathfollow sweep --launcher slurm` on a real
+#                          cluster needs only the cluster's own sbatch/squeue
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
-      python3-torch python3-numpy libopenblas0-pthread chromium)
+      python3-torch python3-numpy libopenblas0-pthread chromium slurm-wlm munge)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -40,6 +40,7 @@ struct SweepOptions {
   std::optional<int> jobs;
   bool dry_run = false;
   std::string time, partition;  // override [slurm]
+  std::vector<std::string> only;  // --runs: a subset of the plan
 };
 
 struct StatusOptions {
@@ -59,7 +60,7 @@ std::string Duration(double seconds) {
   return buf;
 }
 
-int RunSweepLocally(const std::string& dir, const SweepPlan& plan, int jobs) {
+int RunSweepLocally(const std::string& dir, const SweepPlan& plan, int jobs, const std::vector<std::string>& only) {
   const bool tty = ::isatty(2);
   const auto start = std::chrono::steady_clock::now();
   auto last_line = start - std::chrono::hours(1);
@@ -69,11 +70,11 @@ int RunSweepLocally(const std::string& dir, const SweepPlan& plan, int jobs) {
     if (!tty && !final && now - last_line < std::chrono::seconds(30)) return;
     last_line = now;
     const double pct = p.episodes_total > 0 ? 100.0 * double(p.episodes_done) / double(p.episodes_total) : 0.0;
-    std::fprintf(stderr, "%ssweep %s: %d/%zu runs done, %d running, %d waiting, %d failed; episodes %lld/%lld (%.1f %%), %s%s",
-                 tty ? "\r\033[K" : "", plan.name.c_str(), p.done, plan.runs.size(), p.running, p.waiting, p.failed,
+    std::fprintf(stderr, "%ssweep %s: %d/%d runs done, %d running, %d waiting, %d failed; episodes %lld/%lld (%.1f %%), %s%s",
+                 tty ? "\r\033[K" : "", plan.name.c_str(), p.done, p.total, p.running, p.waiting, p.failed,
                  p.episodes_done, p.episodes_total, pct,
                  Duration(std::chrono::duration<double>(now - start).count()).c_str(), tty ? "" : "\n");
-  });
+  }, only);
   if (tty) std::fputc('\n', stderr);
   if (status == kTaskInterrupted)
     std::fprintf(stderr, "pathfollow: sweep stopped; the running runs saved checkpoints; run the same command to continue\n");
@@ -93,6 +94,7 @@ int RunSweep(const SweepOptions& o) {
   if (!o.partition.empty()) spec.slurm.partition = o.partition;
   if (const std::string err = spec.slurm.Validate(); !err.empty()) throw UsageError("sweep: " + err);
   const SweepPlan plan = ExpandSweep(spec);
+  for (const std::string& name : o.only) FindRun(plan, name);  // an unknown name fails before anything runs
   if (o.dry_run && o.launcher == "local") {
     std::printf("sweep %s: %zu runs into %s (dry run, nothing written)\n", plan.name.c_str(), plan.runs.size(),
                 o.out.c_str());
@@ -107,7 +109,7 @@ int RunSweep(const SweepOptions& o) {
   WritePlan(plan, ReadFile(o.file), o.out);
   if (o.launcher == "slurm") {
     std::string job;
-    const std::string script = SubmitSlurmSweep(o.out, plan, SelfExecutable(), o.dry_run, &job);
+    const std::string script = SubmitSlurmSweep(o.out, plan, SelfExecutable(), o.dry_run, &job, o.only);
     if (!o.dry_run && job.empty()) {
       std::fprintf(stderr, "pathfollow: every run of %s is done; nothing submitted\n", o.out.c_str());
     } else if (o.dry_run) {
@@ -122,7 +124,7 @@ int RunSweep(const SweepOptions& o) {
   RunLock lock(SweepMetaDir(o.out));  // one local launcher per sweep folder
   CatchStopSignals();
   const unsigned cores = std::thread::hardware_concurrency();
-  return RunSweepLocally(o.out, plan, o.jobs.value_or(cores > 0 ? static_cast<int>(cores) : 1));
+  return RunSweepLocally(o.out, plan, o.jobs.value_or(cores > 0 ? static_cast<int>(cores) : 1), o.only);
 }
 
 int RunSweepStatus(const StatusOptions& o) {
@@ -208,6 +210,10 @@ Command AddSweepCommand(CLI::App& root) {
   app->add_flag("--dry-run", o->dry_run, "local: list the runs; slurm: write the array script without submitting");
   app->add_option("--time", o->time, "slurm: time limit per run (overrides slurm.time), e.g. 00:30:00")
       ->type_name("TIME");
+  app->add_option("--runs", o->only, "only these runs of the sweep, e.g. default_s1,default_s2 (default: all)")
+      ->type_name("RUN,...")
+      ->delimiter(',')
+      ->allow_extra_args(false);
   app->add_option("--partition", o->partition, "slurm: partition (overrides slurm.partition)")->type_name("NAME");
 
   CLI::App* status = app->add_subcommand("status", "the state of each run of a sweep (folders, squeue, sacct)");

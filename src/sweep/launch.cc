@@ -115,6 +115,13 @@ std::vector<std::string> Split(const std::string& s, char sep) {
   return out;
 }
 
+bool Selected(const SweepRun& run, const std::vector<std::string>& only) {
+  if (only.empty()) return true;
+  for (const std::string& name : only)
+    if (name == run.name) return true;
+  return false;
+}
+
 }  // namespace
 
 std::string SelfExecutable() {
@@ -145,6 +152,7 @@ int RunSweepTask(const std::string& dir_in, const SweepPlan& plan, const SweepRu
   const std::string run_dir = SweepRunDir(dir, run);
   const std::string log = SweepLogFile(dir, run);
   const std::string marks = SweepMetaDir(dir) + "/state/" + run.name;
+  const RunTaskLock lock(dir, run);
   if (InspectRun(dir, run).state == RunState::kDone) return kTaskDone;
   ClearRunFailure(dir, run);
 
@@ -202,7 +210,8 @@ int RunSweepTask(const std::string& dir_in, const SweepPlan& plan, const SweepRu
 }
 
 int RunSweepLocal(const std::string& dir_in, const SweepPlan& plan, int jobs, const std::string& exe,
-                  const std::atomic<bool>* interrupt, const std::function<void(const LocalProgress&)>& on_progress) {
+                  const std::atomic<bool>* interrupt, const std::function<void(const LocalProgress&)>& on_progress,
+                  const std::vector<std::string>& only) {
   if (jobs < 1) throw Error("sweep: --jobs must be at least 1");
   const std::string dir = Absolute(dir_in);
   struct Running {
@@ -213,6 +222,8 @@ int RunSweepLocal(const std::string& dir_in, const SweepPlan& plan, int jobs, co
   std::map<std::string, long long> episodes;  // per run, refreshed while it runs
   LocalProgress p;
   for (const SweepRun& r : plan.runs) {
+    if (!Selected(r, only)) continue;
+    ++p.total;
     const RunStatus s = InspectRun(dir, r);
     p.episodes_total += r.total_episodes;
     episodes[r.name] = s.state == RunState::kDone ? r.total_episodes : s.episodes_done;
@@ -311,12 +322,13 @@ std::string SlurmArrayScript(const std::string& dir_in, const SweepPlan& plan, c
 }
 
 std::string SubmitSlurmSweep(const std::string& dir_in, const SweepPlan& plan, const std::string& exe, bool dry_run,
-                             std::string* job_id) {
+                             std::string* job_id, const std::vector<std::string>& only) {
   const std::string dir = Absolute(dir_in);
   job_id->clear();
   std::vector<int> indices;
   for (std::size_t i = 0; i < plan.runs.size(); ++i)
-    if (InspectRun(dir, plan.runs[i]).state != RunState::kDone) indices.push_back(static_cast<int>(i));
+    if (Selected(plan.runs[i], only) && InspectRun(dir, plan.runs[i]).state != RunState::kDone)
+      indices.push_back(static_cast<int>(i));
   const std::string slurm_dir = SweepMetaDir(dir) + "/slurm";
   const std::string script = slurm_dir + "/array.sh";
   if (indices.empty()) return script;
@@ -344,7 +356,8 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
   if (FileExists(jobs_file))
     for (const std::string& id : Split(ReadFile(jobs_file), '\n'))
       if (!id.empty()) job_list += (job_list.empty() ? "" : ",") + id;
-  bool have_slurm = !job_list.empty();
+  const bool have_slurm = !job_list.empty();
+  std::string slurm_note;
   if (have_slurm) {
     std::string out;
     // Finished tasks from accounting, where the cluster keeps it; later
@@ -357,7 +370,9 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
         if (task.empty() || task.find_first_not_of("0123456789") != std::string::npos) continue;
         slurm[std::stoi(task)] = f[1] + " (job " + f[0] + ", exit " + f[2] + ", " + f[3] + ")";
       }
-    if (Capture("squeue -h -r -j " + job_list + " -o '%F|%K|%T|%M|%R' 2>/dev/null", &out) == 0)
+    const int squeue = Capture("squeue -h -r -j " + job_list + " -o '%F|%K|%T|%M|%R' 2>&1", &out);
+    if (squeue != 0) slurm_note = "squeue failed (status " + std::to_string(squeue) + "): " + FirstLine(out);
+    if (squeue == 0)
       for (const std::string& line : Split(out, '\n')) {
         const std::vector<std::string> f = Split(line, '|');
         if (f.size() < 5 || f[1].empty() || f[1].find_first_not_of("0123456789") != std::string::npos) continue;
@@ -381,6 +396,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
     o << "\n";
   }
   o << "\n" << done << " of " << plan.runs.size() << " runs done.\n";
+  if (!slurm_note.empty()) o << "(" << slurm_note << ")\n";
   return o.str();
 }
 

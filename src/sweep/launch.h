@@ -42,6 +42,7 @@ int RunSweepTask(const std::string& dir, const SweepPlan& plan, const SweepRun& 
                  const std::atomic<bool>* interrupt);
 
 struct LocalProgress {
+  int total = 0;  // runs this launcher is responsible for
   int done = 0, running = 0, failed = 0, waiting = 0;
   long long episodes_done = 0, episodes_total = 0;  // as of the runs' last checkpoints
 };
@@ -50,8 +51,10 @@ struct LocalProgress {
 // child process `EXE sweep task DIR RUN`; on_progress is called about every
 // second. Returns kTaskDone if every run is done, kTaskInterrupted if
 // stopped (the running tasks checkpoint), else kTaskFailed.
+// `only`: if not empty, just these runs (names) of the plan.
 int RunSweepLocal(const std::string& dir, const SweepPlan& plan, int jobs, const std::string& exe,
-                  const std::atomic<bool>* interrupt, const std::function<void(const LocalProgress&)>& on_progress);
+                  const std::atomic<bool>* interrupt, const std::function<void(const LocalProgress&)>& on_progress,
+                  const std::vector<std::string>& only = {});
 
 // The sbatch array script for the given runs (indices into plan.runs); each
 // array task runs `EXE sweep task DIR --index K`. See docs/sweeps.md for
@@ -64,8 +67,9 @@ std::string SlurmArrayScript(const std::string& dir, const SweepPlan& plan, cons
 // dry_run, submits it with sbatch and records the job id in
 // DIR/_sweep/slurm/jobs. Returns the script's path; *job_id is the
 // submitted job ("" for a dry run or when every run is done).
+// `only`: if not empty, just these runs (names) of the plan.
 std::string SubmitSlurmSweep(const std::string& dir, const SweepPlan& plan, const std::string& exe, bool dry_run,
-                             std::string* job_id);
+                             std::string* job_id, const std::vector<std::string>& only = {});
 
 // One line per run: its state from the folder and, for submitted sweeps,
 // from squeue (and sacct where the cluster keeps accounting). Markdown table.

@@ -1,6 +1,12 @@
 #include "sweep/sweep.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -109,20 +115,51 @@ void ReadSlurm(const std::string& file, const toml::table& t, SlurmOptions* s) {
       throw Error(Where(file, value) + ": unknown key 'slurm." + k +
                   "' (known: time, partition, cpus_per_task, mem, max_parallel, signal_seconds, extra)");
     }
-    if (const std::string err = s->Validate(); !err.empty()) throw Error(Where(file, value) + ": " + err);
   }
+  if (const std::string err = s->Validate(); !err.empty()) throw Error(Where(file, t) + ": [slurm]: " + err);
 }
 
 // A time limit as sbatch takes it: minutes, MM:SS, HH:MM:SS or D-HH[:MM[:SS]].
 bool IsSlurmTime(const std::string& t) {
-  if (t.empty() || t.size() > 20) return false;
+  if (t.empty() || t.size() > 12) return false;  // short enough for std::stol
   int colons = 0, dashes = 0;
   for (char c : t) {
     if (c == ':') ++colons;
     else if (c == '-') ++dashes;
     else if (!std::isdigit(static_cast<unsigned char>(c))) return false;
   }
-  return dashes <= 1 && colons <= 2 && t.front() != ':' && t.front() != '-' && t.back() != ':' && t.back() != '-';
+  if (t.front() == ':' || t.front() == '-' || t.back() == ':' || t.back() == '-') return false;
+  if (t.find("::") != std::string::npos || t.find(":-") != std::string::npos || t.find("-:") != std::string::npos)
+    return false;
+  return dashes <= 1 && colons <= 2 && (dashes == 0 || t.find(':') == std::string::npos || t.find(':') > t.find('-'));
+}
+
+// Seconds of a valid Slurm time limit (IsSlurmTime): M, M:S, H:M:S, D-H, D-H:M, D-H:M:S.
+long SlurmTimeSeconds(const std::string& t) {
+  long days = 0;
+  std::string rest = t;
+  const std::size_t dash = t.find('-');
+  if (dash != std::string::npos) {
+    days = std::stol(t.substr(0, dash));
+    rest = t.substr(dash + 1);
+  }
+  std::vector<long> parts;
+  std::size_t start = 0;
+  for (std::size_t colon; (colon = rest.find(':', start)) != std::string::npos; start = colon + 1)
+    parts.push_back(std::stol(rest.substr(start, colon - start)));
+  parts.push_back(std::stol(rest.substr(start)));
+  long seconds = 0;
+  if (dash != std::string::npos) {  // D-H[:M[:S]]
+    const long unit[] = {3600, 60, 1};
+    for (std::size_t i = 0; i < parts.size(); ++i) seconds += parts[i] * unit[i];
+  } else if (parts.size() == 1) {  // M
+    seconds = parts[0] * 60;
+  } else if (parts.size() == 2) {  // M:S
+    seconds = parts[0] * 60 + parts[1];
+  } else {  // H:M:S
+    seconds = parts[0] * 3600 + parts[1] * 60 + parts[2];
+  }
+  return days * 86400 + seconds;
 }
 
 bool IsSbatchWord(const std::string& s) {
@@ -193,6 +230,9 @@ std::string SweepSteps::Validate() const {
 
 std::string SlurmOptions::Validate() const {
   if (!IsSlurmTime(time)) return "slurm.time '" + time + "' is not a time limit (minutes, HH:MM:SS or D-HH:MM:SS)";
+  if (SlurmTimeSeconds(time) <= 0) return "slurm.time '" + time + "' must be positive";
+  if (signal_seconds >= SlurmTimeSeconds(time))
+    return "slurm.signal_seconds (" + std::to_string(signal_seconds) + ") must be less than the time limit " + time;
   if (cpus_per_task < 1 || cpus_per_task > 1024) return "slurm.cpus_per_task must be 1..1024";
   if (max_parallel < 0) return "slurm.max_parallel must be >= 0";
   if (signal_seconds < 0 || signal_seconds > 65535) return "slurm.signal_seconds must be 0..65535";
@@ -408,6 +448,7 @@ const SweepRun& FindRun(const SweepPlan& plan, const std::string& name) {
 const char* RunStateName(RunState s) {
   switch (s) {
     case RunState::kNotStarted: return "not started";
+    case RunState::kRunning: return "running";
     case RunState::kInterrupted: return "interrupted";
     case RunState::kFailed: return "failed";
     case RunState::kDone: return "done";
@@ -428,7 +469,31 @@ int ProgressRows(const std::string& file) {
   return lines > 0 ? lines - 1 : 0;
 }
 
+// Whether a task holds the run's lock (a shared lock cannot be had).
+bool TaskHoldsRun(const std::string& lock_file) {
+  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // also drops the shared lock if it was taken
+  return held;
+}
+
 }  // namespace
+
+RunTaskLock::RunTaskLock(const std::string& dir, const SweepRun& run) {
+  const std::string file = StateFile(dir, run, "lock");
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(file + ": cannot open: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw Error("run " + run.name + " of " + dir + " is being run by another task");
+  }
+}
+
+RunTaskLock::~RunTaskLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
 RunStatus InspectRun(const std::string& dir, const SweepRun& run) {
   RunStatus s;
@@ -440,6 +505,8 @@ RunStatus InspectRun(const std::string& dir, const SweepRun& run) {
     s.state = RunState::kFailed;
     s.failure = ReadFile(StateFile(dir, run, "failed"));
     while (!s.failure.empty() && s.failure.back() == '\n') s.failure.pop_back();
+  } else if (TaskHoldsRun(StateFile(dir, run, "lock"))) {
+    s.state = RunState::kRunning;
   } else if (FileExists(run_dir + "/checkpoint.bin")) {
     s.state = RunState::kInterrupted;
   }

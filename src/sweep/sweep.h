@@ -107,6 +107,7 @@ const SweepRun& FindRun(const SweepPlan& plan, const std::string& name);
 
 enum class RunState {
   kNotStarted,   // no checkpoint yet
+  kRunning,      // a task holds the run (on this machine)
   kInterrupted,  // a checkpoint, the schedule not finished (or the steps after it)
   kFailed,       // the last attempt failed (see the log)
   kDone,         // trained and every requested step written
@@ -120,6 +121,20 @@ struct RunStatus {
 };
 
 RunStatus InspectRun(const std::string& dir, const SweepRun& run);
+
+// One task per run at a time: an flock on DIR/_sweep/state/RUN.lock, held
+// while the object lives (the kernel drops it when the process ends, however
+// it ends). Throws pf::Error if another task holds the run.
+class RunTaskLock {
+ public:
+  RunTaskLock(const std::string& dir, const SweepRun& run);
+  ~RunTaskLock();
+  RunTaskLock(const RunTaskLock&) = delete;
+  RunTaskLock& operator=(const RunTaskLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // Markers the task writes in DIR/_sweep/state/.
 void MarkRunDone(const std::string& dir, const SweepRun& run);

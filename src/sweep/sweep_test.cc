@@ -1,0 +1,194 @@
+// Sweep files, their expansion into runs, the plan on disk and the Slurm
+// array script (sweep/sweep.h, sweep/launch.h, docs/sweeps.md).
+#include "sweep/sweep.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "common/io.h"
+#include "config/config.h"
+#include "sweep/launch.h"
+
+namespace pf {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/sweep_" + name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string f = dir + "/" + name;
+  std::ofstream(f) << text;
+  return f;
+}
+
+// The message of the pf::Error that f throws ("" if none).
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SweepExpansion, SeedsOnlyGiveTheDefaultSettingInSeedOrder) {
+  const std::string d = Dir("seeds");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(Write(d, "study.toml", "seeds = [3, 1, 2]\n")));
+  EXPECT_EQ(plan.name, "study");
+  ASSERT_EQ(plan.runs.size(), 3u);
+  EXPECT_EQ(plan.settings, std::vector<std::string>{"default"});
+  EXPECT_EQ(plan.runs[0].name, "default_s3");
+  EXPECT_EQ(plan.runs[1].name, "default_s1");
+  EXPECT_EQ(plan.runs[0].overrides, std::vector<std::string>{"train.seed=3"});
+  // Each run's config is what `pathfollow train --set train.seed=S` resolves.
+  EXPECT_EQ(plan.runs[1].config_toml, ConfigToToml(ResolveConfig("", {"train.seed=1"})));
+  EXPECT_EQ(plan.runs[0].total_episodes, Config().train.epochs * Config().train.episodes_per_epoch);
+}
+
+TEST(SweepExpansion, SettingsTimesGridTimesSeedsWithCommonOverridesFirst) {
+  const std::string d = Dir("grid");
+  Write(d, "base.toml", "[train]\nepochs = 3\n");
+  const std::string f = Write(d, "g.toml",
+                              "name = \"g\"\nbase_config = \"base.toml\"\nset = [\"train.episodes_per_epoch=7\"]\n"
+                              "seeds = [1, 2]\n"
+                              "[[setting]]\nname = \"a\"\n"
+                              "[[setting]]\nname = \"b\"\nset = [\"train.initial_explore_episodes=0\"]\n"
+                              "[grid]\n\"ddpg.gamma\" = [0.98, 0.99]\n\"train.select_policy\" = [\"last\"]\n");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(f));
+  ASSERT_EQ(plan.runs.size(), 2u * 2u * 2u);
+  EXPECT_EQ(plan.settings, (std::vector<std::string>{"a-gamma=0.98-select_policy=last", "a-gamma=0.99-select_policy=last",
+                                                      "b-gamma=0.98-select_policy=last", "b-gamma=0.99-select_policy=last"}));
+  const SweepRun& r = plan.runs[5];  // b, gamma 0.98, seed 2
+  EXPECT_EQ(r.name, "b-gamma=0.98-select_policy=last_s2");
+  EXPECT_EQ(r.setting, "b-gamma=0.98-select_policy=last");
+  EXPECT_EQ(r.seed, 2u);
+  EXPECT_EQ(r.overrides, (std::vector<std::string>{"train.episodes_per_epoch=7", "train.initial_explore_episodes=0",
+                                                   "ddpg.gamma=0.98", "train.select_policy=last", "train.seed=2"}));
+  EXPECT_EQ(r.config_toml, ConfigToToml(ResolveConfig(d + "/base.toml", r.overrides)));
+  EXPECT_EQ(r.total_episodes, 3 * 7);
+}
+
+TEST(SweepExpansion, AGridAloneNamesSettingsByItsValues) {
+  const std::string d = Dir("gridonly");
+  const SweepPlan plan = ExpandSweep(
+      LoadSweepFile(Write(d, "s.toml", "seeds = [1]\n[grid]\n\"ddpg.tau\" = [0.001, 0.005]\n")));
+  ASSERT_EQ(plan.runs.size(), 2u);
+  EXPECT_EQ(plan.runs[0].name, "tau=0.001_s1");
+  EXPECT_EQ(plan.runs[1].name, "tau=0.005_s1");
+}
+
+TEST(SweepExpansion, BadSweepFilesNameFileLineAndKey) {
+  const std::string d = Dir("bad");
+  auto error = [&](const std::string& text) {
+    return ErrorOf([&] { ExpandSweep(LoadSweepFile(Write(d, "bad.toml", text))); });
+  };
+  EXPECT_NE(error("").find("no seeds"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\nsede = 2\n").find("bad.toml:2: unknown key 'sede'"), std::string::npos);
+  EXPECT_NE(error("seeds = [1, 1]\n").find("listed twice"), std::string::npos);
+  EXPECT_NE(error("seeds = [-1]\n").find("0..999999"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[[setting]]\nname = \"a/b\"\n").find("it names folders"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[[setting]]\nname = \"a\"\n[[setting]]\nname = \"a\"\n").find("defined twice"),
+            std::string::npos);
+  EXPECT_NE(error("seeds = [1]\nset = [\"ddpg.gama=1\"]\n").find("unknown key 'ddpg.gama'"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\nset = [\"train.epochs=0\"]\n").find("seed 1"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[run]\nevals = true\n").find("bad.toml:3: unknown key 'run.evals'"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[slurm]\ntime = \"soon\"\n").find("is not a time limit"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[slurm]\ntime = \"5\"\n").find("less than the time limit"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[slurm]\nextra = [\"--x=$(rm)\"]\n").find("not an sbatch option"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\nbase_config = \"missing.toml\"\n").find("does not exist"), std::string::npos);
+  EXPECT_NE(error("seeds = [1\n").find("bad.toml:"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[grid]\n\"ddpg.tau\" = []\n").find("non-empty"), std::string::npos);
+}
+
+TEST(SweepPlanFiles, WrittenOnceThenTheSamePlanIsAcceptedAndAnotherRefused) {
+  const std::string d = Dir("plan");
+  const std::string f = Write(d, "s.toml", "seeds = [1, 2]\n[run]\neval_last = true\n[slurm]\ntime = \"00:30:00\"\n");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(f));
+  const std::string out = d + "/out";
+  EXPECT_FALSE(IsSweepFolder(out));
+  WritePlan(plan, ReadFile(f), out);
+  EXPECT_TRUE(IsSweepFolder(out));
+  const SweepPlan back = LoadPlan(out);
+  ASSERT_EQ(back.runs.size(), 2u);
+  EXPECT_EQ(back.runs[1].name, "default_s2");
+  EXPECT_EQ(back.runs[1].config_toml, plan.runs[1].config_toml);
+  EXPECT_TRUE(back.steps.eval_last);
+  EXPECT_EQ(back.slurm.time, "00:30:00");
+  EXPECT_NO_THROW(WritePlan(plan, ReadFile(f), out));
+  // Another time limit is the same sweep (resubmitted with more time).
+  SweepPlan longer = plan;
+  longer.slurm.time = "01:00:00";
+  EXPECT_NO_THROW(WritePlan(longer, "", out));
+  EXPECT_EQ(LoadPlan(out).slurm.time, "01:00:00");
+  // Other runs or another config are not.
+  const SweepPlan more = ExpandSweep(LoadSweepFile(Write(d, "t.toml", "seeds = [1, 2, 3]\n[run]\neval_last = true\n")));
+  EXPECT_NE(ErrorOf([&] { WritePlan(more, "", out); }).find("holds another sweep"), std::string::npos);
+  const SweepPlan other = ExpandSweep(
+      LoadSweepFile(Write(d, "u.toml", "seeds = [1, 2]\nset = [\"ddpg.gamma=0.9\"]\n[run]\neval_last = true\n")));
+  EXPECT_NE(ErrorOf([&] { WritePlan(other, "", out); }).find("another config"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { LoadPlan(d); }).find("not a sweep folder"), std::string::npos);
+  Write(out + "/_sweep", "plan.json", "{\"name\": 1}");
+  EXPECT_NE(ErrorOf([&] { LoadPlan(out); }).find("not a sweep plan"), std::string::npos);
+}
+
+TEST(SweepPlanFiles, RunStateFromTheFolderAndTheMarkers) {
+  const std::string d = Dir("state");
+  const std::string f = Write(d, "s.toml", "seeds = [1]\n");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(f));
+  WritePlan(plan, ReadFile(f), d + "/out");
+  const SweepRun& run = plan.runs[0];
+  EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kNotStarted);
+  fs::create_directories(d + "/out/default_s1");
+  Write(d + "/out/default_s1", "checkpoint.bin", "x");
+  Write(d + "/out/default_s1", "progress.csv", "episode,x\n0,1\n1,2\n\n");
+  EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kInterrupted);
+  EXPECT_EQ(InspectRun(d + "/out", run).episodes_done, 2);
+  {
+    const RunTaskLock lock(d + "/out", run);
+    EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kRunning);
+    EXPECT_THROW(RunTaskLock(d + "/out", run), Error);
+  }
+  MarkRunFailed(d + "/out", run, "train exited with status 1");
+  EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kFailed);
+  EXPECT_EQ(InspectRun(d + "/out", run).failure, "train exited with status 1");
+  MarkRunDone(d + "/out", run);
+  EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kDone);
+}
+
+TEST(SlurmScript, OneArrayTaskPerUnfinishedRunWithTheSweepsLimits) {
+  const std::string d = Dir("slurm");
+  const std::string f = Write(d, "s.toml",
+                              "name = \"study\"\nseeds = [1, 2, 3]\n[slurm]\ntime = \"00:20:00\"\npartition = \"cpu\"\n"
+                              "max_parallel = 2\nsignal_seconds = 120\nextra = [\"--account=proj\"]\n");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(f));
+  const std::string script = SlurmArrayScript(d + "/out", plan, {0, 2}, "/opt/pf/pathfollow");
+  for (const char* line : {"#SBATCH --array=0,2%2\n", "#SBATCH --time=00:20:00\n", "#SBATCH --partition=cpu\n",
+                           "#SBATCH --cpus-per-task=1\n", "#SBATCH --signal=B:USR1@120\n",
+                           "#SBATCH --account=proj\n", "#SBATCH --requeue\n", "#SBATCH --job-name=pf-study\n",
+                           "exe='/opt/pf/pathfollow'\n", "sweep task \"$dir\" --index \"$SLURM_ARRAY_TASK_ID\"",
+                           "scontrol requeue"})
+    EXPECT_NE(script.find(line), std::string::npos) << line;
+  EXPECT_NE(script.find("#SBATCH --output=" + fs::absolute(d + "/out").lexically_normal().string() +
+                        "/_sweep/logs/slurm-%A_%a.out"),
+            std::string::npos);
+  // A dry run writes the script for every unfinished run and submits nothing.
+  WritePlan(plan, ReadFile(f), d + "/out");
+  MarkRunDone(d + "/out", plan.runs[1]);
+  std::string job = "unset";
+  const std::string file = SubmitSlurmSweep(d + "/out", plan, "/opt/pf/pathfollow", true, &job);
+  EXPECT_EQ(job, "");
+  EXPECT_NE(ReadFile(file).find("#SBATCH --array=0,2%2\n"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pf
