@@ -16,6 +16,7 @@ option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
 option(PATHFOLLOW_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build (docs/reliability.md)" OFF)
+option(PATHFOLLOW_FUZZ "Build the fuzz harnesses with libFuzzer (clang; scripts/fuzz.sh, docs/reliability.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -33,6 +34,16 @@ if(PATHFOLLOW_SANITIZE)
   # The allocation counter of the tests counts through the sanitizer's hooks
   # instead of replacing malloc (src/nn/alloc_counter_test.cc).
   add_compile_definitions(PATHFOLLOW_SANITIZE=1)
+endif()
+if(PATHFOLLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PATHFOLLOW_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer everywhere; ASan + UBSan as in PATHFOLLOW_SANITIZE.
+  # The harnesses alone link -fsanitize=fuzzer (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow,float-divide-by-zero
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero -fno-sanitize-recover=all)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -101,7 +112,15 @@ if(PATHFOLLOW_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # Every class of bad input and misuse of docs/reliability.md, through the
+  # binary: one-line errors, non-zero exits, run folders left as they were.
+  add_test(NAME probe_hardening COMMAND ${CMAKE_SOURCE_DIR}/scripts/probe_hardening.sh $<TARGET_FILE:pathfollow>)
+  set_tests_properties(probe_hardening PROPERTIES TIMEOUT 600)
 endif()
+
+# Fuzz harnesses of the loaders: replayed over their corpora by ctest, or
+# libFuzzer binaries with PATHFOLLOW_FUZZ.
+add_subdirectory(tests/fuzz)
 
 if(PATHFOLLOW_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/src/python)
   find_package(Python3 COMPONENTS Interpreter Development)

@@ -349,5 +349,35 @@ TEST(RunFolder, OneWriterPerFolder) {
   EXPECT_EQ(Train(cfg, o).episodes_done, 3);
 }
 
+// What the caller writes into the run after training (the CLI's evaluation
+// into RUN/eval) happens while Train still holds the lock; it is not called
+// for a run that stops early.
+TEST(RunFolder, FinishHookRunsUnderTheLock) {
+  const Config cfg = Small();
+  const std::string dir = Dir("finish_hook");
+  int calls = 0;
+  TrainOptions o = Options(dir, 3);
+  o.on_finished = [&](const TrainSummary&) { ++calls; };
+  EXPECT_FALSE(Train(cfg, o).finished);
+  EXPECT_EQ(calls, 0);
+  o = Options(dir, -1);
+  o.resume = true;
+  std::string second_lock;
+  o.on_finished = [&](const TrainSummary& s) {
+    ++calls;
+    EXPECT_TRUE(s.finished);
+    EXPECT_TRUE(FileExists(s.policy_file));
+    try {
+      const RunLock again(dir);
+    } catch (const Error& e) {
+      second_lock = e.what();
+    }
+  };
+  EXPECT_TRUE(Train(cfg, o).finished);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(second_lock, dir + " is in use by process " + std::to_string(::getpid()));
+  const RunLock after(dir);  // released when Train returned
+}
+
 }  // namespace
 }  // namespace pf

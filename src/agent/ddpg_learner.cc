@@ -230,7 +230,9 @@ void DdpgLearnerT<T>::Load(std::istream& in) {
       throw Error("ddpg: learner checkpoint has a negative Adam second moment");
     const auto steps = Get<std::int64_t>(in);
     const auto lr = Get<double>(in);
-    if (steps < 0) throw Error("ddpg: learner checkpoint has a negative Adam step count");
+    // 2^50 updates lie centuries away; beyond, the count could overflow when incremented.
+    if (steps < 0 || steps > (std::int64_t{1} << 50))
+      throw Error("ddpg: learner checkpoint has an Adam step count outside [0, 2^50]");
     if (!Finite(lr) || lr <= 0) throw Error("ddpg: learner checkpoint has an Adam learning rate that is not > 0");
     adam->set_step_count(steps);
     adam->set_lr(lr);

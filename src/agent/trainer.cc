@@ -139,11 +139,7 @@ void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_tota
   Put(run, st.config_crc);
   learner.Save(lrnr);
   buffer.Save(rplb);
-  std::string file(kCheckpointMagic, 8);
-  PutSection(&file, kSectionTags[0], run.str());
-  PutSection(&file, kSectionTags[1], lrnr.str());
-  PutSection(&file, kSectionTags[2], rplb.str());
-  WriteFileAtomic(dir + "/checkpoint.bin", file);
+  WriteFileAtomic(dir + "/checkpoint.bin", FrameCheckpoint({run.str(), lrnr.str(), rplb.str()}));
   WriteFileAtomic(dir + "/progress.csv", kProgressHeader + st.progress_rows);
   WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
@@ -151,7 +147,7 @@ void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_tota
 // Splits a checkpoint into its three sections, checking the magic, every
 // length against the bytes that remain and every CRC before returning
 // anything. Throws "FILE: ..." naming what is wrong.
-std::array<std::string_view, 3> CheckpointSections(const std::string& bytes, const std::string& where) {
+std::array<std::string_view, 3> SplitCheckpoint(const std::string& bytes, const std::string& where) {
   const std::string_view all(bytes);
   if (all.size() >= 8 && all.substr(0, 8) == std::string_view(kCheckpointMagicV1, 8))
     throw Error(where + ": a checkpoint of an older pathfollow (no validation state); it cannot be resumed, "
@@ -190,7 +186,7 @@ void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t
                     DdpgLearner* learner, ReplayBuffer* buffer) {
   const std::string where = dir + "/checkpoint.bin";
   const std::string bytes = ReadFile(where);
-  const std::array<std::string_view, 3> sec = CheckpointSections(bytes, where);
+  const std::array<std::string_view, 3> sec = SplitCheckpoint(bytes, where);
   const int total_episodes = tp.epochs * tp.episodes_per_epoch;
 
   ByteReader r(sec[0], where + ": run state");
@@ -363,6 +359,31 @@ void ValidatePolicy(const Config& cfg, const std::string& run_dir, const DdpgLea
 const float* BootstrapObservation(const std::string& end_bootstrap, EndReason reason, const float* obs,
                                   const float* next_obs) {
   return end_bootstrap == "last" && reason == EndReason::kPathCompleted ? obs : next_obs;
+}
+
+std::string FrameCheckpoint(const std::vector<std::string>& sections) {
+  if (sections.size() != 3) throw Error("a checkpoint has 3 sections, not " + std::to_string(sections.size()));
+  std::string file(kCheckpointMagic, 8);
+  for (std::size_t i = 0; i < 3; ++i) PutSection(&file, kSectionTags[i], sections[i]);
+  return file;
+}
+
+std::vector<std::string> CheckpointSections(const std::string& bytes, const std::string& where) {
+  const std::array<std::string_view, 3> sec = SplitCheckpoint(bytes, where);
+  return {sec.begin(), sec.end()};
+}
+
+void VerifyCheckpoint(const Config& cfg, const std::string& run_dir) {
+  if (const std::string err = cfg.Validate(); !err.empty()) throw Error("config: " + err);
+  const TrainParams& tp = cfg.train;
+  // The learner and the buffer Train builds for this config: a checkpoint
+  // must fit their sizes exactly.
+  std::uint64_t seed_stream = tp.seed;
+  DdpgLearner learner(LearnerParams(tp, cfg.env.action_history), Rng::SplitMix64(seed_stream));
+  ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), kObsSize + MakeEnv(cfg).action_history_size(),
+                      kActionSize);
+  RunState st;
+  LoadCheckpoint(run_dir, tp, Crc32(ReadFile(run_dir + "/config.toml")), &st, &learner, &buffer);
 }
 
 Config LoadRunConfig(const std::string& run_dir) {
@@ -545,6 +566,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
     summary.selection = use_best ? BestSelection(tp, st) : last_selection;
     summary.policy_file = opts.run_dir + "/policy.safetensors";
     WriteFileAtomic(summary.policy_file, use_best ? st.best_policy : last_policy);
+    if (opts.on_finished) opts.on_finished(summary);  // still under the lock
   }
   return summary;
 }

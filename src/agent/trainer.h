@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "config/config.h"
 
@@ -55,15 +56,6 @@ constexpr std::uint64_t kValidationSeedBase = 2'000'000'000'000ULL;
 // about a minute plus one episode. A constant, not a config setting.
 constexpr double kCheckpointSeconds = 60.0;
 
-struct TrainOptions {
-  std::string run_dir;
-  bool resume = false;           // continue from run_dir/checkpoint.bin
-  bool progress_line = true;     // live line on stderr
-  int stop_after_episodes = -1;  // stop (with a checkpoint) after this many episodes of this process; tests
-  const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: checkpoint and stop
-  double checkpoint_seconds = kCheckpointSeconds;  // < 0: no wall-time checkpoints; 0: after every episode (tests)
-};
-
 struct TrainSummary {
   int episodes_done = 0;   // in the whole run
   long total_steps = 0;
@@ -73,6 +65,20 @@ struct TrainSummary {
   std::string policy_file; // when finished
   std::string selection;   // when finished: which weights policy_file holds
   int checkpoints_written = 0;  // by this process
+};
+
+struct TrainOptions {
+  std::string run_dir;
+  bool resume = false;           // continue from run_dir/checkpoint.bin
+  bool progress_line = true;     // live line on stderr
+  int stop_after_episodes = -1;  // stop (with a checkpoint) after this many episodes of this process; tests
+  const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: checkpoint and stop
+  double checkpoint_seconds = kCheckpointSeconds;  // < 0: no wall-time checkpoints; 0: after every episode (tests)
+  // Called when the whole schedule has run, after the policy files are
+  // written and before Train releases the run folder's lock: whatever it
+  // writes into the run (the CLI's evaluation into RUN/eval) is written by
+  // the lock's holder too. Not called for a run that stops early.
+  std::function<void(const TrainSummary&)> on_finished;
 };
 
 // Runs (or resumes) a training run. Throws pf::Error on bad input.
@@ -86,5 +92,20 @@ const float* BootstrapObservation(const std::string& end_bootstrap, EndReason re
 
 // Reads the resolved config of an existing run (for --resume).
 Config LoadRunConfig(const std::string& run_dir);
+
+// Runs every check `train --resume RUN` makes on RUN/checkpoint.bin before
+// it uses or writes anything (docs/reliability.md, "What a resume
+// verifies"), against `cfg` (the run's config) and RUN/config.toml, and
+// discards what it read. Writes nothing; throws pf::Error naming what is
+// wrong. The checkpoint fuzz harness (tests/fuzz) drives resumes through it.
+void VerifyCheckpoint(const Config& cfg, const std::string& run_dir);
+
+// The checkpoint's framing alone: the contents of the sections of a
+// well-framed checkpoint (magic, lengths and CRC-32s checked; throws
+// pf::Error "WHERE: ..." otherwise), and the inverse, which frames and
+// checksums contents. The fuzz harness mutates inside the sections with
+// these, so that its inputs reach the checks behind the CRCs.
+std::vector<std::string> CheckpointSections(const std::string& bytes, const std::string& where);
+std::string FrameCheckpoint(const std::vector<std::string>& sections);
 
 }  // namespace pf

@@ -12,6 +12,7 @@
 #include "cli/options.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/run_lock.h"
 #include "eval/results_io.h"
 
 namespace pf::cli {
@@ -40,8 +41,13 @@ int RunTrain(const TrainCommandOptions& o) {
       throw UsageError("train --resume: the run's own config.toml is used; --config and --set are not allowed");
     opts.run_dir = o.resume;
     opts.resume = true;
-    if (!FileExists(opts.run_dir + "/checkpoint.bin"))
+    if (!FileExists(opts.run_dir + "/checkpoint.bin")) {
+      // A run still before its first checkpoint: name the process training it.
+      if (FileExists(opts.run_dir + "/.lock")) {
+        const RunLock in_use(opts.run_dir);
+      }
       throw Error(opts.run_dir + ": no checkpoint.bin to resume from");
+    }
     cfg = LoadRunConfig(opts.run_dir);
   } else {
     opts.run_dir = o.out;
@@ -52,6 +58,21 @@ int RunTrain(const TrainCommandOptions& o) {
   opts.interrupt = &g_interrupt;
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
+
+  // The final evaluation writes into the run folder, so it runs inside
+  // Train, under the run's lock (docs/reliability.md, one writer per run).
+  std::string results_markdown;
+  if (!o.no_eval)
+    opts.on_finished = [&](const TrainSummary& s) {
+      std::signal(SIGINT, SIG_DFL);  // Ctrl-C during the evaluation stops it at once
+      std::signal(SIGTERM, SIG_DFL);
+      PolicyController policy(s.policy_file);
+      PathFollowEnv env = MakeEnv(cfg);
+      const EvalResult r = EvaluateOnSeeds(policy, env, cfg.eval, true);
+      WriteEvalResults(r, opts.run_dir + "/eval");
+      WriteFileAtomic(opts.run_dir + "/eval/config.toml", ConfigToToml(cfg));
+      results_markdown = ResultsMarkdown(r);
+    };
 
   const TrainSummary s = pf::Train(cfg, opts);
   std::signal(SIGINT, SIG_DFL);
@@ -64,14 +85,7 @@ int RunTrain(const TrainCommandOptions& o) {
     return g_interrupt.load() ? 130 : 0;
   }
   std::fprintf(stderr, "pathfollow: wrote %s (%s)\n", s.policy_file.c_str(), s.selection.c_str());
-  if (!o.no_eval) {
-    PolicyController policy(s.policy_file);
-    PathFollowEnv env = MakeEnv(cfg);
-    const EvalResult r = EvaluateOnSeeds(policy, env, cfg.eval, true);
-    WriteEvalResults(r, opts.run_dir + "/eval");
-    WriteFileAtomic(opts.run_dir + "/eval/config.toml", ConfigToToml(cfg));
-    std::fputs(ResultsMarkdown(r).c_str(), stdout);
-  }
+  std::fputs(results_markdown.c_str(), stdout);
   return 0;
 }
 

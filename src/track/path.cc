@@ -235,9 +235,15 @@ Path LoadPathCsv(const std::string& file) {
       errno = 0;
       vals[k] = std::strtod(field.c_str(), &end);
       if (end != field.c_str() + field.size()) fail(column + " '" + field + "' is not a number");
-      if (errno == ERANGE || !std::isfinite(vals[k])) fail(column + " '" + field + "' is not finite");
+      if (errno == ERANGE || !std::isfinite(vals[k]))
+        fail(column + " '" + field + "' is not a finite number that a double holds");
     }
-    if (!(vals[2] > 0.0)) fail("v_ref must be > 0, got " + fields[col_v]);
+    // The limits of Path::Validate, here with the file and line.
+    if (!(vals[2] >= kMinVRef && vals[2] <= kMaxVRef))
+      fail("v_ref " + fields[col_v] + " is not in [" + FormatExact(kMinVRef) + ", " + FormatExact(kMaxVRef) + "] m/s");
+    if (!(std::abs(vals[0]) <= kMaxCoordinate && std::abs(vals[1]) <= kMaxCoordinate))
+      fail("x " + fields[col_x] + ", y " + fields[col_y] + ": coordinates must be within " +
+           FormatExact(kMaxCoordinate) + " m of the origin");
     if (!p.x.empty() && std::hypot(vals[0] - p.x.back(), vals[1] - p.y.back()) <= 1e-9)
       fail("waypoint repeats the previous one (zero-length segment)");
     p.x.push_back(vals[0]);
@@ -247,6 +253,7 @@ Path LoadPathCsv(const std::string& file) {
   if (!header_seen) throw Error(file + ": empty file, expected the header 'x,y,v_ref'");
   if (p.size() < 2) throw Error(file + ": a path needs at least 2 waypoints, got " + std::to_string(p.size()));
   p.ComputeArcLength();
+  if (const std::string err = p.Validate(); !err.empty()) throw Error(file + ": " + err);
   return p;
 }
 

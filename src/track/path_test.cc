@@ -200,9 +200,13 @@ void ExpectLoadError(const std::string& content, const std::string& needle) {
 TEST(PathCsv, MalformedFilesNameTheLine) {
   ExpectLoadError("x,y,v_ref\n0,0,1\n1,0\n", "bad.csv:3: expected 3");
   ExpectLoadError("x,y,v_ref\n0,0,1\n1,abc,1\n", ":3: column 2 'abc' is not a number");
-  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,0\n", ":3: v_ref must be > 0");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,0\n", ":3: v_ref 0 is not in [0.1, 100] m/s");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,1e-300\n", ":3: v_ref 1e-300 is not in [0.1, 100] m/s");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,1e6\n", ":3: v_ref 1e6 is not in [0.1, 100] m/s");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1e300,0,1\n", ":3: x 1e300, y 0: coordinates must be within 1000000 m");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,5e-324\n", ":3: column 3 '5e-324' is not a finite number that a double holds");
   ExpectLoadError("x,y,v_ref\n0,0,1\n0,0,1\n", ":3: waypoint repeats");
-  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,nan\n", ":3: column 3 'nan' is not finite");
+  ExpectLoadError("x,y,v_ref\n0,0,1\n1,0,nan\n", ":3: column 3 'nan' is not a finite number that a double holds");
   ExpectLoadError("a,b,c\n0,0,1\n", ":1: the header 'a,b,c' has no column 'x'");
   ExpectLoadError("x,y,x,v_ref\n0,0,1,1\n", ":1: the header 'x,y,x,v_ref' names column 'x' twice");
   ExpectLoadError("x,y,v_ref\n0,0,1\n", "at least 2 waypoints");
