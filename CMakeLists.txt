@@ -18,6 +18,13 @@ option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON
 option(PATHFOLLOW_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build (docs/reliability.md)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 reports its own AVX-512 intrinsics, inlined through Eigen into our
+# code, as -Wmaybe-uninitialized (false positives, gone in GCC 13): a header
+# included first silences that one warning over Eigen's headers only
+# (cmake/eigen_gcc12_avx512.h explains). The code generated is the same.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options("SHELL:-include ${CMAKE_SOURCE_DIR}/cmake/eigen_gcc12_avx512.h")
+endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()

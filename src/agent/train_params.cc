@@ -11,7 +11,6 @@ namespace {
 
 // Integers as integers, doubles in their shortest exact form (1e-300, not 0.000000).
 std::string Text(int v) { return std::to_string(v); }
-std::string Text(std::uint64_t v) { return std::to_string(v); }
 std::string Text(double v) { return FormatExact(v); }
 
 template <typename T>
