@@ -48,7 +48,8 @@ std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/cli_"
 
 TEST(Cli, HelpForEverySubcommand) {
   EXPECT_EQ(Cli("--help").status, 0);
-  for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "config"}) {
+  for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "config",
+                          "render"}) {
     const CliRun r = Cli(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << sub;
@@ -149,12 +150,19 @@ TEST(Cli, EvalWritesAllFilesAndIsByteIdentical) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("| **Avg** |"), std::string::npos);
   ASSERT_EQ(Cli("eval --controller pure_pursuit --tracks 2 --quiet --out " + b).status, 0);
-  for (const char* f : {"results.json", "results.md", "results.csv", "config.toml", "track_01.csv",
-                        "track_01_path.csv", "track_02.csv", "track_02_path.csv"}) {
+  for (const char* f : {"results.md", "results.csv", "config.toml", "track_01.csv", "track_01_path.csv",
+                        "track_02.csv", "track_02_path.csv"}) {
     const std::string fa = Slurp(a + "/" + f);
     EXPECT_FALSE(fa.empty()) << f;
     EXPECT_EQ(fa, Slurp(b + "/" + f)) << f;
   }
+  // results.json differs only in the command line it records.
+  auto without_command = [](const std::string& dir) {
+    auto j = nlohmann::json::parse(Slurp(dir + "/results.json"));
+    j["provenance"].erase("command");
+    return j.dump();
+  };
+  EXPECT_EQ(without_command(a), without_command(b));
   const auto j = nlohmann::json::parse(Slurp(a + "/results.json"));
   ASSERT_EQ(j["tracks"].size(), 2u);
   for (const char* key : {"seed", "avg_cte", "max_cte", "avg_abs_dv", "max_abs_dv", "completion_pct", "steps",
@@ -165,6 +173,46 @@ TEST(Cli, EvalWritesAllFilesAndIsByteIdentical) {
   const std::string log = Slurp(a + "/track_01.csv");
   EXPECT_EQ(log.substr(0, log.find('\n')),
             "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward,signed_cte,est_x,est_y,est_theta,est_v,applied_a0,applied_a1");
+}
+
+std::string Sha256Of(const std::string& file) {
+  const CliRun r = Shell("sha256sum " + file);
+  return r.status == 0 ? r.out.substr(0, 64) : "";
+}
+
+// results.json names what was evaluated: the controller and its settings or
+// the policy file and its hash, the path file and its hash or the test
+// seeds, the hash of the config.toml beside it, the version, the command.
+TEST(Cli, ResultsRecordWhatWasEvaluated) {
+  const std::string out = Tmp("prov_controller");
+  ASSERT_EQ(Cli("eval --controller stanley --tracks 1 --quiet --set stanley.k=0.7 --out " + out).status, 0);
+  auto p = nlohmann::json::parse(Slurp(out + "/results.json"))["provenance"];
+  EXPECT_EQ(p["pathfollow_version"], PATHFOLLOW_VERSION);
+  EXPECT_EQ(p["command"], std::string(PATHFOLLOW_CLI) + " eval --controller stanley --tracks 1 --quiet --set "
+                          "stanley.k=0.7 --out " + out);
+  EXPECT_EQ(p["controller"], "stanley");
+  EXPECT_EQ(p["controller_settings"]["k"], 0.7);
+  EXPECT_EQ(p["test_tracks"]["first_seed"], 1000000000000ULL);
+  EXPECT_EQ(p["test_tracks"]["count"], 1);
+  EXPECT_EQ(p["config_sha256"], Sha256Of(out + "/config.toml"));
+
+  const std::string policy = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors";
+  const std::string csv = Tmp("prov_path.csv"), out2 = Tmp("prov_policy");
+  ASSERT_EQ(Cli("path generate --seed 1000000000003 --out " + csv).status, 0);
+  ASSERT_EQ(Cli("compare --controllers pure_pursuit --policy " + policy + " --path " + csv + " --out " + out2).status,
+            0);
+  p = nlohmann::json::parse(Slurp(out2 + "/ddpg/results.json"))["provenance"];
+  EXPECT_FALSE(p.contains("controller"));
+  EXPECT_EQ(p["policy"]["file"], policy);
+  EXPECT_EQ(p["policy"]["sha256"], Sha256Of(policy));
+  EXPECT_EQ(p["policy"]["selection"].get<std::string>().rfind("best: validated after episode", 0), 0u);
+  EXPECT_EQ(p["path"]["file"], csv);
+  EXPECT_EQ(p["path"]["sha256"], Sha256Of(csv));
+  const auto comparison = nlohmann::json::parse(Slurp(out2 + "/comparison.json"));
+  ASSERT_EQ(comparison.size(), 2u);
+  EXPECT_EQ(comparison[0]["provenance"]["controller"], "pure_pursuit");
+  EXPECT_EQ(comparison[1]["provenance"]["policy"]["sha256"], Sha256Of(policy));
+  EXPECT_EQ(comparison[1]["provenance"]["config_sha256"], Sha256Of(out2 + "/config.toml"));
 }
 
 TEST(Cli, PathGenerateThenEvalOnThatPath) {

@@ -13,6 +13,7 @@
 
 #include "control/controller.h"
 #include "env/env.h"
+#include "eval/provenance.h"
 
 namespace pf {
 
@@ -63,6 +64,7 @@ struct EvalResult {
   TrackMetrics average;               // seed and end_reason unused; steps = mean
   // Compute time of Controller::Act over all steps of all tracks [s].
   double act_seconds_mean = 0.0, act_seconds_median = 0.0, act_seconds_max = 0.0;
+  Provenance provenance;              // what was evaluated; set by the front end, empty: not written
 };
 
 // Runs one episode on the env's current path (the env must be freshly Reset).

@@ -38,6 +38,7 @@ std::string TrackName(std::size_t i) {
 std::string ResultsJson(const EvalResult& r) {
   nlohmann::ordered_json j;
   j["controller"] = r.controller;
+  if (!r.provenance.empty()) j["provenance"] = nlohmann::ordered_json::parse(ProvenanceJson(r.provenance));
   j["tracks"] = nlohmann::ordered_json::array();
   for (const TrackResult& t : r.tracks) j["tracks"].push_back(MetricsJson(t.metrics, true));
   j["average"] = MetricsJson(r.average, false);
@@ -132,6 +133,7 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
     e["worst_max_cte"] = R6(WorstMaxCte(r));
     e["act_ms_median"] = r.act_seconds_median * 1e3;
     e["act_ms_max"] = r.act_seconds_max * 1e3;
+    if (!r.provenance.empty()) e["provenance"] = nlohmann::ordered_json::parse(ProvenanceJson(r.provenance));
     j.push_back(e);
   }
   return j.dump(2) + "\n";

@@ -1,0 +1,98 @@
+#include "eval/provenance.h"
+
+#include <cctype>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/policy_file.h"
+#include "common/checksum.h"
+#include "common/io.h"
+#include "config/config.h"
+
+namespace pf {
+
+namespace {
+
+// The config section named like the controller ([pure_pursuit], [stanley],
+// [mpc]) as a JSON object; empty for a controller without one.
+nlohmann::ordered_json ControllerSettings(const Config& cfg, const std::string& controller) {
+  nlohmann::ordered_json settings = nlohmann::ordered_json::object();
+  Config copy = cfg;  // ConfigField::ref gives access through a mutable Config
+  for (const ConfigField& f : ConfigFields()) {
+    if (f.section != controller) continue;
+    std::visit([&](auto* value) { settings[f.key] = *value; }, f.ref(copy));
+  }
+  return settings;
+}
+
+bool NeedsQuoting(const std::string& arg) {
+  if (arg.empty()) return true;
+  for (char c : arg)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::string("-_./=,:+@%").find(c) != std::string::npos))
+      return true;
+  return false;
+}
+
+}  // namespace
+
+Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_name, const std::string& policy_file,
+                              const std::string& path_file) {
+  Provenance p;
+  if (policy_file.empty()) {
+    p.controller = controller_name;
+    p.settings_json = ControllerSettings(cfg, controller_name).dump();
+  } else {
+    p.policy_file = policy_file;
+    const std::string bytes = ReadFile(policy_file);
+    p.policy_sha256 = Sha256Hex(bytes);
+    const TensorFile f = DecodeSafetensors(bytes, policy_file);
+    if (const auto it = f.metadata.find("selection"); it != f.metadata.end()) p.policy_selection = it->second;
+  }
+  if (!path_file.empty()) {
+    p.path_file = path_file;
+    p.path_sha256 = Sha256Hex(ReadFile(path_file));
+  } else {
+    p.first_seed = cfg.eval.first_seed;
+    p.tracks = cfg.eval.tracks;
+  }
+  p.config_sha256 = Sha256Hex(ConfigToToml(cfg));
+  return p;
+}
+
+std::string ProvenanceJson(const Provenance& p) {
+  nlohmann::ordered_json j;
+  if (!p.version.empty()) j["pathfollow_version"] = p.version;
+  if (!p.command_line.empty()) j["command"] = p.command_line;
+  if (p.policy_file.empty()) {
+    j["controller"] = p.controller;
+    j["controller_settings"] =
+        p.settings_json.empty() ? nlohmann::ordered_json::object() : nlohmann::ordered_json::parse(p.settings_json);
+  } else {
+    j["policy"] = {{"file", p.policy_file}, {"sha256", p.policy_sha256}, {"selection", p.policy_selection}};
+  }
+  if (!p.path_file.empty())
+    j["path"] = {{"file", p.path_file}, {"sha256", p.path_sha256}};
+  else
+    j["test_tracks"] = {{"first_seed", p.first_seed}, {"count", p.tracks}};
+  j["config_sha256"] = p.config_sha256;
+  return j.dump();
+}
+
+std::string QuotedCommandLine(int argc, const char* const* argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i) line += ' ';
+    if (!NeedsQuoting(arg)) {
+      line += arg;
+      continue;
+    }
+    line += '\'';
+    for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    line += '\'';
+  }
+  return line;
+}
+
+}  // namespace pf
