@@ -18,6 +18,7 @@
 #include "agent/exploration.h"
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
+#include "agent/progress_line.h"
 #include "agent/replay_buffer.h"
 #include "common/byte_reader.h"
 #include "common/checksum.h"
@@ -441,6 +442,7 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
   const long steps_at_start = st.total_steps;
   auto last_print = Clock::now() - std::chrono::hours(1);
   CheckpointClock checkpoint_clock(opts.checkpoint_seconds);
+  ProgressEstimator estimator(PlanOfTraining(cfg));  // the ETA (agent/progress_line.h)
   auto wall = [&] { return st.wall_before + std::chrono::duration<double>(Clock::now() - t_start).count(); };
 
   while (st.next_episode < total_episodes) {
@@ -503,20 +505,25 @@ TrainSummary Train(const Config& cfg, const TrainOptions& opts) {
       ValidatePolicy(cfg, opts.run_dir, learner, policy_settings, validation_env, &st, policy_bytes);
     const bool stop_now = (opts.interrupt && opts.interrupt->load()) ||
                           (opts.stop_after_episodes >= 0 && episodes_this_process >= opts.stop_after_episodes);
+    estimator.AddEpisode(st.next_episode, steps, exploration.uniform_phase(), wall());
     if (opts.progress_line) {
       const auto now = Clock::now();
       if (last || stop_now || now - last_print > std::chrono::seconds(tty ? 1 : 30)) {
         last_print = now;
         const double secs = std::chrono::duration<double>(now - t_start).count();
-        const double sps = static_cast<double>(st.total_steps - steps_at_start) / std::max(secs, 1e-9);
-        const double eta = recent.SecondsPerEpisode() * (total_episodes - st.next_episode);
-        std::fprintf(stderr,
-                     "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
-                     "completed %.1f %%%s",
-                     tty ? "\r\033[K" : "", st.next_episode, total_episodes, epoch,
-                     exploration.uniform_phase() ? "uniform" : "noise", sps, static_cast<int>(eta) / 60,
-                     static_cast<int>(eta) % 60, recent.ret_.size(), Recent::Mean(recent.ret_),
-                     Recent::Mean(recent.cte_), Recent::Mean(recent.compl_), tty ? "" : "\n");
+        ProgressLineInfo line;
+        line.episodes_done = st.next_episode;
+        line.total_episodes = total_episodes;
+        line.epoch = epoch;
+        line.uniform = exploration.uniform_phase();
+        line.steps_per_second = static_cast<double>(st.total_steps - steps_at_start) / std::max(secs, 1e-9);
+        line.eta_seconds = estimator.EtaSeconds();
+        line.recent_count = recent.ret_.size();
+        line.recent_return = Recent::Mean(recent.ret_);
+        line.recent_cte = Recent::Mean(recent.cte_);
+        line.recent_completed_pct = Recent::Mean(recent.compl_);
+        line.validation = LastValidation(st.validation_rows);
+        std::fprintf(stderr, "%s%s%s", tty ? "\r\033[K" : "", FormatProgressLine(line).c_str(), tty ? "" : "\n");
       }
     }
     const bool periodic = tp.checkpoint_every > 0 && st.next_episode % tp.checkpoint_every == 0;
