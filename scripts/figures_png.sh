@@ -1,26 +1,20 @@
 #!/usr/bin/env bash
-# PNG copies of a run's SVG figures (RUN/figures/*.svg -> *.png), rendered by
-# Debian's headless Chromium at twice the SVG's size, for readers and
-# documents that want picture files.
-#   scripts/figures_png.sh RUN [more RUNs]
+# PNG copies of a run's SVG figures (DIR/figures/*.svg -> *.png) at twice the
+# SVG's size, for readers and documents that want picture files. Rendered by
+# rsvg-convert (Debian librsvg2-bin; scripts/install_deps.sh installs it).
+#   scripts/figures_png.sh DIR [more DIRs]
 set -euo pipefail
-[ -x /usr/bin/chromium ] || { echo "figures_png: /usr/bin/chromium missing (scripts/install_deps.sh installs it)" >&2; exit 1; }
-profile=$(mktemp -d)
-trap 'rm -rf "$profile"' EXIT
-for run in "$@"; do
+command -v rsvg-convert > /dev/null ||
+  { echo "figures_png: rsvg-convert missing (scripts/install_deps.sh installs librsvg2-bin)" >&2; exit 1; }
+for dir in "$@"; do
   shopt -s nullglob
-  svgs=("$run"/figures/*.svg)
-  [ ${#svgs[@]} -gt 0 ] || { echo "figures_png: no SVG in $run/figures (run pathfollow report $run)" >&2; exit 1; }
+  svgs=("$dir"/figures/*.svg)
+  [ ${#svgs[@]} -gt 0 ] || { echo "figures_png: no SVG in $dir/figures (run pathfollow report $dir)" >&2; exit 1; }
   for svg in "${svgs[@]}"; do
-    # The SVG's own size, from its root element (width="W" height="H").
-    read -r w h < <(grep -o -m1 '<svg[^>]*' "$svg" | sed -E 's/.*width="([0-9.]+)".*height="([0-9.]+)".*/\1 \2/')
-    w=${w%.*}; h=${h%.*}
-    html="$profile/page.html"
-    printf '<html><body style="margin:0;background:#fff"><img src="file://%s" width="%s" height="%s"></body></html>' \
-      "$(realpath "$svg")" "$w" "$h" > "$html"
-    timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --no-first-run \
-      --disable-background-networking --user-data-dir="$profile/chrome" --force-device-scale-factor=2 \
-      --hide-scrollbars --window-size="$w,$h" --screenshot="${svg%.svg}.png" "file://$html" > /dev/null 2>&1
-    echo "figures_png: ${svg%.svg}.png"
+    png="${svg%.svg}.png"
+    # Into a temporary file first, so a failed conversion leaves no half PNG.
+    rsvg-convert --zoom 2 --background-color white --output "$png.tmp" "$svg"
+    mv "$png.tmp" "$png"
+    echo "figures_png: $png"
   done
 done

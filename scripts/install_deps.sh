@@ -15,10 +15,13 @@
 #                          reference BLAS is ~5x slower and would make the
 #                          comparison unfair); pathfollow itself does not link BLAS
 #   chromium               headless rendering test of report.html
+#   librsvg2-bin           rsvg-convert: PNG copies of the report's SVG figures (scripts/figures_png.sh)
+#                          and the frames of `pathfollow render` to .gif/.mp4
+#   ffmpeg                 encodes `pathfollow render`'s frames as .gif/.mp4 (.svg needs nothing)
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
-      python3-torch python3-numpy libopenblas0-pthread chromium)
+      python3-torch python3-numpy libopenblas0-pthread chromium librsvg2-bin ffmpeg)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

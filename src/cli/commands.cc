@@ -12,6 +12,7 @@
 #include "config/controller_factory.h"
 #include "eval/evaluate.h"
 #include "eval/results_io.h"
+#include "report/render.h"
 #include "report/report.h"
 #include "report/summary.h"
 #include "track/path.h"
@@ -44,6 +45,23 @@ std::string TracksDescription(const EvalParams& eval, const TrackOptions& o) {
 }
 
 }  // namespace
+
+namespace {
+std::string& RecordedCommandLine() {
+  static std::string line;
+  return line;
+}
+}  // namespace
+
+void RecordCommandLine(int argc, const char* const* argv) { RecordedCommandLine() = QuotedCommandLine(argc, argv); }
+
+Provenance EvaluationProvenance(const Config& cfg, const std::string& controller_name,
+                                const std::string& policy_file, const std::string& path_file) {
+  Provenance p = DescribeEvaluation(cfg, controller_name, policy_file, path_file);
+  p.version = PATHFOLLOW_VERSION;
+  p.command_line = RecordedCommandLine();
+  return p;
+}
 
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg) {
@@ -78,10 +96,11 @@ int RunCompare(const CompareOptions& o) {
   if (names.empty()) names = ControllerNames();
   std::vector<EvalResult> results;
   PathFollowEnv env = MakeEnv(cfg);
-  auto run = [&](std::unique_ptr<Controller> c) {
+  auto run = [&](std::unique_ptr<Controller> c, const std::string& policy_file) {
     std::fprintf(stderr, "pathfollow: evaluating %s on %s\n", c->name().c_str(),
                  TracksDescription(cfg.eval, o.tracks).c_str());
     EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, user_path);
+    r.provenance = EvaluationProvenance(cfg, c->name(), policy_file, o.tracks.path_csv);
     WriteEvalResults(r, o.out + "/" + r.controller);
     results.push_back(std::move(r));
   };
@@ -89,7 +108,8 @@ int RunCompare(const CompareOptions& o) {
   std::vector<std::unique_ptr<Controller>> controllers;
   for (const std::string& n : names) controllers.push_back(MakeController(n, cfg));
   if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
-  for (auto& c : controllers) run(std::move(c));
+  for (std::size_t i = 0; i < controllers.size(); ++i)
+    run(std::move(controllers[i]), i < names.size() ? "" : o.policy_file);
   const std::string table = ComparisonMarkdown(results);
   WriteFileAtomic(o.out + "/comparison.md", table);
   WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));
@@ -144,7 +164,8 @@ int RunEval(const EvalOptions& o) {
   const std::string out = EvalOutputFolder(o, *controller);
   const std::optional<Path> user_path = LoadTrackPath(o.tracks);
   PathFollowEnv env = MakeEnv(cfg);
-  const EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, user_path);
+  EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, user_path);
+  result.provenance = EvaluationProvenance(cfg, controller->name(), o.policy_file, o.tracks.path_csv);
   WriteEvalResults(result, out);
   SaveConfig(cfg, out);
   if (!o.quiet) std::fputs(ResultsMarkdown(result).c_str(), stdout);
@@ -221,12 +242,40 @@ int RunReport(const ReportCommandOptions& o) {
 Command AddReportCommand(CLI::App& root) {
   auto o = std::make_shared<ReportCommandOptions>();
   CLI::App* app =
-      root.add_subcommand("report", "write RUN/report.html (Table I vs the paper, figures/*.svg, config) for a run");
-  app->add_option("run", o->run_dir, "the run folder, e.g. runs/default")->type_name("RUN")->required();
+      root.add_subcommand("report", "write DIR/report.html and DIR/figures/*.svg for a training run, eval, compare or robustness folder");
+  app->add_option("dir", o->run_dir, "the output folder, e.g. runs/default or runs/compare")->type_name("DIR")->required();
   app->add_option("--track", o->figure_track, "test track shown as the paper's Figure 4 (default 6)")
       ->type_name("K")
       ->check(CLI::Range(1, 10000).description(""));
   return {app, [o] { return RunReport(*o); }};
+}
+
+// ---- render ----
+
+Command AddRenderCommand(CLI::App& root) {
+  auto o = std::make_shared<RenderOptions>();
+  CLI::App* app = root.add_subcommand(
+      "render", "an animation of the car on one track with its look-ahead waypoints (.svg, .gif or .mp4)");
+  app->add_option("dir", o->dir, "an eval folder, or a training run with eval/")->type_name("DIR")->required();
+  app->add_option("--track", o->track, "which track (default 1)")->type_name("N")->check(CLI::Range(1, 10000).description(""));
+  app->add_option("--out", o->out, "FILE.svg (animated SVG), FILE.gif or FILE.mp4 (need rsvg-convert and ffmpeg)")
+      ->type_name("FILE")
+      ->required();
+  app->add_option("--fps", o->fps, "frames per second (default 10)")->type_name("F")->check(CLI::Range(1.0, 60.0).description(""));
+  app->add_option("--speed", o->speed, "playback speed, 2 = twice real time (default 1)")
+      ->type_name("X")
+      ->check(CLI::Range(0.1, 100.0).description(""));
+  app->add_option("--seconds", o->seconds, "only the first S seconds of the drive (default: all)")
+      ->type_name("S")
+      ->check(CLI::Range(0.0, 1e6).description(""));
+  app->add_option("--view", o->view_m, "width of the view around the car in metres (default 50)")
+      ->type_name("M")
+      ->check(CLI::Range(5.0, 1000.0).description(""));
+  return {app, [o] {
+            const int frames = RenderTrack(*o);
+            std::fprintf(stderr, "pathfollow: wrote %s (%d frames)\n", o->out.c_str(), frames);
+            return 0;
+          }};
 }
 
 // ---- summarize ----

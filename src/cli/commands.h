@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "config/config.h"
 #include "control/controller.h"
+#include "eval/provenance.h"
 
 namespace CLI {
 class App;
@@ -34,9 +35,18 @@ Command AddEvalCommand(CLI::App& root);
 Command AddCompareCommand(CLI::App& root);
 Command AddTrainCommand(CLI::App& root);
 Command AddReportCommand(CLI::App& root);
+Command AddRenderCommand(CLI::App& root);
 Command AddSummarizeCommand(CLI::App& root);
 Command AddPathGenerateCommand(CLI::App& root);  // `path generate`; `path` alone is a usage error
 Command AddConfigCommand(CLI::App& root);
+
+// The command line of this process, recorded by main for the provenance of
+// results files (eval/provenance.h).
+void RecordCommandLine(int argc, const char* const* argv);
+
+// DescribeEvaluation plus this binary's version and command line.
+Provenance EvaluationProvenance(const Config& cfg, const std::string& controller_name,
+                                const std::string& policy_file, const std::string& path_file);
 
 // A classical controller by name, or (if policy_file is given) the learned policy.
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,

@@ -149,6 +149,7 @@ void CollectUnrecognisedArguments(CLI::App& app) {
 }
 
 int ParseAndRun(int argc, char** argv) {
+  pf::cli::RecordCommandLine(argc, argv);
   CLI::App root("pathfollow: DDPG path following and classical controllers on a kinematic bicycle", "pathfollow");
   auto formatter = std::make_shared<HelpFormatter>();
   formatter->label("Usage", "usage");
@@ -158,7 +159,7 @@ int ParseAndRun(int argc, char** argv) {
   const std::vector<pf::cli::Command> commands = {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
       pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
-      pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root)};
+      pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root), pf::cli::AddRenderCommand(root)};
   CollectUnrecognisedArguments(root);
   root.footer("pathfollow COMMAND --help prints the options of a command.");  // after the commands: not inherited
 

@@ -1,12 +1,13 @@
 #include "report/report.h"
 
 #include <algorithm>
-#include <filesystem>
-
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -73,6 +74,200 @@ const char* kStyle =
     "tr.avg{font-weight:bold;background:#f3f3f3}figure.fig{margin:0.5em 0}"
     "pre{background:#f6f6f6;padding:1em;font-size:12px;overflow:auto}</style>";
 
+// The report's files (figures/NAME.svg), kept in memory until every part
+// has been built: a report that fails half-way writes nothing.
+struct ReportFiles {
+  std::vector<std::pair<std::string, std::string>> files;  // path inside the folder, content
+
+  // Adds figures/NAME.svg and returns the figure for inlining in the page.
+  std::string Figure(const std::string& name, const PlotSpec& p) {
+    files.push_back({"figures/" + name + ".svg", SvgFile(p)});
+    return "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
+  }
+};
+
+nlohmann::json ReadJson(const std::string& file) {
+  try {
+    return nlohmann::json::parse(ReadFile(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(file + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+double JsonNumber(const nlohmann::json& j, const char* key, const std::string& file) {
+  if (!j.is_object() || !j.contains(key) || !j.at(key).is_number())
+    throw Error(file + ": expected a number '" + std::string(key) + "'");
+  return j.at(key).get<double>();
+}
+
+std::string TrackName(int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "track_%02d", k);
+  return name;
+}
+
+const char* const kPalette[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
+
+// One driven track log: position, signed cte along the path (|cte| for logs
+// written before the signed column existed), speed error.
+struct TrackLog {
+  std::string name;  // the controller
+  std::vector<double> t, x, y, s, cte, signed_cte, dv;
+  bool has_signed = false;
+};
+
+TrackLog ReadTrackLog(const std::string& file, const std::string& name) {
+  const Csv log = ReadCsv(file);
+  TrackLog l;
+  l.name = name;
+  l.t = log.Column("t", file);
+  l.x = log.Column("x", file);
+  l.y = log.Column("y", file);
+  l.s = log.Column("s", file);
+  l.cte = log.Column("cte", file);
+  l.has_signed = std::find(log.header.begin(), log.header.end(), "signed_cte") != log.header.end();
+  l.signed_cte = l.has_signed ? log.Column("signed_cte", file) : l.cte;
+  l.dv = log.Column("v", file);
+  const std::vector<double> vref = log.Column("v_ref", file);
+  for (std::size_t i = 0; i < l.dv.size(); ++i) l.dv[i] -= vref[i];
+  return l;
+}
+
+// A window around the driven point farthest from the path, large enough to
+// show both lines apart: the inset of the track figure.
+Inset WorstCteWindow(const std::vector<TrackLog>& logs) {
+  double worst = -1, wx = 0, wy = 0;
+  for (const TrackLog& l : logs)
+    for (std::size_t i = 0; i < l.cte.size() && i < l.x.size(); ++i)
+      if (std::isfinite(l.cte[i]) && l.cte[i] > worst) worst = l.cte[i], wx = l.x[i], wy = l.y[i];
+  Inset in;
+  if (worst < 0) return in;
+  const double half = std::max(3.0, 4.0 * worst);
+  in.x0 = wx - half, in.x1 = wx + half, in.y0 = wy - half, in.y1 = wy + half;
+  in.label = "zoom: largest cte, " + F(worst, 3) + " m";
+  return in;
+}
+
+// The reference path and the driven lines on it (with the zoomed inset),
+// then the signed cte and the speed error along the path.
+std::string TrackFigures(const std::string& title, const std::string& file_prefix, const Csv& ref,
+                         const std::string& ref_file, const std::vector<TrackLog>& logs, ReportFiles* out) {
+  const bool several = logs.size() > 1;
+  PlotSpec p;
+  p.title = title + ": reference and driven path";
+  p.x_label = "x [m]";
+  p.y_label = "y [m]";
+  p.equal_aspect = true;
+  p.height = 460;
+  p.series.push_back({"reference", ref.Column("x", ref_file), ref.Column("y", ref_file), "#555555", 1.5, 1.0, true});
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    p.series.push_back({several ? logs[i].name : "driven", logs[i].x, logs[i].y,
+                        several ? kPalette[i % std::size(kPalette)] : "#d62728", 1.5});
+  p.inset = WorstCteWindow(logs);
+  std::string html = out->Figure(file_prefix + "_path", p);
+
+  PlotSpec c;
+  const bool all_signed = std::all_of(logs.begin(), logs.end(), [](const TrackLog& l) { return l.has_signed; });
+  c.title = all_signed ? "Signed cross-track error along the path (> 0: left of the path)"
+                       : "Cross-track error along the path";
+  c.x_label = "distance along the path s [m]";
+  c.y_label = all_signed ? "signed cte [m]" : "cte [m]";
+  c.legend = several;
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    c.series.push_back({several ? logs[i].name : "", logs[i].s, logs[i].signed_cte,
+                        several ? kPalette[i % std::size(kPalette)] : "#08519c", 1.5});
+  html += out->Figure(file_prefix + "_cte", c);
+
+  PlotSpec d;
+  d.title = "Velocity error v - v_ref along the path";
+  d.x_label = "distance along the path s [m]";
+  d.y_label = "dv [m/s]";
+  d.legend = several;
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    d.series.push_back({several ? logs[i].name : "", logs[i].s, logs[i].dv,
+                        several ? kPalette[i % std::size(kPalette)] : "#31a354", 1.5});
+  html += out->Figure(file_prefix + "_dv", d);
+  return html;
+}
+
+// Test track k of an evaluation folder, or a note when it holds no logs
+// (e.g. models/default/eval, which ships the results only).
+std::string EvalTrackSection(const std::string& eval_dir, int k, const std::string& controller, ReportFiles* out) {
+  const std::string log_file = eval_dir + "/" + TrackName(k) + ".csv";
+  const std::string path_file = eval_dir + "/" + TrackName(k) + "_path.csv";
+  std::string html = "<h2>Test track " + std::to_string(k) + " (Figure 4)</h2>\n";
+  if (!FileExists(log_file) || !FileExists(path_file))
+    return html + "<p class=\"note\">" + Esc(eval_dir) + " holds no track logs (" + TrackName(k) +
+           ".csv); <code>pathfollow eval --out " + Esc(eval_dir) + "</code> writes them.</p>\n";
+  const Csv ref = ReadCsv(path_file);
+  return html + TrackFigures("Test track " + std::to_string(k), TrackName(k), ref, path_file,
+                             {ReadTrackLog(log_file, controller)}, out);
+}
+
+// Table I (per track and average) beside the paper's.
+std::string TableOneHtml(const nlohmann::json& results, const std::string& file) {
+  if (!results.is_object() || !results.contains("tracks") || !results.at("tracks").is_array() ||
+      !results.contains("average"))
+    throw Error(file + ": expected 'tracks' and 'average'");
+  const auto& tracks = results.at("tracks");
+  std::string table =
+      "<table class=\"results\" id=\"table1\">\n<tr><th rowspan=\"2\">Track</th><th colspan=\"5\">pathfollow</th>"
+      "<th colspan=\"5\">paper (Table I)</th></tr>\n<tr>";
+  const std::string headers =
+      "<th>Avg cte [m]</th><th>Max cte [m]</th><th>Avg |Δv| [m/s]</th><th>Max |Δv| [m/s]</th><th>% of path</th>";
+  table += headers + headers + "</tr>\n";
+  const auto& paper = PaperTable1();
+  auto cells = [&](const nlohmann::json& t) {
+    return "<td>" + F(JsonNumber(t, "avg_cte", file), 3) + "</td><td>" + F(JsonNumber(t, "max_cte", file), 3) +
+           "</td><td>" + F(JsonNumber(t, "avg_abs_dv", file), 3) + "</td><td>" +
+           F(JsonNumber(t, "max_abs_dv", file), 3) + "</td><td>" + F(JsonNumber(t, "completion_pct", file), 1) +
+           "</td>";
+  };
+  auto paper_cells = [](const PaperRow& r) {
+    return "<td>" + F(r.avg_cte, 3) + "</td><td>" + F(r.max_cte, 3) + "</td><td>" + F(r.avg_dv, 3) + "</td><td>" +
+           F(r.max_dv, 3) + "</td><td>" + F(r.pct, 1) + "</td>";
+  };
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    table += "<tr><td>" + std::to_string(i + 1) + "</td>" + cells(tracks[i]);
+    table += i < paper.size() ? paper_cells(paper[i]) : "<td colspan=\"5\"></td>";
+    table += "</tr>\n";
+  }
+  table += "<tr class=\"avg\"><td>Avg</td>" + cells(results.at("average")) + paper_cells(PaperTable1Average()) +
+           "</tr>\n</table>\n";
+  return table;
+}
+
+// A compare folder (from `pathfollow compare`): the table, and every
+// controller on track k with its cte along the path, if the folder holds
+// the controllers' track logs.
+std::string ComparisonSection(const std::string& dir, int k, ReportFiles* out) {
+  std::string html = "<h2>Comparison of the controllers on the same tracks</h2>\n";
+  if (FileExists(dir + "/comparison.md")) html += MarkdownTableToHtml(ReadFile(dir + "/comparison.md"));
+  if (!FileExists(dir + "/comparison.json")) return html;
+  const std::string file = dir + "/comparison.json";
+  const nlohmann::json entries = ReadJson(file);
+  if (!entries.is_array()) throw Error(file + ": expected an array of controllers");
+  std::vector<TrackLog> logs;
+  std::string ref_file;
+  int tracks = 0;
+  for (const auto& e : entries) {
+    if (!e.is_object() || !e.contains("controller") || !e.at("controller").is_string())
+      throw Error(file + ": an entry without a 'controller' name");
+    const std::string name = e.at("controller").get<std::string>();
+    tracks = static_cast<int>(JsonNumber(e, "tracks", file));
+    const int shown = std::clamp(k, 1, std::max(tracks, 1));
+    const std::string log_file = dir + "/" + name + "/" + TrackName(shown) + ".csv";
+    if (!FileExists(log_file)) continue;
+    logs.push_back(ReadTrackLog(log_file, name));
+    ref_file = dir + "/" + name + "/" + TrackName(shown) + "_path.csv";
+  }
+  if (logs.empty() || !FileExists(ref_file)) return html;
+  const int shown = std::clamp(k, 1, std::max(tracks, 1));
+  html += "<h3>All controllers on track " + std::to_string(shown) + "</h3>\n";
+  return html + TrackFigures("Track " + std::to_string(shown) + ", all controllers",
+                             "compare_" + TrackName(shown), ReadCsv(ref_file), ref_file, logs, out);
+}
+
 // The robustness study in `dir` (from `pathfollow robustness`): its table
 // and its figures, inlined.
 std::string RobustnessSection(const std::string& dir) {
@@ -83,9 +278,10 @@ std::string RobustnessSection(const std::string& dir) {
   std::string html = "<h2>Robustness: tracks completed · average cte [m] per condition</h2>\n<p>" +
                      Esc(plain.substr(0, plain.find('\n'))) + "</p>\n" + MarkdownTableToHtml(plain);
   std::vector<std::string> figures;
-  for (const auto& e : std::filesystem::directory_iterator(dir + "/figures"))
-    if (e.path().filename().string().rfind("robustness_", 0) == 0 && e.path().extension() == ".svg")
-      figures.push_back(e.path().string());
+  if (std::filesystem::is_directory(dir + "/figures"))
+    for (const auto& e : std::filesystem::directory_iterator(dir + "/figures"))
+      if (e.path().filename().string().rfind("robustness_", 0) == 0 && e.path().extension() == ".svg")
+        figures.push_back(e.path().string());
   std::sort(figures.begin(), figures.end());
   for (const std::string& f : figures) {
     std::string svg = ReadFile(f);
@@ -95,51 +291,31 @@ std::string RobustnessSection(const std::string& dir) {
   return html;
 }
 
-// report.html of a folder that holds only a robustness study.
-std::string WriteRobustnessReport(const std::string& dir) {
-  const std::string config = FileExists(dir + "/config.toml") ? ReadFile(dir + "/config.toml") : "";
-  const std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>pathfollow "
-                           "robustness: " + Esc(dir) + "</title>\n" + kStyle + "</head><body>\n<h1>Robustness study</h1>\n"
-                           "<p>Folder <code>" + Esc(dir) + "</code>; docs/robustness.md explains the conditions.</p>\n" +
-                           RobustnessSection(dir) + "<h2>Base configuration</h2>\n<pre id=\"config\">" + Esc(config) +
-                           "</pre>\n</body></html>\n";
-  const std::string out = dir + "/report.html";
-  WriteFileAtomic(out, html);
-  return out;
+std::string Page(const std::string& title, const std::string& body, const std::string& config) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + Esc(title) + "</title>\n" +
+         kStyle + "</head><body>\n" + body +
+         (config.empty() ? "" : "<h2>Configuration</h2>\n<pre id=\"config\">" + Esc(config) + "</pre>\n") +
+         "</body></html>\n";
 }
 
-}  // namespace
+std::string ConfigOf(const std::string& dir) {
+  return FileExists(dir + "/config.toml") ? ReadFile(dir + "/config.toml") : "";
+}
 
-std::string WriteReport(const ReportOptions& opts) {
-  const std::string& run = opts.run_dir;
-  if (!FileExists(run + "/progress.csv") && FileExists(run + "/robustness.json")) return WriteRobustnessReport(run);
-  const std::string progress_file = run + "/progress.csv";
-  const std::string results_file = run + "/eval/results.json";
-  const Csv progress = ReadCsv(progress_file);
-  nlohmann::json results;
-  try {
-    results = nlohmann::json::parse(ReadFile(results_file));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(results_file + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  const std::string config = FileExists(run + "/config.toml") ? ReadFile(run + "/config.toml") : "";
-  MakeDirs(run + "/figures");
-
-  // --- Figure 3: training curves -------------------------------------------
+// Figure 3 and the validation curves of a training run.
+std::string TrainingSections(const std::string& run, const ReportOptions& opts, const Csv& progress,
+                             const std::string& progress_file, ReportFiles* out) {
   const std::vector<double> ep = progress.Column("episode", progress_file);
-  const std::vector<std::string> phase_col = [&] {
-    std::vector<std::string> v;
-    std::size_t c = 0;
-    while (c < progress.header.size() && progress.header[c] != "phase") ++c;
-    for (const auto& r : progress.rows) v.push_back(c < r.size() ? r[c] : "");
-    return v;
-  }();
+  const auto phase_at = std::find(progress.header.begin(), progress.header.end(), "phase");
   double explore_end = -1;
-  for (std::size_t i = 0; i < phase_col.size(); ++i)
-    if (phase_col[i] != "uniform") {
-      explore_end = ep[i];
-      break;
-    }
+  if (phase_at != progress.header.end()) {
+    const std::size_t c = static_cast<std::size_t>(phase_at - progress.header.begin());
+    for (std::size_t i = 0; i < progress.rows.size(); ++i)
+      if (c < progress.rows[i].size() && progress.rows[i][c] != "uniform") {
+        explore_end = ep[i];
+        break;
+      }
+  }
   struct Curve {
     const char* column;
     const char* title;
@@ -152,155 +328,149 @@ std::string WriteReport(const ReportOptions& opts) {
       {"reward_per_step", "Average reward per step", "reward / step", "training_reward_per_step"},
       {"completion_pct", "Completed part of the path", "% of path", "training_completion"},
   };
-  std::string figures_html;
+  std::string html = "<h2>Training (Figure 3)</h2>\n";
   for (const Curve& c : curves) {
     const std::vector<double> y = progress.Column(c.column, progress_file);
     PlotSpec p;
     p.title = c.title;
     p.x_label = "episode";
     p.y_label = c.y;
-    p.series.push_back({"per episode", ep, y, "#9ecae1", 0.8, 0.6});
+    const bool percent = std::string(c.column) == "completion_pct";
+    // Per-episode spikes may leave the plot (2nd..98th percentile), so the
+    // moving average is not squeezed flat; the completion has its own scale.
+    p.series.push_back({"per episode", ep, y, "#9ecae1", 0.8, 0.6, false, !percent});
     p.series.push_back({"moving average (" + std::to_string(opts.smoothing_window) + ")", ep,
                         MovingAverage(y, opts.smoothing_window), "#08519c", 2.0});
+    if (percent) p.y_lo = 0, p.y_hi = 100;
     if (explore_end >= 0) p.markers.push_back({explore_end, "end of uniform exploration"});
-    WriteFileAtomic(run + "/figures/" + c.file + ".svg", SvgFile(p));
-    figures_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
+    html += out->Figure(c.file, p);
   }
 
-  // --- validation of the noise-free policy, and which weights were kept ----
   std::string selection;
   if (FileExists(run + "/policy.safetensors")) {
     const TensorFile policy = LoadTensorFile(run + "/policy.safetensors");
     const auto it = policy.metadata.find("selection");
     if (it != policy.metadata.end()) selection = it->second;
   }
-  std::string validation_html;
   const std::string validation_file = run + "/validation.csv";
-  if (FileExists(validation_file)) {
-    const Csv v = ReadCsv(validation_file);
-    const std::vector<double> vep = v.Column("episode", validation_file);
-    const std::vector<double> best = v.Column("best", validation_file);
-    const std::vector<double> n_tracks = v.Column("tracks", validation_file);
-    const std::string tracks = n_tracks.empty() ? "0" : std::to_string(std::lround(n_tracks.front()));
-    double selected = -1;
-    for (std::size_t i = 0; i < vep.size(); ++i)
-      if (best[i] == 1.0) selected = vep[i];
-    const Curve vcurves[] = {
-        {"reward_per_step", "Validation: average reward per step", "reward / step", "validation_reward"},
-        {"avg_abs_dv", "Validation: average |dv|", "avg |dv| [m/s]", "validation_abs_dv"},
-        {"avg_cte", "Validation: average cte", "avg cte [m]", "validation_cte"},
-    };
-    for (const Curve& c : vcurves) {
-      PlotSpec p;
-      // One series: its description goes into the title, not a legend box over the curve.
-      p.title = std::string(c.title) + " (no noise, mean over " + tracks + " tracks)";
-      p.x_label = "episode";
-      p.y_label = c.y;
-      p.legend = false;
-      p.series.push_back({"", vep, v.Column(c.column, validation_file), "#08519c", 2.0});
-      if (selection.rfind("best", 0) == 0 && selected >= 0) p.markers.push_back({selected, "selected policy"});
-      WriteFileAtomic(run + "/figures/" + c.file + ".svg", SvgFile(p));
-      validation_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
-    }
-  }
-  const std::string selection_html =
-      selection.empty() ? "" : "<p id=\"selection\">Policy: " + Esc(selection) + ".</p>\n";
-
-  // --- Figure 4: one test track --------------------------------------------
-  const auto& tracks = results.at("tracks");
-  int k = std::min<int>(opts.figure_track, static_cast<int>(tracks.size()));
-  if (k < 1) throw Error(results_file + ": no tracks");
-  char name[32];
-  std::snprintf(name, sizeof name, "track_%02d", k);
-  const std::string track_file = run + "/eval/" + name + ".csv";
-  const std::string path_file = run + "/eval/" + name + "_path.csv";
-  const Csv log = ReadCsv(track_file), ref = ReadCsv(path_file);
-  std::string track_html;
-  {
+  if (!FileExists(validation_file)) return html;
+  const Csv v = ReadCsv(validation_file);
+  const std::vector<double> vep = v.Column("episode", validation_file);
+  const std::vector<double> best = v.Column("best", validation_file);
+  const std::vector<double> n_tracks = v.Column("tracks", validation_file);
+  const std::string tracks = n_tracks.empty() ? "0" : std::to_string(std::lround(n_tracks.front()));
+  double selected = -1;
+  for (std::size_t i = 0; i < vep.size(); ++i)
+    if (best[i] == 1.0) selected = vep[i];
+  const Curve vcurves[] = {
+      {"reward_per_step", "Validation: average reward per step", "reward / step", "validation_reward"},
+      {"avg_abs_dv", "Validation: average |dv|", "avg |dv| [m/s]", "validation_abs_dv"},
+      {"avg_cte", "Validation: average cte", "avg cte [m]", "validation_cte"},
+  };
+  html += "<h2>Validation during training</h2>\n";
+  for (const Curve& c : vcurves) {
     PlotSpec p;
-    p.title = std::string("Test track ") + std::to_string(k) + ": reference and driven path";
-    p.x_label = "x [m]";
-    p.y_label = "y [m]";
-    p.equal_aspect = true;
-    p.height = 420;
-    p.series.push_back({"reference", ref.Column("x", path_file), ref.Column("y", path_file), "#555555", 1.5, 1.0, true});
-    p.series.push_back({"driven", log.Column("x", track_file), log.Column("y", track_file), "#d62728", 1.5});
-    WriteFileAtomic(run + "/figures/" + name + "_path.svg", SvgFile(p));
-    track_html += "<figure class=\"fig\">" + RenderSvg(p) + "</figure>\n";
-    const std::vector<double> t = log.Column("t", track_file);
-    PlotSpec c;
-    c.title = "Cross-track error";
-    c.x_label = "time [s]";
-    c.y_label = "cte [m]";
-    c.series.push_back({"", t, log.Column("cte", track_file), "#08519c", 1.5});
-    WriteFileAtomic(run + "/figures/" + name + "_cte.svg", SvgFile(c));
-    track_html += "<figure class=\"fig\">" + RenderSvg(c) + "</figure>\n";
-    std::vector<double> dv = log.Column("v", track_file);
-    const std::vector<double> vref = log.Column("v_ref", track_file);
-    for (std::size_t i = 0; i < dv.size(); ++i) dv[i] -= vref[i];
-    PlotSpec d;
-    d.title = "Velocity error v - v_ref";
-    d.x_label = "time [s]";
-    d.y_label = "dv [m/s]";
-    d.series.push_back({"", t, dv, "#31a354", 1.5});
-    WriteFileAtomic(run + "/figures/" + name + "_dv.svg", SvgFile(d));
-    track_html += "<figure class=\"fig\">" + RenderSvg(d) + "</figure>\n";
+    // One series: its description goes into the title, not a legend.
+    p.title = std::string(c.title) + " (no noise, mean over " + tracks + " tracks)";
+    p.x_label = "episode";
+    p.y_label = c.y;
+    p.legend = false;
+    p.series.push_back({"", vep, v.Column(c.column, validation_file), "#08519c", 2.0});
+    if (selection.rfind("best", 0) == 0 && selected >= 0) p.markers.push_back({selected, "selected policy"});
+    html += out->Figure(c.file, p);
   }
+  return (selection.empty() ? "" : "<p id=\"selection\">Policy: " + Esc(selection) + ".</p>\n") + html;
+}
 
-  // --- Table I next to the paper's -----------------------------------------
-  std::string table =
-      "<table class=\"results\" id=\"table1\">\n<tr><th rowspan=\"2\">Track</th><th colspan=\"5\">pathfollow</th>"
-      "<th colspan=\"5\">paper (Table I)</th></tr>\n<tr><th>Avg cte</th><th>Max cte</th><th>Avg |Δv|</th>"
-      "<th>Max |Δv|</th><th>% of path</th><th>Avg cte</th><th>Max cte</th><th>Avg |Δv|</th><th>Max |Δv|</th>"
-      "<th>% of path</th></tr>\n";
-  const auto& paper = PaperTable1();
-  for (std::size_t i = 0; i < tracks.size(); ++i) {
-    const auto& t = tracks[i];
-    table += "<tr><td>" + std::to_string(i + 1) + "</td><td>" + F(t.at("avg_cte"), 3) + "</td><td>" +
-             F(t.at("max_cte"), 3) + "</td><td>" + F(t.at("avg_abs_dv"), 3) + "</td><td>" + F(t.at("max_abs_dv"), 3) +
-             "</td><td>" + F(t.at("completion_pct"), 1) + "</td>";
-    if (i < paper.size())
-      table += "<td>" + F(paper[i].avg_cte, 3) + "</td><td>" + F(paper[i].max_cte, 3) + "</td><td>" +
-               F(paper[i].avg_dv, 3) + "</td><td>" + F(paper[i].max_dv, 3) + "</td><td>" + F(paper[i].pct, 1) +
-               "</td>";
-    else
-      table += "<td colspan=\"5\"></td>";
-    table += "</tr>\n";
+std::string TrainingRunPage(const ReportOptions& opts, ReportFiles* out) {
+  const std::string& run = opts.run_dir;
+  const std::string progress_file = run + "/progress.csv";
+  const Csv progress = ReadCsv(progress_file);
+  const std::string training = TrainingSections(run, opts, progress, progress_file, out);
+  std::string results_html, track_html;
+  const std::string results_file = run + "/eval/results.json";
+  if (FileExists(results_file)) {
+    const nlohmann::json results = ReadJson(results_file);
+    results_html = TableOneHtml(results, results_file);
+    const int k = std::min<int>(opts.figure_track, static_cast<int>(results.at("tracks").size()));
+    if (k >= 1) track_html = EvalTrackSection(run + "/eval", k, "ddpg", out);
+  } else {
+    results_html = "<p class=\"note\">No evaluation yet: <code>pathfollow eval --policy " + Esc(run) +
+                   "/policy.safetensors --out " + Esc(run) + "/eval</code> writes it.</p>\n";
   }
-  const auto& a = results.at("average");
-  const PaperRow pa = PaperTable1Average();
-  table += "<tr class=\"avg\"><td>Avg</td><td>" + F(a.at("avg_cte"), 3) + "</td><td>" + F(a.at("max_cte"), 3) +
-           "</td><td>" + F(a.at("avg_abs_dv"), 3) + "</td><td>" + F(a.at("max_abs_dv"), 3) + "</td><td>" +
-           F(a.at("completion_pct"), 1) + "</td><td>" + F(pa.avg_cte, 3) + "</td><td>" + F(pa.max_cte, 3) +
-           "</td><td>" + F(pa.avg_dv, 3) + "</td><td>" + F(pa.max_dv, 3) + "</td><td>" + F(pa.pct, 1) +
-           "</td></tr>\n</table>\n";
-
   std::string comparison;
-  if (FileExists(run + "/compare/comparison.md"))
-    comparison = "<h2>Comparison with classical controllers</h2>\n" +
-                 MarkdownTableToHtml(ReadFile(run + "/compare/comparison.md"));
+  for (const std::string& d : {run + "/compare", run})
+    if (FileExists(d + "/comparison.md")) {
+      comparison = ComparisonSection(d, opts.figure_track, out);
+      break;
+    }
   if (FileExists(run + "/robustness/robustness.json")) comparison += RobustnessSection(run + "/robustness");
-
-  const std::string last_wall = progress.rows.empty() ? "" : progress.rows.back().back();
-  std::string html =
-      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>pathfollow report: " + Esc(run) +
-      "</title>\n<style>body{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-      "table.results{border-collapse:collapse;margin:1em 0;font-size:13px}"
-      "table.results td,table.results th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
-      "tr.avg{font-weight:bold;background:#f3f3f3}figure.fig{margin:0.5em 0}"
-      "pre{background:#f6f6f6;padding:1em;font-size:12px;overflow:auto}</style></head><body>\n"
+  const std::string last_wall = progress.rows.empty() || progress.rows.back().empty() ? "" : progress.rows.back().back();
+  const std::string body =
       "<h1>Deep Deterministic Path Following: reproduction report</h1>\n<p>Run <code>" + Esc(run) + "</code>: " +
       std::to_string(progress.rows.size()) + " training episodes, wall time " + Esc(last_wall) +
-      " s. Test tracks: " + std::to_string(tracks.size()) +
-      ", policy without noise. Paper: Hess &amp; Ljungbergh, arXiv 2104.06014.</p>\n"
-      "<h2>Results on the test tracks (Table I)</h2>\n" + selection_html + table + comparison +
-      "<h2>Training (Figure 3)</h2>\n" + figures_html +
-      (validation_html.empty() ? "" : "<h2>Validation during training</h2>\n" + validation_html) + "<h2>Test track " + std::to_string(k) +
-      " (Figure 4)</h2>\n" + track_html + "<h2>Configuration</h2>\n<pre id=\"config\">" + Esc(config) +
-      "</pre>\n</body></html>\n";
-  const std::string out = run + "/report.html";
-  WriteFileAtomic(out, html);
-  return out;
+      " s. Paper: Hess &amp; Ljungbergh, arXiv 2104.06014.</p>\n"
+      "<h2>Results on the test tracks (Table I), policy without noise</h2>\n" + results_html + comparison + training +
+      track_html;
+  return Page("pathfollow report: " + run, body, ConfigOf(run));
+}
+
+std::string EvalPage(const ReportOptions& opts, ReportFiles* out) {
+  const std::string& dir = opts.run_dir;
+  const std::string results_file = dir + "/results.json";
+  const nlohmann::json results = ReadJson(results_file);
+  const std::string controller =
+      results.contains("controller") && results.at("controller").is_string() ? results.at("controller").get<std::string>()
+                                                                             : "controller";
+  const std::string table = TableOneHtml(results, results_file);
+  const int k = std::min<int>(opts.figure_track, static_cast<int>(results.at("tracks").size()));
+  const std::string track = k >= 1 ? EvalTrackSection(dir, k, controller, out) : "";
+  std::string provenance;
+  if (results.contains("provenance"))
+    provenance = "<h2>What was evaluated</h2>\n<pre id=\"provenance\">" + Esc(results.at("provenance").dump(2)) +
+                 "</pre>\n";
+  const std::string body = "<h1>Evaluation of " + Esc(controller) + "</h1>\n<p>Folder <code>" + Esc(dir) +
+                           "</code>.</p>\n<h2>Results per track (Table I layout)</h2>\n" + table + track + provenance;
+  return Page("pathfollow evaluation: " + dir, body, ConfigOf(dir));
+}
+
+std::string ComparePage(const ReportOptions& opts, ReportFiles* out) {
+  const std::string& dir = opts.run_dir;
+  const std::string body = "<h1>Controllers compared</h1>\n<p>Folder <code>" + Esc(dir) + "</code>.</p>\n" +
+                           ComparisonSection(dir, opts.figure_track, out);
+  return Page("pathfollow comparison: " + dir, body, ConfigOf(dir));
+}
+
+std::string RobustnessPage(const ReportOptions& opts) {
+  const std::string& dir = opts.run_dir;
+  const std::string body = "<h1>Robustness study</h1>\n<p>Folder <code>" + Esc(dir) +
+                           "</code>; docs/robustness.md explains the conditions.</p>\n" + RobustnessSection(dir);
+  return Page("pathfollow robustness: " + dir, body, ConfigOf(dir));
+}
+
+}  // namespace
+
+std::string WriteReport(const ReportOptions& opts) {
+  const std::string& dir = opts.run_dir;
+  ReportFiles out;
+  std::string html;
+  if (FileExists(dir + "/progress.csv"))
+    html = TrainingRunPage(opts, &out);
+  else if (FileExists(dir + "/results.json"))
+    html = EvalPage(opts, &out);
+  else if (FileExists(dir + "/comparison.json") || FileExists(dir + "/comparison.md"))
+    html = ComparePage(opts, &out);
+  else if (FileExists(dir + "/robustness.json"))
+    html = RobustnessPage(opts);
+  else
+    throw Error(dir + ": not an output folder of pathfollow (no progress.csv, results.json, comparison.json or "
+                "robustness.json)");
+  // Everything is built; only now is the folder touched.
+  if (!out.files.empty()) MakeDirs(dir + "/figures");
+  for (const auto& [name, content] : out.files) WriteFileAtomic(dir + "/" + name, content);
+  const std::string report = dir + "/report.html";
+  WriteFileAtomic(report, html);
+  return report;
 }
 
 }  // namespace pf

@@ -1,12 +1,16 @@
-// `pathfollow report RUN`: a self-contained report.html for a training run,
-// with the figures of the paper (training curves as Figure 3, one test track
-// as Figure 4) also written as SVG files under RUN/figures/, the results
-// table next to the paper's Table I, and the run's config.
-//
-// Inputs (all written by `pathfollow train`): RUN/progress.csv,
-// RUN/config.toml, RUN/eval/results.json and the eval's track logs. If
-// RUN/compare/comparison.md exists (from `pathfollow compare`), it is
-// included too.
+// `pathfollow report DIR`: a self-contained DIR/report.html for any output
+// folder of pathfollow, its figures also written as DIR/figures/*.svg:
+//   a training run (progress.csv): training curves as the paper's Figure 3,
+//     the validation during training, Table I of RUN/eval beside the
+//     paper's, one test track as Figure 4, and RUN/compare and
+//     RUN/robustness if present;
+//   an evaluation (results.json): Table I, one track, what was evaluated;
+//   a comparison (comparison.json / comparison.md): the table and all
+//     controllers on one track, with their cte along the path;
+//   a robustness study (robustness.json): its table and figures.
+// Every page ends with the folder's config.toml. All of it is built in
+// memory first: a missing or malformed input is an error and nothing is
+// written.
 #pragma once
 
 #include <string>
@@ -22,8 +26,9 @@ struct ReportOptions {
   int smoothing_window = 50;   // episodes, for the training curves
 };
 
-// Writes RUN/report.html and RUN/figures/*.svg; returns the report's path.
-// Throws pf::Error naming a missing or malformed input file.
+// Writes DIR/report.html and DIR/figures/*.svg; returns the report's path.
+// Throws pf::Error naming a missing or malformed input file (and then
+// writes nothing).
 std::string WriteReport(const ReportOptions& opts);
 
 }  // namespace pf

@@ -2,14 +2,17 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <regex>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "agent/policy.h"
 #include "agent/trainer.h"
+#include "config/controller_factory.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "eval/results_io.h"
@@ -66,6 +69,63 @@ TEST(SvgPlot, RendersSeriesAndMarkers) {
   EXPECT_EQ(svg, RenderSvg(p));
 }
 
+// The y pixel coordinates of the n-th polyline of an SVG.
+std::vector<double> PolylineYs(const std::string& svg, int n) {
+  std::size_t at = 0;
+  for (int i = 0; i <= n; ++i) at = svg.find("points=\"", at + 1);
+  std::vector<double> ys;
+  if (at == std::string::npos) return ys;
+  const std::string pts = svg.substr(at + 8, svg.find('"', at + 8) - at - 8);
+  std::istringstream in(pts);
+  for (std::string xy; in >> xy;) ys.push_back(std::stod(xy.substr(xy.find(',') + 1)));
+  return ys;
+}
+
+TEST(SvgPlot, MarkerLabelOnTheLastPointStaysInside) {
+  PlotSpec p;
+  p.series.push_back({"", {0, 1, 2}, {0, 1, 4}});
+  p.markers.push_back({2.0, "selected policy"});
+  const std::string svg = RenderSvg(p);
+  const std::size_t label = svg.find(">selected policy</text>");
+  ASSERT_NE(label, std::string::npos);
+  const std::size_t text = svg.rfind("<text", label);
+  EXPECT_NE(svg.substr(text, label - text).find("text-anchor=\"end\""), std::string::npos) << svg.substr(text);
+}
+
+// Spikes of the per-episode series leave the plot; its moving average
+// spans most of the plot's height instead of lying flat at the bottom.
+TEST(SvgPlot, RobustLimitsKeepTheMovingAverageVisible) {
+  std::vector<double> x, y;
+  for (int i = 0; i < 500; ++i) {
+    x.push_back(i);
+    y.push_back(1.0 - i / 1000.0 + (i % 97 == 0 ? 200.0 : 0.0));
+  }
+  PlotSpec p;
+  p.height = 240;
+  p.series.push_back({"per episode", x, y, "#999", 1, 1, false, true});
+  p.series.push_back({"moving average", x, MovingAverage(y, 50), "#000", 2});
+  const std::vector<double> avg = PolylineYs(RenderSvg(p), 1);
+  ASSERT_EQ(avg.size(), 500u);
+  const auto [lo, hi] = std::minmax_element(avg.begin(), avg.end());
+  EXPECT_GT(*hi - *lo, 0.3 * (240 - 30 - 42)) << "moving average spans " << *hi - *lo << " px";
+  p.series[0].robust = false;
+  const std::vector<double> flat = PolylineYs(RenderSvg(p), 1);
+  const auto [flo, fhi] = std::minmax_element(flat.begin(), flat.end());
+  EXPECT_LT(*fhi - *flo, 0.1 * (240 - 30 - 42)) << "without robust limits it lies flat";
+}
+
+TEST(SvgPlot, LegendIsBesideThePlot) {
+  PlotSpec p;
+  p.series.push_back({"a long label for the legend", {0, 1}, {0, 1}});
+  const std::string svg = RenderSvg(p);
+  const std::size_t label = svg.find(">a long label for the legend</text>");
+  const std::size_t x = svg.rfind("<text x=\"", label) + 9;
+  const std::size_t frame = svg.find("fill=\"none\" stroke=\"#333\"");
+  const std::size_t fx = svg.rfind("x=\"", frame) + 3;
+  const std::size_t fw = svg.find("width=\"", fx) + 7;
+  EXPECT_GT(std::stod(svg.substr(x)), std::stod(svg.substr(fx)) + std::stod(svg.substr(fw)));
+}
+
 TEST(Report, WritesHtmlAndFigures) {
   const std::string run = SmallRunWithEval();
   ReportOptions o;
@@ -97,6 +157,86 @@ TEST(Report, MissingInputsAreClearErrors) {
   }
 }
 
+std::vector<std::string> FilesUnder(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// A training run whose validation.csv is damaged: the report fails and the
+// folder is as before (no figures from the part that was fine).
+TEST(Report, WritesNothingOnFailure) {
+  const std::string run = SmallRunWithEval();
+  WriteFileAtomic(run + "/validation.csv", "episode,tracks\n4,3\n");
+  const std::vector<std::string> before = FilesUnder(run);
+  ReportOptions o;
+  o.run_dir = run;
+  try {
+    WriteReport(o);
+    FAIL() << "a validation.csv without the best column must fail";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("validation.csv"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(FilesUnder(run), before);
+}
+
+// The shipped model's folder holds results without track logs: the report
+// says so instead of failing.
+TEST(Report, WorksOnTheShippedModelFolder) {
+  const std::string dir = ::testing::TempDir() + "/report_shipped";
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default", dir,
+                        std::filesystem::copy_options::recursive);
+  ReportOptions o;
+  o.run_dir = dir;
+  const std::string html = ReadFile(WriteReport(o));
+  EXPECT_NE(html.find("id=\"table1\""), std::string::npos);
+  EXPECT_NE(html.find("holds no track logs"), std::string::npos);
+  EXPECT_NE(html.find("<td>pure_pursuit</td>"), std::string::npos) << "its comparison.md";
+  EXPECT_TRUE(FileExists(dir + "/figures/training_dv_per_m.svg"));
+}
+
+TEST(Report, WorksOnEvalAndCompareFolders) {
+  const std::string dir = ::testing::TempDir() + "/report_compare";
+  std::filesystem::remove_all(dir);
+  Config cfg;
+  cfg.eval.tracks = 2;
+  PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+  std::vector<EvalResult> results;
+  for (const char* name : {"pure_pursuit", "stanley"}) {
+    std::unique_ptr<Controller> c = MakeController(name, cfg);
+    results.push_back(EvaluateOnSeeds(*c, env, cfg.eval, true));
+    WriteEvalResults(results.back(), dir + "/" + name);
+  }
+  WriteFileAtomic(dir + "/comparison.md", ComparisonMarkdown(results));
+  WriteFileAtomic(dir + "/comparison.json", ComparisonJson(results));
+
+  ReportOptions o;
+  o.run_dir = dir + "/stanley";
+  const std::string eval_html = ReadFile(WriteReport(o));
+  EXPECT_NE(eval_html.find("Evaluation of stanley"), std::string::npos);
+  EXPECT_NE(eval_html.find("Avg cte [m]"), std::string::npos) << "Table I headers carry units";
+  EXPECT_TRUE(FileExists(dir + "/stanley/figures/track_02_path.svg")) << "--track 6 is clamped to the 2 tracks";
+
+  o.run_dir = dir;
+  o.figure_track = 1;
+  const std::string html = ReadFile(WriteReport(o));
+  EXPECT_NE(html.find("All controllers on track 1"), std::string::npos);
+  const std::string path_svg = ReadFile(dir + "/figures/compare_track_01_path.svg");
+  EXPECT_NE(path_svg.find(">pure_pursuit</text>"), std::string::npos);
+  EXPECT_NE(path_svg.find(">stanley</text>"), std::string::npos);
+  EXPECT_NE(path_svg.find("class=\"inset\""), std::string::npos) << "the zoomed inset";
+  const std::string cte_svg = ReadFile(dir + "/figures/compare_track_01_cte.svg");
+  EXPECT_NE(cte_svg.find("signed cte [m]"), std::string::npos);
+  EXPECT_NE(cte_svg.find("distance along the path s [m]"), std::string::npos);
+
+  o.run_dir = ::testing::TempDir() + "/report_not_an_output";
+  std::filesystem::create_directories(o.run_dir);
+  EXPECT_THROW(WriteReport(o), Error);
+  EXPECT_FALSE(FileExists(o.run_dir + "/report.html"));
+}
+
 // Opens the report in headless Chromium: the table and all figures must be in
 // the rendered DOM, and the screenshot must not be blank.
 TEST(Report, RendersInHeadlessChromium) {
@@ -104,7 +244,25 @@ TEST(Report, RendersInHeadlessChromium) {
   const std::string run = SmallRunWithEval();
   ReportOptions o;
   o.run_dir = run;
-  const std::string html_file = std::filesystem::absolute(WriteReport(o)).string();
+  // The selected policy is the last validation's: its marker sits on the
+  // plots' right edge, where an unclipped label needs care.
+  std::string validation = ReadFile(run + "/validation.csv");
+  validation = std::regex_replace(validation, std::regex(",1\n"), ",0\n");
+  validation.replace(validation.size() - 2, 1, "1");
+  WriteFileAtomic(run + "/validation.csv", validation);
+  const std::string report_file = WriteReport(o);
+  // A copy of the page that lists every text of every figure whose box
+  // leaves its figure (clipped), into the DOM that Chromium dumps.
+  const std::string html_file = std::filesystem::absolute(run + "/report_check.html").string();
+  std::string page = ReadFile(report_file);
+  page.insert(page.rfind("</body>"),
+              "<script>const bad = [];"
+              "for (const svg of document.querySelectorAll('svg')) { const r = svg.getBoundingClientRect();"
+              "  for (const t of svg.querySelectorAll('text')) { const b = t.getBoundingClientRect();"
+              "    if (b.width > 0 && (b.left < r.left - 0.5 || b.right > r.right + 0.5 || b.top < r.top - 0.5 ||"
+              "        b.bottom > r.bottom + 0.5)) bad.push(t.textContent); } }"
+              "document.body.setAttribute('data-clipped', bad.length ? bad.join('|') : 'none');</script>");
+  WriteFileAtomic(html_file, page);
   const std::string flags =
       "--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
       "--disable-component-update --disable-sync --hide-scrollbars --window-size=1200,3000 --user-data-dir=" +
@@ -119,6 +277,9 @@ TEST(Report, RendersInHeadlessChromium) {
        at = rendered.find("class=\"series\"", at + 1))
     ++polylines;
   EXPECT_GE(polylines, 14u) << "4 training figures x 2 series + 3 validation + path (2) + cte + dv";
+  EXPECT_NE(rendered.find("data-clipped=\"none\""), std::string::npos)
+      << "texts leaving their figure: " << rendered.substr(rendered.find("data-clipped"), 300);
+  EXPECT_NE(rendered.find(">selected policy</text>"), std::string::npos);
 
   // A screenshot of the report against one of an empty page of the same size:
   // a blank PNG compresses to a few kilobytes.

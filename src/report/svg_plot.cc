@@ -57,22 +57,78 @@ std::vector<double> MovingAverage(const std::vector<double>& v, int window) {
   return out;
 }
 
+double Quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double at = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+namespace {
+
+// Rough width of a label in the 11 px sans-serif font used throughout [px].
+double TextWidth(const std::string& s) {
+  std::size_t chars = 0;
+  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;  // UTF-8: count code points
+  return 6.2 * static_cast<double>(chars);
+}
+
+struct Box {
+  double x0, x1, y0, y1;
+};
+
+// A polyline of the series' finite points mapped through X and Y.
+template <typename MapX, typename MapY>
+std::string Polyline(const Series& s, const MapX& X, const MapY& Y, const std::string& clip, double width_scale) {
+  std::string pts;
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+    pts += N(X(s.x[i])) + "," + N(Y(s.y[i])) + " ";
+  }
+  return "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" + s.color +
+         "\" stroke-width=\"" + N(s.width * width_scale) + "\" stroke-opacity=\"" + N(s.opacity) + "\"" +
+         (s.dashed ? " stroke-dasharray=\"5,3\"" : "") + " points=\"" + pts + "\"/>\n";
+}
+
+std::string ClipPath(const std::string& id, double x, double y, double w, double h) {
+  return "<clipPath id=\"" + id + "\"><rect x=\"" + N(x) + "\" y=\"" + N(y) + "\" width=\"" + N(w) + "\" height=\"" +
+         N(h) + "\"/></clipPath>\n";
+}
+
+}  // namespace
+
 std::string RenderSvg(const PlotSpec& p) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const Series& s : p.series) {
-    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       x0 = std::min(x0, s.x[i]);
       x1 = std::max(x1, s.x[i]);
+      if (s.robust) continue;
       y0 = std::min(y0, s.y[i]);
       y1 = std::max(y1, s.y[i]);
     }
+    if (s.robust && n > 0) {
+      const std::vector<double> y(s.y.begin(), s.y.begin() + static_cast<std::ptrdiff_t>(n));
+      const double lo = Quantile(y, 0.02), hi = Quantile(y, 0.98);
+      if (std::isfinite(lo)) y0 = std::min(y0, lo), y1 = std::max(y1, hi);
+    }
   }
-  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1;
+  if (!std::isfinite(y0)) y0 = 0, y1 = 1;
   if (std::isfinite(p.y_lo) && std::isfinite(p.y_hi) && p.y_hi > p.y_lo) y0 = p.y_lo, y1 = p.y_hi;
   if (x1 - x0 < 1e-12) x1 = x0 + 1;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
-  const double ml = 62, mr = p.legend && p.legend_outside ? 176 : 16, mt = p.title.empty() ? 14 : 30, mb = 42;
+  double legend_width = 0;
+  for (const Series& s : p.series)
+    if (!s.label.empty()) legend_width = std::max(legend_width, 40.0 + TextWidth(s.label));
+  const double ml = 62, mr = p.legend && p.legend_outside && legend_width > 0 ? legend_width + 8 : 16;
+  const double mt = p.title.empty() ? 14 : 30, mb = 42;
   const double pw = p.width - ml - mr, ph = p.height - mt - mb;
   if (p.equal_aspect) {
     // Widen the smaller span so one metre is the same on both axes, with a
@@ -87,6 +143,9 @@ std::string RenderSvg(const PlotSpec& p) {
   }
   auto X = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
   auto Y = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
+  // Ids of clip paths must be unique within a page that inlines many plots.
+  const std::string id =
+      "c" + std::to_string(std::hash<std::string>{}(p.title + "|" + p.x_label + "|" + p.y_label) % 1000000);
 
   std::string o = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(p.width) + "\" height=\"" +
                   std::to_string(p.height) + "\" viewBox=\"0 0 " + std::to_string(p.width) + " " +
@@ -115,40 +174,65 @@ std::string RenderSvg(const PlotSpec& p) {
   o += "<text transform=\"translate(14," + N(mt + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
        Escape(p.y_label) + "</text>\n";
   // Series, clipped to the plot area.
-  o += "<clipPath id=\"c" + std::to_string(std::hash<std::string>{}(p.title + p.y_label) % 100000) +
-       "\"><rect x=\"" + N(ml) + "\" y=\"" + N(mt) + "\" width=\"" + N(pw) + "\" height=\"" + N(ph) +
-       "\"/></clipPath>\n";
-  const std::string clip = "c" + std::to_string(std::hash<std::string>{}(p.title + p.y_label) % 100000);
-  for (const Series& s : p.series) {
-    std::string pts;
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      pts += N(X(s.x[i])) + "," + N(Y(s.y[i])) + " ";
-    }
-    o += "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" + s.color +
-         "\" stroke-width=\"" + N(s.width) + "\" stroke-opacity=\"" + N(s.opacity) + "\"" +
-         (s.dashed ? " stroke-dasharray=\"5,3\"" : "") + " points=\"" + pts + "\"/>\n";
-  }
+  o += ClipPath(id, ml, mt, pw, ph);
+  for (const Series& s : p.series) o += Polyline(s, X, Y, id, 1.0);
   for (const VMarker& m : p.markers) {
     if (m.x < x0 || m.x > x1) continue;
     o += "<line x1=\"" + N(X(m.x)) + "\" y1=\"" + N(mt) + "\" x2=\"" + N(X(m.x)) + "\" y2=\"" + N(mt + ph) +
          "\" stroke=\"#d62728\" stroke-dasharray=\"4,3\"/>\n";
-    // Label at mid-height, clear of the legend (top right) and of curves
-    // that saturate at the top of the plot.
-    o += "<text x=\"" + N(X(m.x) + 4) + "\" y=\"" + N(mt + 0.55 * ph) + "\" fill=\"#d62728\">" + Escape(m.label) +
-         "</text>\n";
+    // Label at mid-height, clear of curves that saturate at the top of the
+    // plot; left of the line when it would run past the plot's right edge
+    // (a marker on the last episode).
+    const bool left = X(m.x) + 4 + TextWidth(m.label) > ml + pw;
+    o += "<text x=\"" + N(left ? X(m.x) - 4 : X(m.x) + 4) + "\" y=\"" + N(mt + 0.55 * ph) + "\"" +
+         (left ? " text-anchor=\"end\"" : "") + " fill=\"#d62728\">" + Escape(m.label) + "</text>\n";
+  }
+  if (p.inset.active()) {
+    // The corner of the plot area with the fewest points gets the inset.
+    const double iw = 0.36 * pw, ih = 0.45 * ph, gap = 6;
+    const Box corners[4] = {{ml + pw - iw - gap, ml + pw - gap, mt + gap, mt + gap + ih},
+                            {ml + gap, ml + gap + iw, mt + gap, mt + gap + ih},
+                            {ml + pw - iw - gap, ml + pw - gap, mt + ph - ih - gap, mt + ph - gap},
+                            {ml + gap, ml + gap + iw, mt + ph - ih - gap, mt + ph - gap}};
+    std::size_t best = 0, best_count = std::numeric_limits<std::size_t>::max();
+    for (std::size_t c = 0; c < 4; ++c) {
+      std::size_t count = 0;
+      for (const Series& s : p.series)
+        for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+          const double px = X(s.x[i]), py = Y(s.y[i]);
+          count += px >= corners[c].x0 && px <= corners[c].x1 && py >= corners[c].y0 && py <= corners[c].y1;
+        }
+      if (count < best_count) best = c, best_count = count;
+    }
+    const Box b = corners[best];
+    Inset w = p.inset;
+    if (p.equal_aspect) {  // the same metre on both axes of the inset too
+      const double s = std::max((w.x1 - w.x0) / (b.x1 - b.x0), (w.y1 - w.y0) / (b.y1 - b.y0));
+      const double cx = 0.5 * (w.x0 + w.x1), cy = 0.5 * (w.y0 + w.y1);
+      w.x0 = cx - 0.5 * s * (b.x1 - b.x0), w.x1 = cx + 0.5 * s * (b.x1 - b.x0);
+      w.y0 = cy - 0.5 * s * (b.y1 - b.y0), w.y1 = cy + 0.5 * s * (b.y1 - b.y0);
+    }
+    o += "<rect class=\"inset-window\" x=\"" + N(X(w.x0)) + "\" y=\"" + N(Y(w.y1)) + "\" width=\"" +
+         N(X(w.x1) - X(w.x0)) + "\" height=\"" + N(Y(w.y0) - Y(w.y1)) + "\" fill=\"none\" stroke=\"#333\"/>\n";
+    o += "<rect class=\"inset\" x=\"" + N(b.x0) + "\" y=\"" + N(b.y0) + "\" width=\"" + N(b.x1 - b.x0) +
+         "\" height=\"" + N(b.y1 - b.y0) + "\" fill=\"white\" stroke=\"#333\"/>\n";
+    auto IX = [&](double x) { return b.x0 + (x - w.x0) / (w.x1 - w.x0) * (b.x1 - b.x0); };
+    auto IY = [&](double y) { return b.y1 - (y - w.y0) / (w.y1 - w.y0) * (b.y1 - b.y0); };
+    o += ClipPath(id + "i", b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0);
+    for (const Series& s : p.series) o += Polyline(s, IX, IY, id + "i", 1.3);
+    if (!w.label.empty())
+      o += "<text x=\"" + N(b.x0 + 4) + "\" y=\"" + N(b.y0 + 12) + "\">" + Escape(w.label) + "</text>\n";
   }
   if (p.legend) {
     int entries = 0;
     for (const Series& s : p.series) entries += s.label.empty() ? 0 : 1;
     if (entries > 0 && !p.legend_outside)
-      o += "<rect x=\"" + N(ml + pw - 156) + "\" y=\"" + N(mt + 1) + "\" width=\"155\" height=\"" +
-           N(14.0 * entries + 4) + "\" fill=\"white\" fill-opacity=\"0.85\"/>\n";
+      o += "<rect x=\"" + N(ml + pw - legend_width - 6) + "\" y=\"" + N(mt + 1) + "\" width=\"" + N(legend_width + 5) +
+           "\" height=\"" + N(14.0 * entries + 4) + "\" fill=\"white\" fill-opacity=\"0.85\"/>\n";
     double ly = mt + 8;
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
-      const double lx = p.legend_outside ? ml + pw + 12 : ml + pw - 150;
+      const double lx = p.legend_outside ? ml + pw + 10 : ml + pw - legend_width;
       o += "<line x1=\"" + N(lx) + "\" y1=\"" + N(ly) + "\" x2=\"" + N(lx + 18) + "\" y2=\"" + N(ly) +
            "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" + (s.dashed ? " stroke-dasharray=\"5,3\"" : "") +
            "/>\n<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + Escape(s.label) + "</text>\n";

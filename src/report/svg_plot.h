@@ -17,11 +17,23 @@ struct Series {
   double width = 1.5;
   double opacity = 1.0;
   bool dashed = false;
+  // Spikes may leave the plot: only the 2nd..98th percentile of this
+  // series sets the y range (e.g. per-episode values under their moving
+  // average, which stays fully visible).
+  bool robust = false;
 };
 
 struct VMarker {
   double x;
   std::string label;
+};
+
+// A magnified view of a window of the data, drawn in a corner of the plot
+// (the one with the fewest points), with the window outlined on the plot.
+struct Inset {
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // the window, in data units
+  std::string label;                      // e.g. "x10"
+  bool active() const { return x1 > x0 && y1 > y0; }
 };
 
 struct PlotSpec {
@@ -31,16 +43,20 @@ struct PlotSpec {
   int width = 720, height = 240;
   bool equal_aspect = false;  // same scale on both axes (paths in x-y)
   bool legend = true;
-  bool legend_outside = false;  // in a column right of the plot, never over the data
+  bool legend_outside = true;  // in a column right of the plot, never over the data (else top right inside)
   // A fixed y range (both finite), e.g. 0..100 % so that one failed track
   // out of ten does not fill the plot; otherwise the data's.
   double y_lo = std::numeric_limits<double>::quiet_NaN(), y_hi = std::numeric_limits<double>::quiet_NaN();
+  Inset inset{};  // none unless active()
 };
 
 // The chart as an <svg> element (no XML prolog), for inlining in HTML.
 std::string RenderSvg(const PlotSpec& spec);
 // A standalone SVG file's content.
 std::string SvgFile(const PlotSpec& spec);
+
+// The q-quantile (0..1) of the finite values, linearly interpolated; NaN if none.
+double Quantile(std::vector<double> v, double q);
 
 // Centred moving average over `window` points (shrinking at the ends).
 std::vector<double> MovingAverage(const std::vector<double>& v, int window);

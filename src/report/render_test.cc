@@ -1,0 +1,96 @@
+#include "report/render.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "common/io.h"
+#include "config/controller_factory.h"
+#include "eval/results_io.h"
+
+namespace pf {
+namespace {
+
+std::string OneTrackEval(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/render_" + name;
+  std::filesystem::remove_all(dir);
+  Config cfg;
+  cfg.eval.tracks = 1;
+  PathFollowEnv env = MakeEnv(cfg);
+  std::unique_ptr<Controller> c = MakeController("stanley", cfg);
+  WriteEvalResults(EvaluateOnSeeds(*c, env, cfg.eval, true), dir);
+  return dir;
+}
+
+std::size_t Count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Render, AnimatedSvgFollowsTheCarWithItsLookahead) {
+  const std::string dir = OneTrackEval("svg");
+  RenderOptions o;
+  o.dir = dir;
+  o.out = dir + "/track.svg";
+  o.seconds = 3.0;
+  EXPECT_EQ(RenderTrack(o), 31) << "3 s at 10 frames/s, both ends";
+  const std::string svg = ReadFile(o.out);
+  const std::size_t views = svg.find("attributeName=\"viewBox\"");
+  ASSERT_NE(views, std::string::npos);
+  const std::size_t values = svg.find("values=\"", views) + 8;
+  EXPECT_EQ(std::count(svg.begin() + static_cast<std::ptrdiff_t>(values),
+                       svg.begin() + static_cast<std::ptrdiff_t>(svg.find('"', values)), ';'),
+            30);
+  // The look-ahead: 25 waypoints per frame.
+  const std::size_t look = svg.find("class=\"lookahead\"");
+  ASSERT_NE(look, std::string::npos);
+  const std::size_t pts = svg.find("points=\"", look) + 8;
+  const std::string first = svg.substr(pts, svg.find('"', pts) - pts);
+  EXPECT_EQ(std::count(first.begin(), first.end(), ','), 25);
+  EXPECT_EQ(Count(svg, "<animateTransform"), 2u);
+  EXPECT_NE(svg.find("track 1, stanley"), std::string::npos);
+}
+
+TEST(Render, GifAndMp4WithFfmpeg) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1 && command -v rsvg-convert > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "ffmpeg or rsvg-convert missing (scripts/install_deps.sh installs them)";
+  const std::string dir = OneTrackEval("video");
+  RenderOptions o;
+  o.dir = dir;
+  o.seconds = 1.0;
+  o.width = 320;
+  o.height = 240;
+  o.out = dir + "/track.gif";
+  EXPECT_EQ(RenderTrack(o), 11);
+  EXPECT_EQ(ReadFile(o.out).substr(0, 6), "GIF89a");
+  o.out = dir + "/track.mp4";
+  EXPECT_EQ(RenderTrack(o), 11);
+  const std::string mp4 = ReadFile(o.out);
+  EXPECT_EQ(mp4.substr(4, 4), "ftyp");
+  EXPECT_FALSE(std::filesystem::exists(o.out + ".frames.tmp")) << "the frames are removed";
+}
+
+TEST(Render, BadInputsAreErrors) {
+  const std::string dir = OneTrackEval("bad");
+  RenderOptions o;
+  o.dir = dir;
+  o.out = dir + "/track.png";
+  EXPECT_THROW(RenderTrack(o), Error);
+  o.out = dir + "/track.svg";
+  o.track = 2;
+  try {
+    RenderTrack(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("track_02.csv"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(FileExists(o.out));
+}
+
+}  // namespace
+}  // namespace pf
