@@ -21,11 +21,14 @@
 #   slurm-wlm munge        the sweep test's one-node Slurm cluster (scripts/local_slurm.sh,
 #                          docs/sweeps.md); `pathfollow sweep --launcher slurm` on a real
 #                          cluster needs only the cluster's own sbatch/squeue
+#   librsvg2-bin           rsvg-convert: PNG copies of the report's SVG figures (scripts/figures_png.sh)
+#                          and the frames of `pathfollow render` to .gif/.mp4
+#   ffmpeg                 encodes `pathfollow render`'s frames as .gif/.mp4 (.svg needs nothing)
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
       python3-pytest python3-pandas python3-matplotlib python3-venv python3-setuptools python3-pip
-      python3-torch python3-numpy libopenblas0-pthread chromium slurm-wlm munge)
+      python3-torch python3-numpy libopenblas0-pthread chromium slurm-wlm munge librsvg2-bin ffmpeg)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -18,6 +18,7 @@
 #include "agent/learner.h"
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
+#include "agent/progress_line.h"
 #include "agent/replay_buffer.h"
 #include "common/byte_reader.h"
 #include "common/checksum.h"
@@ -500,6 +501,7 @@ class TrainingRun {
       const bool last = st_.next_episode == total_episodes_;
       if (ValidationDue(last)) ValidatePolicy(cfg_, opts_.run_dir, *learner_, policy_settings_, validation_env_, &st_,
                                               [this](const std::string& sel) { return PolicyBytes(sel); });
+      estimator_.AddEpisode(st_.next_episode, log.steps, exploration_.uniform_phase(), Wall());
       const bool stop_now = StopRequested();
       if (opts_.progress_line) PrintProgressLine(log.epoch, last || stop_now);
       if (CheckpointDue(last, stop_now)) {
@@ -624,15 +626,19 @@ class TrainingRun {
     if (!force && now - last_print_ <= std::chrono::seconds(tty_ ? 1 : 30)) return;
     last_print_ = now;
     const double secs = std::chrono::duration<double>(now - t_start_).count();
-    const double sps = static_cast<double>(st_.total_steps - steps_at_start_) / std::max(secs, 1e-9);
-    const double eta = recent_.SecondsPerEpisode() * (total_episodes_ - st_.next_episode);
-    std::fprintf(stderr,
-                 "%sepisode %d/%d  epoch %d  %s  %.0f steps/s  ETA %dm%02ds  last %zu: return %.1f  cte %.3f m  "
-                 "completed %.1f %%%s",
-                 tty_ ? "\r\033[K" : "", st_.next_episode, total_episodes_, epoch,
-                 exploration_.uniform_phase() ? "uniform" : "noise", sps, static_cast<int>(eta) / 60,
-                 static_cast<int>(eta) % 60, recent_.ret_.size(), Recent::Mean(recent_.ret_),
-                 Recent::Mean(recent_.cte_), Recent::Mean(recent_.compl_), tty_ ? "" : "\n");
+    ProgressLineInfo line;
+    line.episodes_done = st_.next_episode;
+    line.total_episodes = total_episodes_;
+    line.epoch = epoch;
+    line.uniform = exploration_.uniform_phase();
+    line.steps_per_second = static_cast<double>(st_.total_steps - steps_at_start_) / std::max(secs, 1e-9);
+    line.eta_seconds = estimator_.EtaSeconds();
+    line.recent_count = recent_.ret_.size();
+    line.recent_return = Recent::Mean(recent_.ret_);
+    line.recent_cte = Recent::Mean(recent_.cte_);
+    line.recent_completed_pct = Recent::Mean(recent_.compl_);
+    line.validation = LastValidation(st_.validation_rows);
+    std::fprintf(stderr, "%s%s%s", tty_ ? "\r\033[K" : "", FormatProgressLine(line).c_str(), tty_ ? "" : "\n");
   }
 
   // After the whole schedule: policy_last, policy_best and the selected
@@ -688,6 +694,7 @@ class TrainingRun {
   Recent recent_{50};
   Clock::time_point last_print_ = Clock::now() - std::chrono::hours(1);
   CheckpointClock checkpoint_clock_;
+  ProgressEstimator estimator_{PlanOfTraining(cfg_)};  // the ETA (agent/progress_line.h)
 };
 
 }  // namespace
