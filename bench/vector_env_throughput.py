@@ -41,7 +41,7 @@ def cpp_env_step(build_dir):
     bench = build_dir / "pathfollow_bench"
     if not bench.exists():
         return None
-    out = subprocess.run([str(bench), "--benchmark_filter=BM_EnvStep$"], capture_output=True, text=True).stdout
+    out = subprocess.run([str(bench), "--benchmark_filter=^BM_EnvStep/"], capture_output=True, text=True).stdout
     m = re.search(r"items_per_second=([\d.]+)([kMG]?)/s", out)
     if not m:
         return None

@@ -113,7 +113,7 @@ def test_python_evaluation_equals_the_cli(cli, tmp_path, repo):
     for args, controller in ((["--controller", "pure_pursuit"], "pure_pursuit"),
                              (["--policy", str(policy_file)], pathfollow.load_policy(policy_file))):
         out = tmp_path / "cli"
-        subprocess.run([cli, "eval", *args, "--tracks", "2", "--out", str(out), "--force"], check=True,
+        subprocess.run([cli, "eval", *args, "--tracks", "2", "--out", str(out)], check=True,
                        capture_output=True)
         result = pathfollow.evaluate(controller, tracks=2, out=tmp_path / "py")
         assert result.to_json() == (out / "results.json").read_text()
