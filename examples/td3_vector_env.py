@@ -3,11 +3,11 @@
 in the style of CleanRL, then measured with pathfollow.evaluate against the
 classical controllers on the test tracks.
 
-    PYTHONPATH=build/python python3 examples/td3_vector_env.py --total-steps 300000
+    PYTHONPATH=build/python python3 examples/td3_vector_env.py [--total-steps 200000] [--updates 1]
 
 A sketch to start from, not a tuned agent: the shipped DDPG (docs/training.md)
-is trained by the C++ trainer for 1.5 million steps. The default budget runs
-in a few minutes on one core; docs/python.md records what it reached.
+is trained by the C++ trainer for 1.5 million steps. The default budget is
+about 11 000 gradient steps; docs/python.md records what one costs here.
 """
 
 import argparse
@@ -31,7 +31,7 @@ def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--num-envs", type=int, default=16)
-    p.add_argument("--total-steps", type=int, default=300_000, help="environment steps over all envs")
+    p.add_argument("--total-steps", type=int, default=200_000, help="environment steps over all envs")
     p.add_argument("--learning-starts", type=int, default=20_000, help="uniform random actions before this")
     p.add_argument("--buffer-size", type=int, default=1_000_000)
     p.add_argument("--batch-size", type=int, default=256)
@@ -42,7 +42,7 @@ def parse_args(argv=None):
     p.add_argument("--policy-noise", type=float, default=0.2)
     p.add_argument("--noise-clip", type=float, default=0.5)
     p.add_argument("--policy-frequency", type=int, default=2)
-    p.add_argument("--updates", type=int, default=4, help="gradient steps per vector step (of num_envs env steps)")
+    p.add_argument("--updates", type=int, default=1, help="gradient steps per vector step (of num_envs env steps)")
     p.add_argument("--eval-tracks", type=int, default=10)
     p.add_argument("--save", default="", help="save the actor's state_dict here (.pt)")
     return p.parse_args(argv)
