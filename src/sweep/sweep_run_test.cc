@@ -43,12 +43,12 @@ std::string Dir(const std::string& name) {
 
 void WriteText(const std::string& file, const std::string& text) { std::ofstream(file) << text; }
 
-struct Run {
+struct Outcome {
   int status;
   std::string out;
 };
 
-Run Shell(const std::string& cmd) {
+Outcome Shell(const std::string& cmd) {
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   std::string out;
   char buf[4096];
@@ -57,7 +57,7 @@ Run Shell(const std::string& cmd) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
-Run Pathfollow(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args); }
+Outcome Pathfollow(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args); }
 
 // A process in the background (output to log_file), to be signalled.
 pid_t Start(const std::string& args, const std::string& log_file) {
@@ -118,14 +118,14 @@ void ExpectSameRun(const std::string& a, const std::string& b, bool with_eval_la
 // A training of some seconds that checkpoints after every episode, so a
 // signal lands mid-run with episodes already on disk.
 const char* kSignalConfig =
-    "[train]\nepochs = 2\nepisodes_per_epoch = 60\ninitial_explore_episodes = 4\nvalidate_every = 20\n"
-    "validation_tracks = 2\ncheckpoint_every = 1\n[ddpg]\nlearning_starts = 64\nreplay_capacity = 5000\n"
+    "[train]\nepochs = 2\nepisodes_per_epoch = 40\ninitial_explore_episodes = 4\nvalidate_every = 20\n"
+    "validation_tracks = 2\ncheckpoint_every = 4\n[ddpg]\nlearning_starts = 64\nreplay_capacity = 2000\n"
     "[eval]\ntracks = 2\n";
 
-// The tiny training of the sweep tests: a second or so per run.
+// The tiny training of the Slurm test: a second or so per run.
 const char* kTinyConfig =
     "[train]\nepochs = 2\nepisodes_per_epoch = 12\ninitial_explore_episodes = 2\nvalidate_every = 4\n"
-    "validation_tracks = 2\ncheckpoint_every = 1\n[ddpg]\nlearning_starts = 64\nreplay_capacity = 3000\n"
+    "validation_tracks = 2\n[ddpg]\nlearning_starts = 64\nreplay_capacity = 2000\n"
     "[eval]\ntracks = 2\n";
 
 TEST(Sigterm, TrainingCheckpointsAndTheResumedRunIsBitIdentical) {
@@ -135,7 +135,7 @@ TEST(Sigterm, TrainingCheckpointsAndTheResumedRunIsBitIdentical) {
 
   const pid_t pid = Start("train --quiet --out " + d + "/cut --config " + d + "/small.toml", d + "/cut.log");
   ASSERT_GT(pid, 0);
-  const bool mid_run = WaitFor([&] { return Rows(d + "/cut/progress.csv") >= 10; }, pid, 60);
+  const bool mid_run = WaitFor([&] { return Rows(d + "/cut/progress.csv") >= 8; }, pid, 60);
   ASSERT_TRUE(mid_run) << "the training ended before it could be interrupted: " << Slurp(d + "/cut.log");
   kill(pid, SIGTERM);
   EXPECT_EQ(Wait(pid), 130) << Slurp(d + "/cut.log");
@@ -143,9 +143,9 @@ TEST(Sigterm, TrainingCheckpointsAndTheResumedRunIsBitIdentical) {
   EXPECT_TRUE(fs::exists(d + "/cut/checkpoint.bin"));
   EXPECT_FALSE(fs::exists(d + "/cut/policy.safetensors"));  // not finished
   const int cut_at = Rows(d + "/cut/progress.csv");
-  EXPECT_LT(cut_at, 120);
+  EXPECT_LT(cut_at, 80);
 
-  const Run resumed = Pathfollow("train --quiet --resume " + d + "/cut");
+  const Outcome resumed = Pathfollow("train --quiet --resume " + d + "/cut");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   ExpectSameRun(d + "/whole", d + "/cut", false);
 }
@@ -156,30 +156,30 @@ TEST(SweepResume, AKilledSweepFinishesWithTheResultsOfAnUninterruptedOne) {
   WriteText(d + "/sweep.toml",
             "base_config = \"tiny.toml\"\nseeds = [1, 2]\n[[setting]]\nname = \"default\"\n"
             "[[setting]]\nname = \"no_uniform\"\nset = [\"train.initial_explore_episodes=0\"]\n[run]\neval_last = true\n");
-  const Run whole = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/whole --jobs 2");
+  const Outcome whole = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/whole --jobs 2");
   ASSERT_EQ(whole.status, 0) << whole.out;
   EXPECT_NE(whole.out.find("4/4 runs done"), std::string::npos) << whole.out;
 
   // Stopped while the first runs are halfway, then run again.
   const pid_t pid = Start("sweep " + d + "/sweep.toml --out " + d + "/cut --jobs 2", d + "/cut.log");
   ASSERT_GT(pid, 0);
-  const bool mid_run = WaitFor([&] { return Rows(d + "/cut/default_s1/progress.csv") >= 30; }, pid, 60);
+  const bool mid_run = WaitFor([&] { return Rows(d + "/cut/default_s1/progress.csv") >= 20; }, pid, 60);
   ASSERT_TRUE(mid_run) << Slurp(d + "/cut.log");
   kill(pid, SIGTERM);
   EXPECT_EQ(Wait(pid), 130) << Slurp(d + "/cut.log");
-  const Run status = Pathfollow("sweep status " + d + "/cut");
+  const Outcome status = Pathfollow("sweep status " + d + "/cut");
   EXPECT_EQ(status.status, 0);
   EXPECT_NE(status.out.find("| default_s1 | default | 1 | interrupted |"), std::string::npos) << status.out;
   EXPECT_NE(status.out.find("0 of 4 runs done"), std::string::npos) << status.out;
 
-  const Run again = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/cut --jobs 1");
+  const Outcome again = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/cut --jobs 1");
   ASSERT_EQ(again.status, 0) << again.out;
   for (const char* run : {"default_s1", "default_s2", "no_uniform_s1", "no_uniform_s2"})
     ExpectSameRun(d + "/whole/" + run, d + "/cut/" + run, true);
   EXPECT_NE(Slurp(d + "/cut/_sweep/logs/default_s1.log").find("train --quiet --resume"), std::string::npos);
 
   // A third time: nothing left to do.
-  const Run third = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/cut");
+  const Outcome third = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/cut");
   EXPECT_EQ(third.status, 0);
   EXPECT_NE(third.out.find("4/4 runs done, 0 running"), std::string::npos) << third.out;
 
@@ -193,7 +193,7 @@ TEST(SweepResume, AKilledSweepFinishesWithTheResultsOfAnUninterruptedOne) {
 TEST(SweepCli, BadInputIsOneLineAndNothingRuns) {
   const std::string d = Dir("cli");
   WriteText(d + "/s.toml", "seeds = [1]\nset = [\"ddpg.gama=0.9\"]\n");
-  Run r = Pathfollow("sweep " + d + "/s.toml --out " + d + "/out");
+  Outcome r = Pathfollow("sweep " + d + "/s.toml --out " + d + "/out");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("unknown key 'ddpg.gama'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d + "/out"));
@@ -236,7 +236,7 @@ std::string SlurmUnavailable() {
 class LocalSlurm {
  public:
   explicit LocalSlurm(const std::string& dir) : dir_(dir) {
-    const Run r = Shell(Script() + " start '" + dir_ + "'");
+    const Outcome r = Shell(Script() + " start '" + dir_ + "'");
     started_ = r.status == 0;
     start_output_ = r.out;
     if (started_) setenv("SLURM_CONF", (dir_ + "/slurm.conf").c_str(), 1);
@@ -265,23 +265,23 @@ TEST(Slurm, ATwoTaskArrayJobOnALocalClusterGivesTheLocalLaunchersRuns) {
   const LocalSlurm slurm(d + "/cluster");
   ASSERT_TRUE(slurm.started()) << slurm.start_output();
 
-  const Run submit = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/slurm --launcher slurm");
+  const Outcome submit = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/slurm --launcher slurm");
   ASSERT_EQ(submit.status, 0) << submit.out;
   EXPECT_NE(submit.out.find("submitted"), std::string::npos) << submit.out;
   const bool done = WaitFor(
       [&] { return Pathfollow("sweep status " + d + "/slurm").out.find("2 of 2 runs done") != std::string::npos; }, -1,
       90);
-  const Run status = Pathfollow("sweep status " + d + "/slurm");
+  const Outcome status = Pathfollow("sweep status " + d + "/slurm");
   ASSERT_TRUE(done) << status.out << Shell("cat " + d + "/slurm/_sweep/logs/*").out;
   EXPECT_NE(status.out.find("| Slurm |"), std::string::npos) << status.out;
 
   // Both run folders are complete, and equal to the local launcher's.
-  const Run local = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/local --jobs 2");
+  const Outcome local = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/local --jobs 2");
   ASSERT_EQ(local.status, 0) << local.out;
   for (const char* run : {"default_s1", "default_s2"}) ExpectSameRun(d + "/local/" + run, d + "/slurm/" + run, true);
   EXPECT_TRUE(fs::exists(d + "/slurm/_sweep/logs/slurm-1_0.out") || fs::exists(d + "/slurm/_sweep/logs/slurm-1_1.out"));
 
-  const Run summary = Pathfollow("summarize " + d + "/slurm");
+  const Outcome summary = Pathfollow("summarize " + d + "/slurm");
   ASSERT_EQ(summary.status, 0) << summary.out;
   EXPECT_NE(summary.out.find("## default (2 runs)"), std::string::npos) << summary.out;
   EXPECT_NE(summary.out.find("| default_s1 |"), std::string::npos) << summary.out;

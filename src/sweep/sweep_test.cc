@@ -135,7 +135,14 @@ TEST(SweepPlanFiles, WrittenOnceThenTheSamePlanIsAcceptedAndAnotherRefused) {
   EXPECT_NE(ErrorOf([&] { WritePlan(more, "", out); }).find("holds another sweep"), std::string::npos);
   const SweepPlan other = ExpandSweep(
       LoadSweepFile(Write(d, "u.toml", "seeds = [1, 2]\nset = [\"ddpg.gamma=0.9\"]\n[run]\neval_last = true\n")));
-  EXPECT_NE(ErrorOf([&] { WritePlan(other, "", out); }).find("another config"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { WritePlan(other, "", out); }).find("holds another sweep"), std::string::npos);
+  // The same overrides over a base config that has changed since.
+  Write(d, "base.toml", "[train]\nepochs = 3\n");
+  const std::string based = Write(d, "v.toml", "base_config = \"base.toml\"\nseeds = [1]\n");
+  WritePlan(ExpandSweep(LoadSweepFile(based)), "", d + "/based");
+  Write(d, "base.toml", "[train]\nepochs = 3\n[ddpg]\ngamma = 0.9\n");
+  EXPECT_NE(ErrorOf([&] { WritePlan(ExpandSweep(LoadSweepFile(based)), "", d + "/based"); }).find("another config"),
+            std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadPlan(d); }).find("not a sweep folder"), std::string::npos);
   Write(out + "/_sweep", "plan.json", "{\"name\": 1}");
   EXPECT_NE(ErrorOf([&] { LoadPlan(out); }).find("not a sweep plan"), std::string::npos);
