@@ -327,7 +327,7 @@ std::vector<std::pair<std::string, std::string>> GroupCurveFigures(const std::ve
   std::vector<std::pair<std::string, std::string>> out;
   for (const CurveMetric& metric : kCurveMetrics) {
     PlotSpec spec;
-    spec.title = metric.title;
+    spec.title = std::string(metric.title) + " (mean over runs; thin lines: 95 % bootstrap CI)";
     spec.x_label = "episode";
     spec.y_label = metric.y_label;
     spec.legend_outside = true;

@@ -115,6 +115,11 @@ std::vector<std::string> Split(const std::string& s, char sep) {
   return out;
 }
 
+// A short decimal number (a job or array task id; short enough for std::stoi).
+bool IsNumber(const std::string& s) {
+  return !s.empty() && s.size() <= 9 && s.find_first_not_of("0123456789") == std::string::npos;
+}
+
 bool Selected(const SweepRun& run, const std::vector<std::string>& only) {
   if (only.empty()) return true;
   for (const std::string& name : only)
@@ -355,7 +360,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
   std::string job_list;
   if (FileExists(jobs_file))
     for (const std::string& id : Split(ReadFile(jobs_file), '\n'))
-      if (!id.empty()) job_list += (job_list.empty() ? "" : ",") + id;
+      if (IsNumber(id)) job_list += (job_list.empty() ? "" : ",") + id;
   const bool have_slurm = !job_list.empty();
   std::string slurm_note;
   if (have_slurm) {
@@ -367,7 +372,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
         const std::vector<std::string> f = Split(line, '|');
         if (f.size() < 4 || f[0].find('_') == std::string::npos) continue;
         const std::string task = f[0].substr(f[0].find('_') + 1);
-        if (task.empty() || task.find_first_not_of("0123456789") != std::string::npos) continue;
+        if (!IsNumber(task)) continue;
         slurm[std::stoi(task)] = f[1] + " (job " + f[0] + ", exit " + f[2] + ", " + f[3] + ")";
       }
     const int squeue = Capture("squeue -h -r -j " + job_list + " -o '%F|%K|%T|%M|%R' 2>&1", &out);
@@ -375,7 +380,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
     if (squeue == 0)
       for (const std::string& line : Split(out, '\n')) {
         const std::vector<std::string> f = Split(line, '|');
-        if (f.size() < 5 || f[1].empty() || f[1].find_first_not_of("0123456789") != std::string::npos) continue;
+        if (f.size() < 5 || !IsNumber(f[1])) continue;
         slurm[std::stoi(f[1])] = f[2] + " (job " + f[0] + "_" + f[1] + ", " + f[3] + ", " + f[4] + ")";
       }
   }
