@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "report/seed_stats.h"
+
 namespace pf {
 
 namespace {
@@ -57,14 +59,10 @@ std::vector<double> MovingAverage(const std::vector<double>& v, int window) {
   return out;
 }
 
-double Quantile(std::vector<double> v, double q) {
+double FiniteQuantile(std::vector<double> v, double q) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double at = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  return Quantile(std::move(v), std::clamp(q, 0.0, 1.0));
 }
 
 namespace {
@@ -115,7 +113,7 @@ std::string RenderSvg(const PlotSpec& p) {
     }
     if (s.robust && n > 0) {
       const std::vector<double> y(s.y.begin(), s.y.begin() + static_cast<std::ptrdiff_t>(n));
-      const double lo = Quantile(y, 0.02), hi = Quantile(y, 0.98);
+      const double lo = FiniteQuantile(y, 0.02), hi = FiniteQuantile(y, 0.98);
       if (std::isfinite(lo)) y0 = std::min(y0, lo), y1 = std::max(y1, hi);
     }
   }

@@ -55,8 +55,9 @@ std::string RenderSvg(const PlotSpec& spec);
 // A standalone SVG file's content.
 std::string SvgFile(const PlotSpec& spec);
 
-// The q-quantile (0..1) of the finite values, linearly interpolated; NaN if none.
-double Quantile(std::vector<double> v, double q);
+// The q-quantile (q clamped to 0..1) of the finite values, interpolated as
+// Quantile (report/seed_stats.h); NaN if none is finite.
+double FiniteQuantile(std::vector<double> v, double q);
 
 // Centred moving average over `window` points (shrinking at the ends).
 std::vector<double> MovingAverage(const std::vector<double>& v, int window);

@@ -19,8 +19,8 @@ inline Config CheckpointRunConfig() {
   c.train.validate_every = 1;
   c.train.validation_tracks = 1;
   c.train.checkpoint_every = 1;
-  c.train.hidden = 8;
-  c.train.batch_size = 8;
+  c.train.learner.hidden = 8;
+  c.train.learner.batch_size = 8;
   c.train.learning_starts = 16;
   c.train.replay_capacity = 48;
   return c;
