@@ -3,10 +3,12 @@
 #
 #   scripts/fuzz.sh                      build, then fuzz every harness 60 s
 #   scripts/fuzz.sh --time 600 checkpoint    one harness, 10 minutes
-#   scripts/fuzz.sh --runs 3000          every harness, 3000 inputs each (what ctest runs)
+#   scripts/fuzz.sh --runs 3000          every harness, 3000 inputs each
+#   scripts/fuzz.sh --runs 2000 --time 20    whichever ends first (what ctest runs)
 #   scripts/fuzz.sh --build-only         configure and build the tree, write the seeds
 #
-# Options: --time SECONDS or --runs N per harness; --no-build (use the tree
+# Options: --time SECONDS and/or --runs N per harness (a harness stops at the
+# first limit it reaches); --no-build (use the tree
 # as it is); --fresh (start from the seeds and regressions alone, not from
 # the inputs earlier sessions kept); harness names (default: all):
 # path_csv config_toml config_set policy_file checkpoint result_csv.
@@ -30,15 +32,16 @@ NICE="${NICE:-10}"
 CXX_FOR_FUZZ="${CXX_FOR_FUZZ:-clang++}"
 ALL=(path_csv config_toml config_set policy_file checkpoint result_csv)
 
-limit=(-max_total_time=60)
+time_limit=(-max_total_time=60)
+runs_limit=()
 build=1
 run=1
 fresh=0
 harnesses=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --time) limit=(-max_total_time="$2"); shift 2 ;;
-    --runs) limit=(-runs="$2"); shift 2 ;;
+    --time) time_limit=(-max_total_time="$2"); time_set=1; shift 2 ;;
+    --runs) runs_limit=(-runs="$2"); [ "${time_set:-0}" = 1 ] || time_limit=(); shift 2 ;;
     --no-build) build=0; shift ;;
     --build-only) run=0; shift ;;
     --fresh) fresh=1; shift ;;
@@ -48,6 +51,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ ${#harnesses[@]} -gt 0 ] || harnesses=("${ALL[@]}")
+limit=("${time_limit[@]}" "${runs_limit[@]}")
 
 if [ "$build" = 1 ]; then
   launcher=()

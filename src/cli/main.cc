@@ -16,6 +16,7 @@
 #include "cli/commands.h"
 #include "cli/robustness_command.h"
 #include "common/error.h"
+#include "common/one_line.h"
 
 namespace {
 
@@ -195,10 +196,10 @@ int main(int argc, char** argv) {
   try {
     status = ParseAndRun(argc, argv);
   } catch (const pf::cli::UsageError& e) {
-    std::fprintf(stderr, "pathfollow: %s\n", e.what());
+    std::fprintf(stderr, "pathfollow: %s\n", pf::OneLine(e.what()).c_str());
     status = kUsageErrorExit;
   } catch (const pf::Error& e) {
-    std::fprintf(stderr, "pathfollow: %s\n", e.what());
+    std::fprintf(stderr, "pathfollow: %s\n", pf::OneLine(e.what()).c_str());
     status = 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pathfollow: internal error: %s\n", e.what());

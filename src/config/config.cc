@@ -9,6 +9,7 @@
 
 
 #include "common/error.h"
+#include "common/one_line.h"
 #include "config/toml_file.h"
 #include "common/io.h"
 
@@ -333,11 +334,16 @@ const std::vector<ConfigField>& ConfigFields() {
 }
 
 std::string Config::Validate() const {
-  for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), perturb.Validate(vehicle.dt),
-                               train.randomize.Validate(vehicle.dt), eval.Validate(),
-                               train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
-                               mpc.Validate()})
-    if (!e.empty()) return e;
+  // In order, each only once those before it passed: the perturbation and
+  // randomisation checks divide by vehicle.dt.
+  const std::function<std::string()> checks[] = {
+      [&] { return vehicle.Validate(); },       [&] { return path.Validate(); },
+      [&] { return env.Validate(); },           [&] { return perturb.Validate(vehicle.dt); },
+      [&] { return train.randomize.Validate(vehicle.dt); }, [&] { return eval.Validate(); },
+      [&] { return train.Validate(); },         [&] { return pure_pursuit.Validate(); },
+      [&] { return stanley.Validate(); },       [&] { return mpc.Validate(); }};
+  for (const auto& check : checks)
+    if (std::string e = check(); !e.empty()) return e;
   return {};
 }
 
@@ -410,16 +416,20 @@ PathFollowEnv MakeEnv(const Config& cfg) { return PathFollowEnv(cfg.vehicle, cfg
 Config ResolveConfig(const std::string& file, const std::vector<std::string>& overrides) {
   Config cfg;
   ConfigOrigins origins;
-  if (!file.empty()) LoadConfigFile(file, &cfg, &origins);
-  for (const std::string& o : overrides) {
-    ApplyOverride(o, &cfg);
-    origins[o.substr(0, o.find('='))] = "--set " + o;
+  try {
+    if (!file.empty()) LoadConfigFile(file, &cfg, &origins);
+    for (const std::string& o : overrides) {
+      ApplyOverride(o, &cfg);
+      origins[o.substr(0, o.find('='))] = "--set " + o;
+    }
+  } catch (const Error& e) {
+    throw Error(OneLine(e.what()));  // keys and values quoted in it may hold line breaks
   }
   const std::string err = cfg.Validate();
   if (err.empty()) return cfg;
   // Validation messages start with the key they are about ("section.key = ...").
   const auto it = origins.find(err.substr(0, err.find(' ')));
-  throw Error((it != origins.end() ? it->second : std::string("config")) + ": " + err);
+  throw Error(OneLine((it != origins.end() ? it->second : std::string("config")) + ": " + err));
 }
 
 }  // namespace pf

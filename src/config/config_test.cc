@@ -85,6 +85,18 @@ TEST(Config, BadOverrides) {
   EXPECT_NE(ErrorOf([] { ResolveConfig("", {"train.epochs=2.5"}); }).find("an integer"), std::string::npos);
 }
 
+// Found by fuzzing (tests/fuzz/regressions/config_*): control characters
+// quoted from the input stay one line, and a dt of 0 is refused as vehicle.dt
+// before the checks that divide by it run.
+TEST(Config, ErrorsStayOneLineAndChecksRunInOrder) {
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"stan\r\rley.k=1"}); }),
+            "--set stan\\r\\rley.k=1: unknown key 'stan\\r\\rley.k'");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"train.select_policy=be\nst"}); }),
+            "--set train.select_policy=be\\nst: train.select_policy = \"be\\nst\": must be \"best\" or \"last\"");
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt=0", "perturb.action_delay=0.1"}); }).find("vehicle.dt = 0"),
+            std::string::npos);
+}
+
 TEST(Config, MissingFile) {
   EXPECT_NE(ErrorOf([] { ResolveConfig("/no/such/config.toml", {}); }).find("/no/such/config.toml"),
             std::string::npos);

@@ -26,6 +26,10 @@ void ReadProgressEnd(const std::string& file, RunSummary* r) {
   const double wall = csv.Column("wall_s", file).back(), steps = csv.Column("total_steps", file).back();
   if (!std::isfinite(wall) || !std::isfinite(steps))
     throw Error(file + ": last row: wall_s or total_steps is not a number");
+  // Checked before the conversion to an integer (out of range it is undefined).
+  if (!(steps >= 0 && steps <= 9e15 && steps == std::floor(steps)) || wall < 0)
+    throw Error(file + ": last row: total_steps " + FormatExact(steps) + " or wall_s " + FormatExact(wall) +
+                " is not a count of steps and seconds");
   r->wall_s = wall;
   r->total_steps = static_cast<long long>(steps);
 }

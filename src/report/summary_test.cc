@@ -98,5 +98,20 @@ TEST(Summary, MissingOrMalformedInputsAreClearErrors) {
   }
 }
 
+// A progress.csv whose last row holds a step count no integer holds is
+// refused before the conversion (which would be undefined behaviour).
+TEST(Summary, ImpossibleStepCountsAreClearErrors) {
+  const std::string dir = MakeRun("steps", 0.05, 0.5, 100.0, 600.0);
+  for (const std::string steps : {"1e300", "-5", "12.5"}) {
+    WriteFileAtomic(dir + "/progress.csv", "episode,total_steps,wall_s\n0," + steps + ",0.5\n");
+    try {
+      SummarizeRun(dir);
+      ADD_FAILURE() << steps;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("progress.csv: last row: total_steps"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pf

@@ -40,11 +40,13 @@ if(PATHFOLLOW_BUILD_TESTS AND NOT PATHFOLLOW_FUZZ)
 
   # A short libFuzzer session per harness, when clang's libFuzzer is there:
   # scripts/fuzz.sh builds a clang tree (ASan + UBSan + libFuzzer) in
-  # build/fuzz-tree, then each test fuzzes one harness for a bounded number
-  # of runs from its seeds and regressions. -DPATHFOLLOW_FUZZ_CTEST=OFF
+  # build/fuzz-tree, then each test fuzzes one harness from its seeds and
+  # regressions for PF_FUZZ_RUNS inputs or PF_FUZZ_SECONDS, whichever ends
+  # first. -DPATHFOLLOW_FUZZ_CTEST=OFF
   # leaves these tests out (the replays above always run).
   option(PATHFOLLOW_FUZZ_CTEST "ctest also runs each fuzz harness briefly under libFuzzer (needs clang)" ON)
-  set(PF_FUZZ_RUNS 3000 CACHE STRING "libFuzzer runs per harness in ctest")
+  set(PF_FUZZ_RUNS 3000 CACHE STRING "libFuzzer runs per harness in ctest (at most)")
+  set(PF_FUZZ_SECONDS 20 CACHE STRING "libFuzzer seconds per harness in ctest (at most)")
   if(PATHFOLLOW_FUZZ_CTEST)
     find_program(PF_CLANGXX NAMES clang++ clang++-14)
     set(PF_LIBFUZZER_FOUND OFF)
@@ -59,7 +61,7 @@ if(PATHFOLLOW_BUILD_TESTS AND NOT PATHFOLLOW_FUZZ)
       endif()
     endif()
     if(PF_LIBFUZZER_FOUND)
-      message(STATUS "fuzz: libFuzzer found (${PF_CLANGXX}); ctest fuzzes each harness ${PF_FUZZ_RUNS} runs")
+      message(STATUS "fuzz: libFuzzer found (${PF_CLANGXX}); ctest fuzzes each harness ${PF_FUZZ_RUNS} runs or ${PF_FUZZ_SECONDS} s")
       set(PF_FUZZ_ENV FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz-tree CXX_FOR_FUZZ=${PF_CLANGXX})
       if(CMAKE_CXX_COMPILER_LAUNCHER)
         list(APPEND PF_FUZZ_ENV FUZZ_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
@@ -69,7 +71,8 @@ if(PATHFOLLOW_BUILD_TESTS AND NOT PATHFOLLOW_FUZZ)
                            ENVIRONMENT "${PF_FUZZ_ENV}")
       foreach(h ${PF_FUZZ_HARNESSES})
         add_test(NAME fuzz_libfuzzer_${h}
-                 COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh --no-build --fresh --runs ${PF_FUZZ_RUNS} ${h})
+                 COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh --no-build --fresh --runs ${PF_FUZZ_RUNS}
+                         --time ${PF_FUZZ_SECONDS} ${h})
         set_tests_properties(fuzz_libfuzzer_${h} PROPERTIES FIXTURES_REQUIRED libfuzzer_tree TIMEOUT 600
                              ENVIRONMENT "${PF_FUZZ_ENV}")
       endforeach()

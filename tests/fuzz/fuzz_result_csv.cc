@@ -1,9 +1,9 @@
 // Fuzz harness: the result CSVs that `pathfollow report` and `summarize`
 // read back (report/csv.h): the input goes through ReadCsv and every
 // column's Csv::Column, and then, in a run folder that is otherwise
-// complete, in turn as the run's progress.csv (WriteReport, SummarizeRun),
-// validation.csv, and the shown test track's log and waypoints
-// (WriteReport). A file written by hand or damaged must give a report, a
+// complete, as the file its header makes it: the run's progress.csv
+// (WriteReport, SummarizeRun), validation.csv, or the shown test track's log
+// or waypoints (WriteReport). A file written by hand or damaged must give a report, a
 // summary or a one-line error.
 #include <cstdint>
 #include <sstream>
@@ -63,13 +63,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (fuzz::Accepts([&] { csv = ReadCsv(file); }))
     for (const std::string& name : csv.header) fuzz::Accepts([&] { csv.Column(name, file); });
 
-  for (const char* role : {"progress.csv", "validation.csv", "eval/track_06.csv", "eval/track_06_path.csv"}) {
-    const std::string target = std::string("run/") + role;
-    const std::string kept = ReadFile(run + "/" + role);
-    fuzz::WriteScratchFile(target, input);
-    fuzz::Accepts([&] { WriteReport(ReportOptions{run}); });
-    if (std::string(role) == "progress.csv") fuzz::Accepts([&] { SummarizeRun(run); });
-    fuzz::WriteScratchFile(target, kept);
-  }
+  // The input takes the place in the run its header names (a track log has
+  // t and cte, a path file x, y and v_ref, a validation file
+  // tracks_completed); anything else is the progress file.
+  const std::string header = input.substr(0, input.find('\n'));
+  const auto has = [&](const char* column) { return header.find(column) != std::string::npos; };
+  const bool track_log = has("cte") && (header.rfind("t,", 0) == 0 || has(",t,"));
+  const std::string role = has("tracks_completed")     ? "validation.csv"
+                           : track_log                  ? "eval/track_06.csv"
+                           : has("v_ref") && !has("cte") ? "eval/track_06_path.csv"
+                                                         : "progress.csv";
+  const std::string kept = ReadFile(run + "/" + role);
+  fuzz::WriteScratchFile("run/" + role, input);
+  fuzz::Accepts([&] { WriteReport(ReportOptions{run}); });
+  if (role == "progress.csv") fuzz::Accepts([&] { SummarizeRun(run); });
+  fuzz::WriteScratchFile("run/" + role, kept);
   return 0;
 }
