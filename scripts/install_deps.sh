@@ -15,10 +15,12 @@
 #                          reference BLAS is ~5x slower and would make the
 #                          comparison unfair); pathfollow itself does not link BLAS
 #   chromium               headless rendering test of report.html
+#   clang libclang-rt-14-dev   libFuzzer sessions of the loaders' fuzz harnesses in ctest
+#                          (tests/fuzz; without them ctest only replays the corpora)
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
-      python3-torch python3-numpy libopenblas0-pthread chromium)
+      python3-torch python3-numpy libopenblas0-pthread chromium clang libclang-rt-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

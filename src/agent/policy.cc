@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/io.h"
 #include "common/json_strict.h"
 
 namespace pf {
@@ -100,6 +101,10 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
 
 namespace {
 
+// The largest magnitude a weight or BatchNorm statistic of a policy file may
+// have: trained values are of order 1; far beyond, the network overflows.
+constexpr float kMaxPolicyValue = 1e4f;
+
 std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, const PolicySettings& s,
                                         const std::string& where) {
   for (const nn::Tensor& t : tensors)
@@ -123,6 +128,14 @@ std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, 
 PolicyController::PolicyController(const std::string& policy_file) {
   const TensorFile f = LoadTensorFile(policy_file);
   settings_ = PolicySettingsFrom(f, policy_file);
+  // Trained weights and BatchNorm statistics are of order 1 (the shipped
+  // policies' largest is 2.8); values beyond kMaxPolicyValue are damage, and
+  // would overflow float32 in the network (docs/reliability.md).
+  for (const nn::Tensor& t : f.tensors)
+    for (std::size_t k = 0; k < t.data.size(); ++k)
+      if (std::abs(t.data[k]) > kMaxPolicyValue)
+        throw Error(policy_file + ": tensor '" + t.name + "' holds " + FormatExact(t.data[k]) + " at index " +
+                    std::to_string(k) + ", beyond the +-" + FormatExact(kMaxPolicyValue) + " of any trained policy");
   policy_ = BuildPolicy(f.tensors, settings_, policy_file);
 }
 
@@ -134,6 +147,8 @@ Action PolicyController::ActOnObservation(const Observation& obs) {
   settings_.scaling.Apply(obs, history_.data(), history_len, obs_.data());
   float out[kActionSize];
   policy_->Act(obs_.data(), out);
+  if (!std::isfinite(out[0]) || !std::isfinite(out[1]))
+    throw Error("policy: the action for this observation is not finite (the network overflows float32)");
   const Action a{static_cast<double>(out[0]), static_cast<double>(out[1])};
   if (history_len > 0) {
     // The environment's history holds the clipped actions, newest first.

@@ -181,5 +181,21 @@ TEST(PolicyFileValidation, NonFiniteWeightsAreRefusedNamingTheTensor) {
   }
 }
 
+// Found by fuzzing (tests/fuzz/regressions/policy_file): finite weights of
+// 1e37 made the network overflow float32 and the action NaN. Values beyond
+// the bound of any trained policy are refused at load time.
+TEST(PolicyFileValidation, AbsurdlyLargeWeightsAreRefusedNamingTheTensor) {
+  for (float bad : {1e37f, -2e4f}) {
+    TensorFile tf = DecodeSafetensors(Good().good, "good");
+    tf.tensors[0].data[3] = bad;
+    ExpectRefused(EncodeSafetensors(tf), "tensor '" + tf.tensors[0].name + "' holds ");
+  }
+  TensorFile tf = DecodeSafetensors(Good().good, "good");
+  tf.tensors[0].data[3] = 9999.0f;  // within the bound: loads
+  const std::string file = ::testing::TempDir() + "/policy_file_large_" + std::to_string(::getpid()) + ".safetensors";
+  WriteFileAtomic(file, EncodeSafetensors(tf));
+  EXPECT_NO_THROW(PolicyController p(file));
+}
+
 }  // namespace
 }  // namespace pf

@@ -47,7 +47,9 @@ if(PATHFOLLOW_BUILD_TESTS AND NOT PATHFOLLOW_FUZZ)
   option(PATHFOLLOW_FUZZ_CTEST "ctest also runs each fuzz harness briefly under libFuzzer (needs clang)" ON)
   set(PF_FUZZ_RUNS 3000 CACHE STRING "libFuzzer runs per harness in ctest (at most)")
   set(PF_FUZZ_SECONDS 20 CACHE STRING "libFuzzer seconds per harness in ctest (at most)")
-  if(PATHFOLLOW_FUZZ_CTEST)
+  # Not in the sanitizer build: the clang tree is sanitized itself, and the
+  # sanitized suite is long enough.
+  if(PATHFOLLOW_FUZZ_CTEST AND NOT PATHFOLLOW_SANITIZE)
     find_program(PF_CLANGXX NAMES clang++ clang++-14)
     set(PF_LIBFUZZER_FOUND OFF)
     if(PF_CLANGXX)

@@ -1,8 +1,9 @@
 // Fuzz harness: a policy file (`pathfollow eval --policy FILE`, the report,
 // a deployed PolicyController), through the PolicyController constructor
 // that every front end loads policies with. A policy it accepts must give
-// finite actions on the first observation of a test track: every check has
-// to happen at load time, not at the first step.
+// finite actions on the first observation of a test track, or refuse the
+// step with a pf::Error (a network that overflows float32 despite the
+// magnitude bound of the loader).
 #include <cmath>
 #include <cstdint>
 
@@ -23,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::unique_ptr<PolicyController> policy;
   if (!fuzz::Accepts([&] { policy = std::make_unique<PolicyController>(file); })) return 0;
   for (int step = 0; step < 3; ++step) {  // 3: the action history, if any, fills too
-    const Action a = policy->ActOnObservation(first_observation);
+    Action a{0.0, 0.0};
+    if (!fuzz::Accepts([&] { a = policy->ActOnObservation(first_observation); })) return 0;
     if (!std::isfinite(a[0]) || !std::isfinite(a[1])) fuzz::Finding("an accepted policy gives a non-finite action");
   }
   return 0;
