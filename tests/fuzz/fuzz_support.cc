@@ -1,7 +1,9 @@
 #include "fuzz_support.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +19,15 @@ struct Scratch {
     namespace fs = std::filesystem;
     const fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
     dir = (base / ("pathfollow_fuzz." + std::to_string(::getpid()))).string();
+    // A harness that found something ends by abort, without removing its
+    // folder: remove the folders of processes that are gone.
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(base, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("pathfollow_fuzz.", 0) != 0) continue;
+      const long pid = std::strtol(name.c_str() + 16, nullptr, 10);
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+    }
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
