@@ -4,6 +4,7 @@
 
 #include "agent/ddpg_learner.h"
 #include "agent/learner.h"
+#include "agent/sac_learner.h"
 #include "agent/td3_learner.h"
 #include "common/error.h"
 
@@ -28,6 +29,7 @@ const std::vector<LearnerEntry>& Registry() {
   static const std::vector<LearnerEntry> entries = {
       {"ddpg", Make<DdpgLearner>},
       {"td3", Make<Td3Learner>},
+      {"sac", Make<SacLearner>},
   };
   return entries;
 }

@@ -126,6 +126,11 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch, Trainability t)
   }
   const auto osw = P.Add("steer.out.weight", {1, hh}), osb = P.Add("steer.out.bias", {1});
   const auto oaw = P.Add("accel.out.weight", {1, hh}), oab = P.Add("accel.out.bias", {1});
+  std::size_t lsw = 0, lsb = 0, law = 0, lab = 0;
+  if (s_.gaussian) {
+    lsw = P.Add("steer.log_std.weight", {1, hh}), lsb = P.Add("steer.log_std.bias", {1});
+    law = P.Add("accel.log_std.weight", {1, hh}), lab = P.Add("accel.log_std.bias", {1});
+  }
   std::size_t rm1 = 0, rv1 = 0, rm2 = 0, rv2 = 0, rmh = 0, rvh = 0;
   if (bn) {
     rm1 = B.Add("bn1.running_mean", {h}), rv1 = B.Add("bn1.running_var", {h});
@@ -154,6 +159,11 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch, Trainability t)
   heads_fc_ = dense(h, 2 * hh, hw, hbias);
   out_steer_ = dense(hh, 1, osw, osb);
   out_accel_ = dense(hh, 1, oaw, oab);
+  if (s_.gaussian) {
+    log_std_steer_ = dense(hh, 1, lsw, lsb);
+    log_std_accel_ = dense(hh, 1, law, lab);
+  }
+  const int outputs = s_.gaussian ? 4 : 2;
   if (bn) {
     bn1_ = norm(h, bn1g, bn1b, rm1, rv1);
     bn2_ = norm(h, bn2g, bn2b, rm2, rv2);
@@ -174,12 +184,12 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch, Trainability t)
     y2_.setZero(h, max_batch);
     yh_.setZero(2 * hh, max_batch);
   }
-  out_.setZero(2, max_batch);
+  out_.setZero(outputs, max_batch);
   if (!this->trainable_) return;
   g1_.setZero(h, max_batch);
   g2_.setZero(h, max_batch);
   gh_.setZero(2 * hh, max_batch);
-  d_pre_.setZero(2, max_batch);
+  d_pre_.setZero(outputs, max_batch);
   d_obs_.setZero(o, max_batch);
 }
 
@@ -196,6 +206,10 @@ void Actor<T>::Init(Rng& rng) {
   }
   InitDense(rng, out_steer_, true);
   InitDense(rng, out_accel_, true);
+  if (s_.gaussian) {
+    InitDense(rng, log_std_steer_, true);
+    InitDense(rng, log_std_accel_, true);
+  }
   if (s_.batch_norm) {
     InitBatchNorm(bn1_);
     InitBatchNorm(bn2_);
@@ -234,6 +248,13 @@ void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode) {
   out_.row(1).head(n).noalias() = VecMap<T>(out_accel_.w, hh).transpose() * yh.middleRows(hh, hh).leftCols(n);
   out_.row(0).head(n).array() += out_steer_.b[0];
   out_.row(1).head(n).array() += out_accel_.b[0];
+  if (s_.gaussian) {  // log sigma heads; nothing squashed here
+    out_.row(2).head(n).noalias() = VecMap<T>(log_std_steer_.w, hh).transpose() * yh.topRows(hh).leftCols(n);
+    out_.row(3).head(n).noalias() = VecMap<T>(log_std_accel_.w, hh).transpose() * yh.middleRows(hh, hh).leftCols(n);
+    out_.row(2).head(n).array() += log_std_steer_.b[0];
+    out_.row(3).head(n).array() += log_std_accel_.b[0];
+    return;
+  }
   out_.leftCols(n) = out_.leftCols(n).array().tanh();
 }
 
@@ -252,8 +273,11 @@ void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
   auto g2 = g2_.leftCols(n);
   auto g1 = g1_.leftCols(n);
 
-  // tanh, then each head's FC1.
-  TanhBackward<T>(out_.leftCols(n), d_out, d_pre_.leftCols(n));
+  // tanh (not in the gaussian actor), then each head's FC1.
+  if (s_.gaussian)
+    d_pre_.leftCols(n) = d_out;
+  else
+    TanhBackward<T>(out_.leftCols(n), d_out, d_pre_.leftCols(n));
   const auto yh_s = yh.topRows(hh).leftCols(n);
   const auto yh_a = yh.middleRows(hh, hh).leftCols(n);
   VecMap<T>(out_steer_.dw, hh).noalias() = yh_s * d_pre_.row(0).head(n).transpose();
@@ -262,6 +286,14 @@ void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
   out_accel_.db[0] = d_pre_.row(1).head(n).sum();
   gh.topRows(hh).noalias() = VecMap<T>(out_steer_.w, hh) * d_pre_.row(0).head(n);
   gh.bottomRows(hh).noalias() = VecMap<T>(out_accel_.w, hh) * d_pre_.row(1).head(n);
+  if (s_.gaussian) {
+    VecMap<T>(log_std_steer_.dw, hh).noalias() = yh_s * d_pre_.row(2).head(n).transpose();
+    VecMap<T>(log_std_accel_.dw, hh).noalias() = yh_a * d_pre_.row(3).head(n).transpose();
+    log_std_steer_.db[0] = d_pre_.row(2).head(n).sum();
+    log_std_accel_.db[0] = d_pre_.row(3).head(n).sum();
+    gh.topRows(hh).noalias() += VecMap<T>(log_std_steer_.w, hh) * d_pre_.row(2).head(n);
+    gh.bottomRows(hh).noalias() += VecMap<T>(log_std_accel_.w, hh) * d_pre_.row(3).head(n);
+  }
   // Heads: BN, ReLU, FC (stacked).
   if (bn) heads_bn_.Backward(gh, gh, heads_bn_c_);
   ReluBackward<T>(ah_.leftCols(n), gh, gh);

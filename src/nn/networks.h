@@ -51,6 +51,12 @@ struct ActorSettings {
   int hidden = 128;       // width of the two trunk layers
   int head_hidden = 128;  // width of each head's hidden layer
   bool batch_norm = true; // BatchNorm after every hidden ReLU
+  // SAC's Gaussian policy: each head gets a second FC1 ("<head>.log_std"),
+  // and the output is [mean_steer; mean_accel; log_std_steer;
+  // log_std_accel] (4 rows, unsquashed: nn/squashed_gaussian.h squashes).
+  // The mean heads are exactly the deterministic actor's, so the tensors
+  // without the log_std ones are a deterministic actor acting tanh(mean).
+  bool gaussian = false;
   // "" if valid, else a message naming the bad field (prefix + field name).
   std::string Validate(const std::string& prefix = "actor.") const;
 };
@@ -114,7 +120,7 @@ class Actor : public Network<T> {
   void Init(Rng& rng);
 
   // obs: [obs_dim, n], n <= max_batch; kTrain needs n >= 2 with BatchNorm.
-  // Result in output(n): [2, n] in [-1, 1].
+  // Result in output(n): [2, n] in [-1, 1] (gaussian: [4, n], see above).
   void Forward(const CMatRef<T>& obs, BnMode mode);
   ConstCols<T> output(Eigen::Index n) const { return out_.leftCols(n); }
 
@@ -130,6 +136,7 @@ class Actor : public Network<T> {
   ActorSettings s_;
   Dense<T> fc1_, fc2_, heads_fc_;  // heads_fc_: [steer; accel] stacked
   Dense<T> out_steer_, out_accel_;
+  Dense<T> log_std_steer_, log_std_accel_;  // gaussian only
   BatchNorm<T> bn1_, bn2_, heads_bn_;
   BatchNormCache<T> bn1_c_, bn2_c_, heads_bn_c_;
   // Forward workspace: a* = ReLU outputs, y* = BN outputs (= a* without BN).

@@ -67,6 +67,27 @@ TEST_P(ActorGrad, ParamsAndInput) {
 
 INSTANTIATE_TEST_SUITE_P(BatchNorm, ActorGrad, ::testing::Bool());
 
+// SAC's actor: the log sigma heads beside the mean heads (4 outputs, none squashed).
+TEST_P(ActorGrad, GaussianHeadsParamsAndInput) {
+  ActorSettings s;
+  s.obs_dim = 5, s.hidden = 6, s.head_hidden = 7, s.batch_norm = GetParam(), s.gaussian = true;
+  const int n = 4;
+  Actor<double> actor(s, n);
+  Rng rng(13);
+  Randomise(actor, rng);
+  M obs = RandomMat(rng, s.obs_dim, n, -2, 2), R = RandomMat(rng, 4, n);
+  auto loss = [&] {
+    actor.Forward(obs, BnMode::kTrain);
+    return (R.array() * actor.output(n).array()).sum();
+  };
+  loss();
+  actor.Backward(R, /*want_obs_grad=*/true);
+  const M d_obs = actor.d_obs(n);
+  CheckParams(actor, loss);
+  ExpectGradient(loss, obs.data(), d_obs.data(), obs.size(), "d_obs");
+  EXPECT_GE(actor.param_layout().Find("accel.log_std.weight"), 0);
+}
+
 TEST(NetworkGrad, ActorDefaultSizesSampled) {
   ActorSettings s;  // 77 -> 128 ..., BN on
   const int n = 8;
