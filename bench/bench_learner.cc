@@ -2,6 +2,9 @@
 //   BM_DdpgStep (P64): one DDPG training step (critic update, actor update,
 //     both Polyak updates), default networks with BatchNorm, batch 64, from a
 //     full 100,000-transition replay buffer; one thread.
+//   BM_Td3Step, BM_SacStep: one TD3 / SAC training step on the same
+//     workload (the paper's networks for actor and both critics, batch 64,
+//     one thread); TD3's includes the delayed actor step every other call.
 //   BM_PolicyAct (ACT): one actor forward pass for one observation, running
 //     BatchNorm statistics; one thread.
 // The buffer holds random transitions; the learner is first trained for a
@@ -11,6 +14,8 @@
 #include <vector>
 
 #include "agent/ddpg_learner.h"
+#include "agent/sac_learner.h"
+#include "agent/td3_learner.h"
 #include "agent/replay_buffer.h"
 #include "common/rng.h"
 
@@ -43,6 +48,23 @@ void BM_DdpgStep(benchmark::State& state) {
   state.counters["batch"] = learner.params().batch_size;
 }
 BENCHMARK(BM_DdpgStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+template <typename L>
+void LearnerStep(benchmark::State& state) {
+  const pf::ReplayBuffer& rb = FullBuffer();
+  L learner(pf::LearnerParams{}, pf::NetworkShape{}, 2);
+  pf::Rng rng(3);
+  for (int i = 0; i < 20; ++i) learner.Update(rb, rng);
+  for (auto _ : state) {
+    learner.Update(rb, rng);
+    benchmark::DoNotOptimize(learner.stats().critic_loss);
+  }
+  state.counters["batch"] = pf::LearnerParams{}.batch_size;
+}
+void BM_Td3Step(benchmark::State& state) { LearnerStep<pf::Td3Learner>(state); }
+void BM_SacStep(benchmark::State& state) { LearnerStep<pf::SacLearner>(state); }
+BENCHMARK(BM_Td3Step)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_SacStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_PolicyAct(benchmark::State& state) {
   const pf::ReplayBuffer& rb = FullBuffer();
