@@ -58,17 +58,21 @@ TEST(Trainer, EndBootstrapChangesOnlyThePathCompletingStep) {
   EXPECT_EQ(BootstrapObservation("next", EndReason::kPathCompleted, obs, next_obs), next_obs);
 }
 
-TEST(Trainer, ResumeIsBitIdenticalToAnUninterruptedRun) {
-  const Config cfg = SmallRun();
+class TrainerResume : public ::testing::TestWithParam<const char*> {};
+
+// For every learner: its state, the buffer and the run's state all resume.
+TEST_P(TrainerResume, ResumeIsBitIdenticalToAnUninterruptedRun) {
+  Config cfg = SmallRun();
+  cfg.train.learner.algorithm = GetParam();
   TrainOptions a;
-  a.run_dir = Dir("full");
+  a.run_dir = Dir(std::string("full_") + GetParam());
   a.progress_line = false;
   const TrainSummary sa = Train(cfg, a);
   ASSERT_TRUE(sa.finished);
   EXPECT_EQ(sa.episodes_done, 12);
 
   TrainOptions b = a;
-  b.run_dir = Dir("resumed");
+  b.run_dir = Dir(std::string("resumed_") + GetParam());
   b.stop_after_episodes = 5;  // stops between two periodic checkpoints
   const TrainSummary first = Train(cfg, b);
   EXPECT_FALSE(first.finished);
@@ -86,6 +90,9 @@ TEST(Trainer, ResumeIsBitIdenticalToAnUninterruptedRun) {
   EXPECT_EQ(ReadFile(a.run_dir + "/policy_best.safetensors"), ReadFile(b.run_dir + "/policy_best.safetensors"));
   EXPECT_EQ(ReadFile(a.run_dir + "/config.toml"), ReadFile(b.run_dir + "/config.toml"));
 }
+
+INSTANTIATE_TEST_SUITE_P(Learners, TrainerResume, ::testing::Values("ddpg", "td3", "sac"),
+                         [](const auto& info) { return std::string(info.param); });
 
 // validation.csv rows: {episode, reward_per_step, best}.
 struct ValidationRow {
