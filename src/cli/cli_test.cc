@@ -127,9 +127,15 @@ TEST(Cli, EvalKeepsResultsInItsDefaultFolderUnlessForced) {
   EXPECT_EQ(Slurp(results), first);
   ASSERT_EQ(CliIn(dir, eval + " --first-seed 1000000000001 --force").status, 0);
   EXPECT_NE(Slurp(results), first);
-  // An explicit --out is the user's choice and is overwritten.
+  // An explicit --out is the user's choice and is overwritten (the same
+  // results; the provenance records the other command line).
   ASSERT_EQ(CliIn(dir, eval + " --out runs/eval-pure_pursuit").status, 0);
-  EXPECT_EQ(Slurp(results), first);
+  auto without_command = [](const std::string& text) {
+    auto j = nlohmann::json::parse(text);
+    j["provenance"].erase("command");
+    return j.dump();
+  };
+  EXPECT_EQ(without_command(Slurp(results)), without_command(first));
 }
 
 TEST(Cli, ErrorsAreOneLineAndNonZero) {
