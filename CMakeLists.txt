@@ -11,7 +11,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)   # the core is also linked into the Python module
 
-option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native); OFF for a portable build (README)" ON)
 option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
@@ -63,11 +63,40 @@ list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
 list(FILTER PF_CLI_SOURCES INCLUDE REGEX "/cli/[^/]*\\.cc$")
 list(FILTER PF_CLI_SOURCES EXCLUDE REGEX "_test\\.cc$")
 
+include(GNUInstallDirs)
+set(PF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pathfollow)
+
+# The policy runtime: what a deployment links to load a policy file and run
+# the actor (pf::PolicyController, agent/policy.h) without the trainer, the
+# simulator or the controllers. Its sources are the networks and the few
+# files the policy file needs; pathfollow_core builds on it.
+file(GLOB PF_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/nn/*.cc)
+list(FILTER PF_NN_SOURCES EXCLUDE REGEX "_test\\.cc$")
+set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
+    ${CMAKE_SOURCE_DIR}/src/agent/policy.cc ${CMAKE_SOURCE_DIR}/src/agent/policy_file.cc
+    ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
+    ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc)
+list(REMOVE_ITEM PF_LIB_SOURCES ${PF_POLICY_SOURCES})
+add_library(pathfollow_policy STATIC ${PF_POLICY_SOURCES})
+target_include_directories(pathfollow_policy PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+                           $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pathfollow_policy PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_definitions(pathfollow_policy PUBLIC EIGEN_NO_DEBUG)
+if(PATHFOLLOW_NATIVE)
+  # Eigen's vector width and alignment follow -march: code built against the
+  # installed headers must use the same flag as the library.
+  target_compile_options(pathfollow_policy INTERFACE $<INSTALL_INTERFACE:-march=native>)
+endif()
+set_target_properties(pathfollow_policy PROPERTIES EXPORT_NAME policy)
+
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
-target_include_directories(pathfollow_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(pathfollow_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+target_include_directories(pathfollow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+                           $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pathfollow_core PUBLIC pathfollow_policy Eigen3::Eigen nlohmann_json::nlohmann_json
                       PkgConfig::TOMLPP Threads::Threads ZLIB::ZLIB)
-target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG
+                           $<BUILD_INTERFACE:PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}">)
+set_target_properties(pathfollow_core PROPERTIES EXPORT_NAME core)
 
 add_executable(pathfollow ${PF_CLI_SOURCES})
 # CLI11 comes from an imported target, so its headers are system headers and
@@ -108,6 +137,33 @@ if(PATHFOLLOW_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
+# cmake --install: the pathfollow binary, both libraries with their headers
+# and a CMake package, so that find_package(pathfollow) gives a downstream
+# project pathfollow::policy (the runtime) and pathfollow::core (everything).
+include(CMakePackageConfigHelpers)
+install(TARGETS pathfollow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS pathfollow_policy pathfollow_core EXPORT pathfollowTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${PF_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.h"
+        PATTERN "*_test*" EXCLUDE PATTERN "grad_check.h" EXCLUDE PATTERN "cli" EXCLUDE PATTERN "python" EXCLUDE)
+set(PF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pathfollow)
+install(EXPORT pathfollowTargets NAMESPACE pathfollow:: DESTINATION ${PF_CMAKE_DIR})
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/pathfollowConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/pathfollowConfig.cmake INSTALL_DESTINATION ${PF_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/pathfollowConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/pathfollowConfig.cmake ${CMAKE_BINARY_DIR}/pathfollowConfigVersion.cmake
+        DESTINATION ${PF_CMAKE_DIR})
+
+if(PATHFOLLOW_BUILD_TESTS)
+  # Installs into a temporary prefix, builds tests/downstream against the
+  # package and drives the shipped policy through both libraries.
+  add_test(NAME InstallAndBuildDownstream
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/downstream/check_install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BUILD_TYPE})
+  set_tests_properties(InstallAndBuildDownstream PROPERTIES TIMEOUT 900)
 endif()
 
 if(PATHFOLLOW_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/src/python)
