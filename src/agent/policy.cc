@@ -35,6 +35,7 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
   f.metadata["version"] = "1";
   f.metadata["settings"] = j.dump();
   f.metadata["config"] = config_toml;
+  if (s.obs_stats) f.metadata["obs_stats"] = ObsStatsToJson(*s.obs_stats);
   return f;
 }
 
@@ -95,6 +96,8 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
                 std::to_string(s.action_history) + " give " + std::to_string(expected));
   if (const std::string err = s.actor.Validate("policy actor."); !err.empty()) throw Error(where + ": " + err);
   if (const std::string err = s.vehicle.Validate(); !err.empty()) throw Error(where + ": " + err);
+  if (const auto it = f.metadata.find("obs_stats"); it != f.metadata.end())
+    s.obs_stats = ParseObsStats(it->second, where + ": obs_stats");
   return s;
 }
 

@@ -6,9 +6,11 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "agent/obs_scaling.h"
+#include "agent/obs_stats.h"
 #include "agent/policy_file.h"
 #include "control/controller.h"
 #include "nn/networks.h"
@@ -23,6 +25,9 @@ struct PolicySettings {
   ObsScaling scaling;
   VehicleParams vehicle;  // the vehicle it was trained on
   int action_history = 0; // past actions in its input (env.action_history of its training)
+  // What it saw in training (agent/obs_stats.h; metadata "obs_stats"), if
+  // the file records it.
+  std::optional<ObsStats> obs_stats;
 };
 
 // Packs an actor's tensors (parameters and BatchNorm buffers, e.g. from

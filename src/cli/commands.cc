@@ -10,6 +10,7 @@
 #include "common/io.h"
 #include "config/config.h"
 #include "config/controller_factory.h"
+#include "control/shield.h"
 #include "eval/evaluate.h"
 #include "eval/results_io.h"
 #include "report/report.h"
@@ -58,17 +59,42 @@ std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, cons
   return policy;
 }
 
+std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::string& policy_file, const Config& cfg,
+                                       bool shield) {
+  std::unique_ptr<Controller> c = MakeControllerOrPolicy(name, policy_file, cfg);
+  if (!shield) return c;
+  std::optional<ObsStats> stats;
+  if (const auto* policy = dynamic_cast<const PolicyController*>(c.get())) {
+    stats = policy->settings().obs_stats;
+    if (!stats && cfg.shield.out_of_distribution)
+      std::fprintf(stderr,
+                   "pathfollow: warning: %s holds no observation statistics; the shield's out-of-distribution "
+                   "check is off (pathfollow obs-stats adds them)\n",
+                   policy_file.c_str());
+  }
+  return MakeShielded(std::move(c), cfg, std::move(stats));
+}
+
+void AddShieldFlag(CLI::App& app, bool& shield, const std::string& what) {
+  app.add_flag("--shield", shield,
+               what + " under the runtime monitor: the [shield] fallback takes over when its action is not "
+                      "finite, its observation is unlike its training ones or a short prediction leaves the "
+                      "envelope (docs/safety.md)");
+}
+
 // ---- compare ----
 
 struct CompareOptions {
   std::vector<std::string> controllers;  // empty: all classical ones
   std::string policy_file;
+  bool shield = false;  // also the policy under the shield
   std::string out = "runs/compare";
   TrackOptions tracks;
   ConfigOptions config;
 };
 
 int RunCompare(const CompareOptions& o) {
+  if (o.shield && o.policy_file.empty()) throw UsageError("compare: --shield wraps the --policy; give one");
   Config cfg = o.config.Resolve();
   ApplyTrackOptions(o.tracks, cfg.eval);
   const std::optional<Path> user_path = LoadTrackPath(o.tracks);
@@ -89,6 +115,7 @@ int RunCompare(const CompareOptions& o) {
   std::vector<std::unique_ptr<Controller>> controllers;
   for (const std::string& n : names) controllers.push_back(MakeController(n, cfg));
   if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
+  if (o.shield) controllers.push_back(MakeDriver("", o.policy_file, cfg, true));
   for (auto& c : controllers) run(std::move(c));
   const std::string table = ComparisonMarkdown(results);
   WriteFileAtomic(o.out + "/comparison.md", table);
@@ -107,6 +134,7 @@ Command AddCompareCommand(CLI::App& root) {
       ->delimiter(',')
       ->allow_extra_args(false);
   app->add_option("--policy", o->policy_file, "also evaluate this trained policy")->type_name("FILE");
+  AddShieldFlag(*app, o->shield, "also evaluate the --policy");
   AddTrackOptions(*app, o->tracks);
   app->add_option("--out", o->out, "output folder (default: runs/compare)")->type_name("DIR");
   AddConfigOptions(*app, o->config);
@@ -122,6 +150,7 @@ struct EvalOptions {
   std::string out;  // empty: runs/eval-NAME
   bool force = false;
   bool quiet = false;
+  bool shield = false;
   ConfigOptions config;
 };
 
@@ -140,7 +169,7 @@ int RunEval(const EvalOptions& o) {
   if (o.controller.empty() && o.policy_file.empty()) throw UsageError("eval: give one of --controller or --policy");
   Config cfg = o.config.Resolve();
   ApplyTrackOptions(o.tracks, cfg.eval);
-  std::unique_ptr<Controller> controller = MakeControllerOrPolicy(o.controller, o.policy_file, cfg);
+  std::unique_ptr<Controller> controller = MakeDriver(o.controller, o.policy_file, cfg, o.shield);
   const std::string out = EvalOutputFolder(o, *controller);
   const std::optional<Path> user_path = LoadTrackPath(o.tracks);
   PathFollowEnv env = MakeEnv(cfg);
@@ -169,6 +198,7 @@ Command AddEvalCommand(CLI::App& root) {
                          ->type_name("DIR");
   app->add_flag("--force", o->force, "without --out: overwrite the results already in runs/eval-NAME")->excludes(out);
   app->add_flag("--quiet", o->quiet, "do not print the table");
+  AddShieldFlag(*app, o->shield, "drive the controller or policy");
   AddConfigOptions(*app, o->config);
   return {app, [o] { return RunEval(*o); }};
 }

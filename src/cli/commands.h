@@ -42,4 +42,12 @@ Command AddConfigCommand(CLI::App& root);
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg);
 
+// The same under the runtime monitor of cfg.shield (control/shield.h) if
+// `shield`; warns when a policy's file holds no observation statistics.
+std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::string& policy_file, const Config& cfg,
+                                       bool shield);
+
+// Adds --shield to a subcommand; `what` says what it wraps.
+void AddShieldFlag(CLI::App& app, bool& shield, const std::string& what);
+
 }  // namespace pf::cli

@@ -14,6 +14,7 @@ namespace {
 
 struct RobustnessOptions {
   std::vector<std::string> policies;  // driven beside the controllers
+  bool shield = false;                // each policy also under the shield
   std::string conditions_file;        // empty: the built-in grid
   TrackOptions tracks;
   std::optional<int> threads;
@@ -27,7 +28,8 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
   ApplyTrackOptions(o.tracks, base.eval);
   const std::vector<Condition> conditions =
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
-  const std::vector<Entrant> entrants = DefaultEntrants(o.policies);
+  if (o.shield && o.policies.empty()) throw UsageError("robustness: --shield wraps each --policy; give one");
+  const std::vector<Entrant> entrants = DefaultEntrants(o.policies, o.shield);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
   std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
@@ -53,6 +55,7 @@ Command AddRobustnessCommand(CLI::App& root) {
   CLI::App* app = root.add_subcommand(
       "robustness", "every controller and each --policy over a grid of real-world conditions, one table");
   app->add_option("--policy", o->policies, "also drive this policy (repeatable)")->type_name("FILE");
+  AddShieldFlag(*app, o->shield, "also drive each --policy");
   app->add_option("--conditions", o->conditions_file,
                   "TOML file of [[condition]] tables: name, group, magnitude, set = [\"section.key=value\", ...] "
                   "(default: the built-in grid, docs/robustness.md)")

@@ -203,6 +203,31 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
       PF_FIELD("mpc", "delay_compensation", mpc.delay_compensation,
                "[s] nominal dead time: plan from the state predicted through the commands sent (0: off)"),
+
+      PF_FIELD("shield", "fallback", shield.fallback,
+               "registered controller that takes over under --shield"),
+      PF_FIELD("shield", "horizon", shield.horizon,
+               "[s] prediction horizon on the nominal model (0: no prediction)"),
+      PF_FIELD("shield", "hold_time", shield.hold_time,
+               "[s] the prediction holds the proposed action this long, then predict_with drives"),
+      PF_FIELD("shield", "predict_with", shield.predict_with,
+               "registered controller that drives the prediction after the hold (on the nominal model)"),
+      PF_FIELD("shield", "cte_envelope", shield.cte_envelope, "[m] a predicted |cte| above this hands over"),
+      PF_FIELD("shield", "heading_envelope_deg", shield.heading_envelope_deg,
+               "[deg] a predicted |heading error| above this hands over"),
+      PF_FIELD("shield", "out_of_distribution", shield.out_of_distribution,
+               "hand over on observations unlike the policy's training ones (needs obs_stats in the policy file)"),
+      PF_FIELD("shield", "ood_margin", shield.ood_margin,
+               "a feature may leave its training range by this share of the range"),
+      PF_FIELD("shield", "ood_distance", shield.ood_distance,
+               "distance-score limit, as a multiple of the largest training observation's score"),
+      PF_FIELD("shield", "hot_standby", shield.hot_standby,
+               "the fallback computes its action every step, so it takes over with a current plan "
+               "(false: reset at each hand-over)"),
+      PF_FIELD("shield", "release_steps", shield.release_steps,
+               "consecutive clean steps before the primary drives again"),
+      PF_FIELD("shield", "release_fraction", shield.release_fraction,
+               "the envelopes a release must meet, as a share of the hand-over envelopes"),
   });
   return f;
 }
@@ -336,7 +361,7 @@ std::string Config::Validate() const {
   for (const std::string& e : {vehicle.Validate(), path.Validate(), env.Validate(), perturb.Validate(vehicle.dt),
                                train.randomize.Validate(vehicle.dt), eval.Validate(),
                                train.Validate(), pure_pursuit.Validate(), stanley.Validate(),
-                               mpc.Validate()})
+                               mpc.Validate(), shield.Validate()})
     if (!e.empty()) return e;
   return {};
 }

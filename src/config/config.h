@@ -20,6 +20,7 @@
 #include "agent/train_params.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
+#include "control/shield_params.h"
 #include "control/stanley.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
@@ -39,6 +40,7 @@ struct Config {
   PurePursuitParams pure_pursuit;  // [pure_pursuit]
   StanleyParams stanley;           // [stanley]
   MpcParams mpc;                   // [mpc]
+  ShieldParams shield;             // [shield]: the runtime monitor of --shield (docs/safety.md)
 
   // Empty if valid, else the first problem, naming section.key.
   std::string Validate() const;

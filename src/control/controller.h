@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "control/supervision.h"
 #include "env/env.h"
 
 namespace pf {
@@ -28,6 +29,13 @@ class Controller {
 
   // The normalised action [steer, accel] in [-1, 1]^2.
   virtual Action Act(const ControlInput& input) = 0;
+
+  // A supervising wrapper (control/shield.h) says who acted in the last Act
+  // and why; a controller that drives alone returns nullptr.
+  virtual const Supervision* supervision() const { return nullptr; }
+  // The names of a supervisor's primary and fallback drivers (empty otherwise).
+  virtual std::string primary_name() const { return {}; }
+  virtual std::string fallback_name() const { return {}; }
 };
 
 }  // namespace pf

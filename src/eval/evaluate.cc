@@ -47,6 +47,21 @@ double SignedCte(const Path& path, const Projection& p, const VehicleState& st) 
   return cross >= 0.0 ? p.cte : -p.cte;
 }
 
+void RecordSupervision(const Supervision& sv, TrackResult* r, bool keep_log) {
+  SupervisionSummary& sum = r->supervision;
+  sum.active = true;
+  ++sum.steps;
+  sum.fallback_steps += sv.fallback_acted;
+  if (sv.handed_over) {
+    ++sum.handovers;
+    for (int k = 0; k < kNumShieldTriggers; ++k) sum.handover_causes[k] += (sv.triggers >> k) & 1u;
+  }
+  if (keep_log) {
+    r->log.back().actor = sv.fallback_acted ? 1 : 0;
+    r->log.back().triggers = sv.triggers;
+  }
+}
+
 }  // namespace
 
 TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log) {
@@ -79,7 +94,12 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
                        step.info.v_ref, step.info.s, step.reward, SignedCte(env.path(), env.projection(), st),
                        est.x, est.y, est.theta, est.v, applied[0], applied[1]});
     }
+    if (const Supervision* sv = controller.supervision()) RecordSupervision(*sv, &r, keep_log);
     r.act_seconds.push_back(secs);
+  }
+  if (r.supervision.active) {
+    r.supervision.primary = controller.primary_name();
+    r.supervision.fallback = controller.fallback_name();
   }
   r.metrics = ComputeMetrics(cte, abs_dv, progress, step.info.end_reason);
   if (r.metrics.steps > 0) r.metrics.avg_reward = reward_sum / r.metrics.steps;
@@ -108,6 +128,22 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
   a.avg_reward /= n;
   a.steps = static_cast<int>(std::lround(steps / n));
   return a;
+}
+
+SupervisionSummary TotalSupervision(const EvalResult& r) {
+  SupervisionSummary total;
+  for (const TrackResult& t : r.tracks) {
+    const SupervisionSummary& s = t.supervision;
+    if (!s.active) continue;
+    total.active = true;
+    total.primary = s.primary;
+    total.fallback = s.fallback;
+    total.fallback_steps += s.fallback_steps;
+    total.handovers += s.handovers;
+    for (int k = 0; k < kNumShieldTriggers; ++k) total.handover_causes[k] += s.handover_causes[k];
+    total.steps += s.steps;
+  }
+  return total;
 }
 
 int CompletedTracks(const EvalResult& r) {

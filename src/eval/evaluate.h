@@ -6,6 +6,7 @@
 // agent/trainer.h), so no test track is ever seen in training.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -34,6 +35,24 @@ struct StepRecord {
   double signed_cte;                            // [m] > 0 left of the path
   double est_x, est_y, est_theta, est_v;        // the sensors' estimate
   double applied_a0, applied_a1;
+  // Under a supervising controller (control/shield.h): who gave the action
+  // (0: the primary, 1: the fallback; -1: not supervised) and the triggers
+  // the primary's proposal raised (control/supervision.h).
+  int actor = -1;
+  unsigned triggers = 0;
+};
+
+// What a supervising controller did over one track (docs/safety.md).
+struct SupervisionSummary {
+  bool active = false;             // the controller was a supervisor
+  std::string primary, fallback;   // their names
+  int fallback_steps = 0;          // steps the fallback's action was sent
+  int handovers = 0;               // times control passed to the fallback
+  std::array<int, kNumShieldTriggers> handover_causes{};  // hand-overs each trigger took part in
+  int steps = 0;
+
+  // Share of the steps the fallback drove, in [0, 1].
+  double intervention_rate() const { return steps > 0 ? static_cast<double>(fallback_steps) / steps : 0.0; }
 };
 
 struct TrackMetrics {
@@ -55,6 +74,7 @@ struct TrackResult {
   double act_seconds_sum = 0.0;       // wall time spent in Controller::Act
   double act_seconds_max = 0.0;
   std::vector<double> act_seconds;    // per step
+  SupervisionSummary supervision;     // inactive unless the controller supervises
 };
 
 struct EvalResult {
@@ -74,6 +94,10 @@ TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<do
 
 // Mean of every metric over the tracks (the Table I "Avg" row).
 TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks);
+
+// The tracks' supervision summed (active if any track's was), e.g. the
+// intervention rate over all steps of an evaluation.
+SupervisionSummary TotalSupervision(const EvalResult& r);
 
 // Tracks that reached the path's end, and the largest per-track max cte [m].
 int CompletedTracks(const EvalResult& r);

@@ -27,6 +27,36 @@ nlohmann::ordered_json MetricsJson(const TrackMetrics& m, bool with_seed) {
   return j;
 }
 
+// Whether any track of any result was driven under a supervisor: only then
+// do the files get the supervision columns (without one they are unchanged).
+bool AnySupervised(const std::vector<EvalResult>& results) {
+  for (const EvalResult& r : results)
+    for (const TrackResult& t : r.tracks)
+      if (t.supervision.active) return true;
+  return false;
+}
+
+std::string TriggerNames(unsigned triggers) {
+  std::string out;
+  for (int k = 0; k < kNumShieldTriggers; ++k)
+    if ((triggers >> k) & 1u) out += (out.empty() ? "" : "|") + std::string(kShieldTriggerNames[k]);
+  return out;
+}
+
+nlohmann::ordered_json SupervisionJson(const SupervisionSummary& s) {
+  nlohmann::ordered_json j;
+  j["primary"] = s.primary;
+  j["fallback"] = s.fallback;
+  j["intervention_rate"] = R6(s.intervention_rate());
+  j["fallback_steps"] = s.fallback_steps;
+  j["steps"] = s.steps;
+  j["handovers"] = s.handovers;
+  nlohmann::ordered_json causes;
+  for (int k = 0; k < kNumShieldTriggers; ++k) causes[kShieldTriggerNames[k]] = s.handover_causes[k];
+  j["handover_causes"] = causes;
+  return j;
+}
+
 std::string TrackName(std::size_t i) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "track_%02zu", i + 1);
@@ -39,40 +69,67 @@ std::string ResultsJson(const EvalResult& r) {
   nlohmann::ordered_json j;
   j["controller"] = r.controller;
   j["tracks"] = nlohmann::ordered_json::array();
-  for (const TrackResult& t : r.tracks) j["tracks"].push_back(MetricsJson(t.metrics, true));
+  for (const TrackResult& t : r.tracks) {
+    nlohmann::ordered_json m = MetricsJson(t.metrics, true);
+    if (t.supervision.active) {
+      m["intervention_rate"] = R6(t.supervision.intervention_rate());
+      m["handovers"] = t.supervision.handovers;
+    }
+    j["tracks"].push_back(m);
+  }
   j["average"] = MetricsJson(r.average, false);
+  if (const SupervisionSummary total = TotalSupervision(r); total.active) j["shield"] = SupervisionJson(total);
   return j.dump(2) + "\n";
 }
 
 std::string ResultsMarkdown(const EvalResult& r) {
+  const SupervisionSummary total = TotalSupervision(r);
   std::string out = "Performance of `" + r.controller + "` over " + std::to_string(r.tracks.size()) +
                     " test tracks\n\n"
-                    "| Track | Seed | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |\n"
-                    "|---:|---:|---:|---:|---:|---:|---:|:---|\n";
+                    "| Track | Seed | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |";
+  out += total.active ? " Fallback [% of steps] | Hand-overs |\n|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|\n"
+                      : "\n|---:|---:|---:|---:|---:|---:|---:|:---|\n";
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const TrackMetrics& m = r.tracks[i].metrics;
     out += "| " + std::to_string(i + 1) + " | " + std::to_string(m.seed) + " | " + FormatFixed(m.avg_cte, 3) +
            " | " + FormatFixed(m.max_cte, 3) + " | " + FormatFixed(m.avg_abs_dv, 3) + " | " +
            FormatFixed(m.max_abs_dv, 3) + " | " + FormatFixed(m.completion_pct, 1) + " | " +
-           EndReasonName(m.end_reason) + " |\n";
+           EndReasonName(m.end_reason) + " |";
+    const SupervisionSummary& sv = r.tracks[i].supervision;
+    if (total.active)
+      out += " " + FormatFixed(100.0 * sv.intervention_rate(), 1) + " | " + std::to_string(sv.handovers) + " |";
+    out += "\n";
   }
   const TrackMetrics& a = r.average;
   out += "| **Avg** | | **" + FormatFixed(a.avg_cte, 3) + "** | **" + FormatFixed(a.max_cte, 3) + "** | **" +
          FormatFixed(a.avg_abs_dv, 3) + "** | **" + FormatFixed(a.max_abs_dv, 3) + "** | **" +
-         FormatFixed(a.completion_pct, 1) + "** | |\n";
+         FormatFixed(a.completion_pct, 1) + "** | |";
+  if (total.active)
+    out += " **" + FormatFixed(100.0 * total.intervention_rate(), 1) + "** | **" + std::to_string(total.handovers) +
+           "** |";
+  out += "\n";
+  if (total.active)
+    out += "\nShield: `" + total.primary + "` drove, the fallback `" + total.fallback + "` took over " +
+           std::to_string(total.handovers) + " times and drove " + FormatFixed(100.0 * total.intervention_rate(), 1) +
+           " % of the " + std::to_string(total.steps) + " steps (docs/safety.md).\n";
   return out;
 }
 
 std::string ResultsCsv(const EvalResult& r) {
-  std::string out = "track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason\n";
+  const bool supervised = AnySupervised({r});
+  std::string out = "track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  out += supervised ? ",intervention_rate,handovers\n" : "\n";
   auto row = [](const std::string& name, const std::string& seed, const TrackMetrics& m, const std::string& end) {
     return name + "," + seed + "," + FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," +
            FormatFixed(m.avg_abs_dv, 6) + "," + FormatFixed(m.max_abs_dv, 6) + "," +
-           FormatFixed(m.completion_pct, 6) + "," + std::to_string(m.steps) + "," + end + "\n";
+           FormatFixed(m.completion_pct, 6) + "," + std::to_string(m.steps) + "," + end;
   };
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const TrackMetrics& m = r.tracks[i].metrics;
     out += row(std::to_string(i + 1), std::to_string(m.seed), m, EndReasonName(m.end_reason));
+    const SupervisionSummary& sv = r.tracks[i].supervision;
+    if (supervised) out += "," + FormatFixed(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers);
+    out += "\n";
   }
   // No average row: every row is one track, so pandas reads `track` and
   // `seed` as integers; the average is in results.json and results.md.
@@ -80,8 +137,12 @@ std::string ResultsCsv(const EvalResult& r) {
 }
 
 std::string TrackLogCsv(const TrackResult& t) {
+  // Under a supervisor two more columns: who acted (the primary's or the
+  // fallback's name) and the triggers the primary's proposal raised.
+  const bool supervised = t.supervision.active;
   std::string out =
-      "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward,signed_cte,est_x,est_y,est_theta,est_v,applied_a0,applied_a1\n";
+      "t,x,y,theta,v,delta,a0,a1,cte,v_ref,s,reward,signed_cte,est_x,est_y,est_theta,est_v,applied_a0,applied_a1";
+  out += supervised ? ",actor,triggers\n" : "\n";
   out.reserve(out.size() + t.log.size() * 200);
   for (const StepRecord& s : t.log) {
     const double vals[] = {s.t,     s.x,     s.y,     s.theta,   s.v,     s.delta,      s.a0,
@@ -91,6 +152,8 @@ std::string TrackLogCsv(const TrackResult& t) {
       if (k) out += ',';
       out += FormatFixed(vals[k], k == 0 ? 2 : 6);
     }
+    if (supervised)
+      out += "," + (s.actor == 1 ? t.supervision.fallback : t.supervision.primary) + "," + TriggerNames(s.triggers);
     out += '\n';
   }
   return out;
@@ -106,17 +169,25 @@ std::string TimingJson(const EvalResult& r) {
 }
 
 std::string ComparisonMarkdown(const std::vector<EvalResult>& results) {
+  const bool supervised = AnySupervised(results);
   std::string out =
       "| Controller | Completed | Avg cte [m] | Max cte [m] | Worst max cte [m] | Avg \\|Δv\\| [m/s] | "
-      "Max \\|Δv\\| [m/s] | % of path | Act median [ms] | Act max [ms] |\n"
-      "|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      "Max \\|Δv\\| [m/s] | % of path | Act median [ms] | Act max [ms] |";
+  out += supervised ? " Fallback [% of steps] | Hand-overs |\n|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+                    : "\n|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const EvalResult& r : results) {
     const TrackMetrics& a = r.average;
     out += "| " + r.controller + " | " + std::to_string(CompletedTracks(r)) + "/" + std::to_string(r.tracks.size()) +
            " | " + FormatFixed(a.avg_cte, 3) + " | " + FormatFixed(a.max_cte, 3) + " | " +
            FormatFixed(WorstMaxCte(r), 3) + " | " + FormatFixed(a.avg_abs_dv, 3) + " | " +
            FormatFixed(a.max_abs_dv, 3) + " | " + FormatFixed(a.completion_pct, 1) + " | " +
-           FormatFixed(r.act_seconds_median * 1e3, 4) + " | " + FormatFixed(r.act_seconds_max * 1e3, 3) + " |\n";
+           FormatFixed(r.act_seconds_median * 1e3, 4) + " | " + FormatFixed(r.act_seconds_max * 1e3, 3) + " |";
+    if (supervised) {
+      const SupervisionSummary sv = TotalSupervision(r);
+      out += sv.active ? " " + FormatFixed(100.0 * sv.intervention_rate(), 1) + " | " + std::to_string(sv.handovers) + " |"
+                       : " – | – |";
+    }
+    out += "\n";
   }
   return out;
 }
@@ -132,21 +203,28 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
     e["worst_max_cte"] = R6(WorstMaxCte(r));
     e["act_ms_median"] = r.act_seconds_median * 1e3;
     e["act_ms_max"] = r.act_seconds_max * 1e3;
+    if (const SupervisionSummary sv = TotalSupervision(r); sv.active) e["shield"] = SupervisionJson(sv);
     j.push_back(e);
   }
   return j.dump(2) + "\n";
 }
 
 std::string ComparisonCsv(const std::vector<EvalResult>& results) {
-  std::string out =
-      "controller,track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason\n";
+  const bool supervised = AnySupervised(results);
+  std::string out = "controller,track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  out += supervised ? ",intervention_rate,handovers\n" : "\n";
   for (const EvalResult& r : results)
     for (std::size_t i = 0; i < r.tracks.size(); ++i) {
       const TrackMetrics& m = r.tracks[i].metrics;
       out += r.controller + "," + std::to_string(i + 1) + "," + std::to_string(m.seed) + "," +
              FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," + FormatFixed(m.avg_abs_dv, 6) +
              "," + FormatFixed(m.max_abs_dv, 6) + "," + FormatFixed(m.completion_pct, 6) + "," +
-             std::to_string(m.steps) + "," + EndReasonName(m.end_reason) + "\n";
+             std::to_string(m.steps) + "," + EndReasonName(m.end_reason);
+      // Rows of unsupervised controllers leave the two columns empty.
+      const SupervisionSummary& sv = r.tracks[i].supervision;
+      if (supervised)
+        out += sv.active ? "," + FormatFixed(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
+      out += "\n";
     }
   return out;
 }

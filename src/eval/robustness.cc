@@ -14,6 +14,7 @@
 #include "config/toml_file.h"
 #include "common/io.h"
 #include "config/controller_factory.h"
+#include "control/shield.h"
 #include "report/svg_plot.h"
 
 namespace pf {
@@ -114,7 +115,7 @@ Config ApplyCondition(const Config& base, const Condition& c) {
   return cfg;
 }
 
-std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_files) {
+std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_files, bool shield) {
   std::vector<Entrant> out;
   for (const ControllerEntry& e : ControllerRegistry()) {
     out.push_back({e.name, e.make});
@@ -136,6 +137,8 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
     std::string name = "policy:" + (folder.empty() ? std::string("policy") : folder);
     if (seen[name]++ > 0) name += "#" + std::to_string(seen[name]);
     out.push_back({name, [file](const Config&) { return std::make_unique<PolicyController>(file); }});
+    if (shield)
+      out.push_back({name + "+shield", [file](const Config& c) { return MakeShieldedPolicy(file, c); }});
   }
   return out;
 }
@@ -193,12 +196,22 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
+bool AnySupervised(const RobustnessResult& r) {
+  for (const RobustnessRow& row : r.rows)
+    if (TotalSupervision(row.result).active) return true;
+  return false;
+}
+
 }  // namespace
 
 std::string RobustnessCsv(const RobustnessResult& r) {
+  // Shielded entrants add two columns (empty for the others); without one
+  // the file is as before.
+  const bool supervised = AnySupervised(r);
   std::string out =
       "controller,condition,group,magnitude,tracks,completed,completion_pct,avg_cte,avg_max_cte,worst_max_cte,"
-      "avg_abs_dv,avg_max_abs_dv,avg_reward\n";
+      "avg_abs_dv,avg_max_abs_dv,avg_reward";
+  out += supervised ? ",intervention_rate,handovers\n" : "\n";
   for (const RobustnessRow& row : r.rows) {
     const Condition& c = r.conditions[row.condition];
     const TrackMetrics& a = row.result.average;
@@ -206,7 +219,12 @@ std::string RobustnessCsv(const RobustnessResult& r) {
            "," + std::to_string(row.result.tracks.size()) + "," + std::to_string(CompletedTracks(row.result)) + "," +
            F(a.completion_pct, 3) + "," + F(a.avg_cte, 6) + "," + F(a.max_cte, 6) + "," +
            F(WorstMaxCte(row.result), 6) + "," + F(a.avg_abs_dv, 6) + "," + F(a.max_abs_dv, 6) + "," +
-           F(a.avg_reward, 6) + "\n";
+           F(a.avg_reward, 6);
+    if (supervised) {
+      const SupervisionSummary sv = TotalSupervision(row.result);
+      out += sv.active ? "," + F(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
+    }
+    out += "\n";
   }
   return out;
 }
@@ -242,6 +260,10 @@ std::string RobustnessJson(const RobustnessResult& r) {
                     {"avg_max_abs_dv", a.max_abs_dv},
                     {"avg_reward", a.avg_reward},
                     {"tracks", per_track}});
+    if (const SupervisionSummary sv = TotalSupervision(row.result); sv.active) {
+      rows.back()["intervention_rate"] = sv.intervention_rate();
+      rows.back()["handovers"] = sv.handovers;
+    }
   }
   j["results"] = rows;
   return j.dump(2) + "\n";

@@ -49,8 +49,10 @@ struct Entrant {
 // Every registered controller; for those that can compensate a dead time
 // (Stanley, MPC) also a "+dc" variant told the condition's nominal
 // perturb.action_delay; and one entrant per policy file, named after its
-// folder (models/robust/policy.safetensors -> "policy:robust").
-std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_files);
+// folder (models/robust/policy.safetensors -> "policy:robust"). With
+// `shield`, each policy also under the runtime monitor of the condition's
+// [shield] settings ("policy:robust+shield", control/shield.h).
+std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_files, bool shield = false);
 
 struct RobustnessRow {
   std::string entrant;

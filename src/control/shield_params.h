@@ -1,0 +1,32 @@
+// The settings of the runtime monitor (control/shield.h), the [shield]
+// section of the config; in a header of their own so that the config does
+// not depend on the monitor's code. docs/safety.md.
+#pragma once
+
+#include <string>
+
+namespace pf {
+
+struct ShieldParams {
+  std::string fallback = "mpc";       // a registered controller (config/controller_factory.cc)
+  double horizon = 1.0;               // [s] prediction horizon, in [0, 10] (0: no prediction)
+  double hold_time = 0.1;             // [s] the proposal is held this long (at least a step), in [0, horizon]
+  std::string predict_with = "stanley";  // classical controller driving the rest of the prediction
+  double cte_envelope = 1.0;          // [m] predicted |cte| above this hands over, in (0, 100]
+  double heading_envelope_deg = 45.0; // [deg] predicted |heading error| above this hands over, in (0, 180]
+  bool out_of_distribution = true;    // check observations against the policy's training statistics
+  double ood_margin = 0.25;           // features may exceed their training range by this share of it, in [0, 100]
+  double ood_distance = 1.5;          // distance score limit, x the largest training score, in (0, 1000]
+  // The fallback computes its action every step, also while the primary
+  // drives, so that it takes over with a current plan (an MPC restarted
+  // cold at speed in a curve can start badly); false: it is reset and
+  // starts cold at each hand-over, and costs nothing while the primary drives.
+  bool hot_standby = true;
+  int release_steps = 10;             // clean steps before control returns to the primary, in [1, 100000]
+  double release_fraction = 0.5;      // envelopes for the release, as a share of the above, in (0, 1]
+
+  // Empty if valid, else "shield.<key> = <value>: <why>".
+  std::string Validate() const;
+};
+
+}  // namespace pf
