@@ -21,6 +21,7 @@
 #include "agent/train_params.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
+#include "control/shield_params.h"
 #include "control/stanley.h"
 #include "env/env.h"
 #include "eval/evaluate.h"
@@ -41,6 +42,7 @@ struct Config {
   StanleyParams stanley;           // [stanley]
   MpcParams mpc;                   // [mpc]
   PolicyParams policy;             // [policy]: how a learned policy is deployed
+  ShieldParams shield;             // [shield]: the runtime monitor of --shield (docs/safety.md)
 
   // Empty if valid, else the first problem, naming section.key.
   std::string Validate() const;
