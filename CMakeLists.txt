@@ -79,14 +79,21 @@ set(PF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pathfollow)
 
 # The policy runtime: what a deployment links to load a policy file and run
 # the actor (pf::PolicyController, agent/policy.h) without the trainer, the
-# simulator or the controllers. Its sources are the networks and the few
-# files the policy file needs; pathfollow_core builds on it.
+# simulator or the controllers. Its sources are the networks, the few files
+# the policy file needs, and the path geometry its dead-time compensation
+# builds observations on; pathfollow_core builds on it.
 file(GLOB PF_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/nn/*.cc)
 list(FILTER PF_NN_SOURCES EXCLUDE REGEX "_test\\.cc$")
 set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
     ${CMAKE_SOURCE_DIR}/src/agent/policy.cc ${CMAKE_SOURCE_DIR}/src/agent/policy_file.cc
     ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
-    ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc)
+    ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc
+    # the shield's training statistics in the policy file
+    ${CMAKE_SOURCE_DIR}/src/agent/obs_stats.cc
+    # dead-time compensation: the observation of a predicted state on the path
+    ${CMAKE_SOURCE_DIR}/src/env/observation.cc ${CMAKE_SOURCE_DIR}/src/control/mpc_path.cc
+    ${CMAKE_SOURCE_DIR}/src/track/path.cc ${CMAKE_SOURCE_DIR}/src/track/speed_profile.cc
+    ${CMAKE_SOURCE_DIR}/src/common/rng.cc)
 list(REMOVE_ITEM PF_LIB_SOURCES ${PF_POLICY_SOURCES})
 add_library(pathfollow_policy STATIC ${PF_POLICY_SOURCES})
 target_include_directories(pathfollow_policy PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>

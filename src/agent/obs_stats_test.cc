@@ -97,11 +97,12 @@ TEST(ObsStats, MalformedStatisticsAreRefusedNamingTheKey) {
 }
 
 TEST(ObsStats, PolicyFileKeepsThemAndLoadsWithout) {
-  DdpgLearnerParams p;
-  p.actor_hidden = p.actor_head_hidden = p.critic_hidden = 16;
-  DdpgLearner learner(p, 3);
+  LearnerParams p;
+  p.hidden = 16;
+  const NetworkShape shape = NetworkShape::From(p, kObsSize);
+  DdpgLearner learner(p, shape, 3);
   PolicySettings settings;
-  settings.actor = p.actor_settings();
+  settings.actor = shape.actor_settings();
   // Without statistics: as before, no metadata key.
   const TensorFile plain = ExportPolicy(learner.ActorTensors(), settings, "# config\n");
   EXPECT_EQ(plain.metadata.count("obs_stats"), 0u);

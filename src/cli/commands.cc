@@ -89,7 +89,7 @@ std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::strin
     if (!stats && cfg.shield.out_of_distribution)
       std::fprintf(stderr,
                    "pathfollow: warning: %s holds no observation statistics; the shield's out-of-distribution "
-                   "check is off (pathfollow obs-stats adds them)\n",
+                   "check is off\n",
                    policy_file.c_str());
   }
   return MakeShielded(std::move(c), cfg, std::move(stats));

@@ -1,6 +1,7 @@
 // _core.Controller, _core.Policy, make_controller, load_policy and evaluate:
 // the registry's controllers, trained policies and Python callables all
 // driven by the C++ evaluation harness (eval/evaluate.h).
+#include <cstddef>
 #include <algorithm>
 #include <iterator>
 #include <memory>
@@ -88,13 +89,25 @@ py::dict LogColumns(const std::vector<StepRecord>& log) {
       {"est_y", &StepRecord::est_y},   {"est_theta", &StepRecord::est_theta},
       {"est_v", &StepRecord::est_v},   {"applied_a0", &StepRecord::applied_a0},
       {"applied_a1", &StepRecord::applied_a1}};
-  static_assert(sizeof(StepRecord) == std::size(columns) * sizeof(double), "every StepRecord field is a column");
+  // Every double of StepRecord is a column; the shield's two integer fields
+  // follow them and are added below.
+  static_assert(offsetof(StepRecord, actor) == std::size(columns) * sizeof(double), "every StepRecord field is a column");
   py::dict d;
   for (const Column& c : columns) {
     py::array_t<double> col(static_cast<py::ssize_t>(log.size()));
     double* dst = col.mutable_data();
     for (std::size_t i = 0; i < log.size(); ++i) dst[i] = log[i].*c.field;
     d[c.name] = col;
+  }
+  if (!log.empty() && log.front().actor >= 0) {  // the columns track_NN.csv has under a shield
+    py::array_t<int> actor(static_cast<py::ssize_t>(log.size()));
+    py::array_t<unsigned> triggers(static_cast<py::ssize_t>(log.size()));
+    for (std::size_t i = 0; i < log.size(); ++i) {
+      actor.mutable_data()[i] = log[i].actor;
+      triggers.mutable_data()[i] = log[i].triggers;
+    }
+    d["actor"] = actor;
+    d["triggers"] = triggers;
   }
   return d;
 }

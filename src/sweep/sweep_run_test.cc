@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 extern char** environ;
 
@@ -103,15 +104,28 @@ std::string ProgressWithoutWallTime(const std::string& file) {
   return out;
 }
 
+// results.json without what names the run's own folder: the command line and
+// the policy file's path in its provenance (the policy's hash stays).
+std::string ResultsWithoutPaths(const std::string& file) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(Slurp(file));
+  if (j.contains("provenance")) {
+    j["provenance"].erase("command");
+    if (j["provenance"].contains("policy")) j["provenance"]["policy"].erase("file");
+  }
+  return j.dump(1);
+}
+
 // The files of a finished run that must be bit-identical whichever way it
 // was run.
 void ExpectSameRun(const std::string& a, const std::string& b, bool with_eval_last) {
   for (const char* f : {"policy.safetensors", "policy_last.safetensors", "policy_best.safetensors", "config.toml",
-                        "validation.csv", "eval/results.json", "eval/track_01.csv"}) {
+                        "validation.csv", "eval/track_01.csv"}) {
     ASSERT_TRUE(fs::exists(a + "/" + f)) << a << "/" << f;
     EXPECT_EQ(Slurp(a + "/" + f), Slurp(b + "/" + f)) << f << " differs between " << a << " and " << b;
   }
-  if (with_eval_last) EXPECT_EQ(Slurp(a + "/eval_last/results.json"), Slurp(b + "/eval_last/results.json"));
+  EXPECT_EQ(ResultsWithoutPaths(a + "/eval/results.json"), ResultsWithoutPaths(b + "/eval/results.json"));
+  if (with_eval_last)
+    EXPECT_EQ(ResultsWithoutPaths(a + "/eval_last/results.json"), ResultsWithoutPaths(b + "/eval_last/results.json"));
   EXPECT_EQ(ProgressWithoutWallTime(a + "/progress.csv"), ProgressWithoutWallTime(b + "/progress.csv"));
 }
 

@@ -116,9 +116,14 @@ def test_python_evaluation_equals_the_cli(cli, tmp_path, repo):
         subprocess.run([cli, "eval", *args, "--tracks", "2", "--out", str(out)], check=True,
                        capture_output=True)
         result = pathfollow.evaluate(controller, tracks=2, out=tmp_path / "py")
-        assert result.to_json() == (out / "results.json").read_text()
-        assert json.loads((out / "results.json").read_text()) == result.metrics
-        for name in ("results.json", "results.md", "results.csv", "track_01.csv", "track_02_path.csv"):
+        # The CLI's results.json also says which command made it (provenance);
+        # the Python results do not record one yet. Everything else is equal.
+        cli_results = json.loads((out / "results.json").read_text())
+        assert "provenance" in cli_results
+        del cli_results["provenance"]
+        assert json.loads(result.to_json()) == cli_results
+        assert result.metrics == cli_results
+        for name in ("results.md", "results.csv", "track_01.csv", "track_02_path.csv"):
             assert (tmp_path / "py" / name).read_bytes() == (out / name).read_bytes(), name
         cli_log = np.genfromtxt(out / "track_01.csv", delimiter=",", names=True)
         for column in ("x", "y", "cte", "reward", "a0", "applied_a1"):
