@@ -15,12 +15,15 @@ add_dependencies(_core pathfollow_python_files)
 
 # The pytest suite (src/python/tests), one ctest entry per file so ctest -j
 # runs them side by side. PATHFOLLOW_CLI lets the parity tests run the binary.
+# --confcutdir keeps pytest from loading a conftest.py of a folder above the
+# clone (pytest looks for them up to the file system's root).
 if(PATHFOLLOW_BUILD_TESTS)
   file(GLOB PF_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
   foreach(test_file ${PF_PYTHON_TESTS})
     get_filename_component(test_name ${test_file} NAME_WE)
     add_test(NAME python.${test_name}
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --confcutdir=${CMAKE_CURRENT_SOURCE_DIR}/tests ${test_file}
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(python.${test_name} PROPERTIES
       ENVIRONMENT "PYTHONPATH=${PF_PYTHON_DIR};PATHFOLLOW_CLI=$<TARGET_FILE:pathfollow>;PYTHONDONTWRITEBYTECODE=1"
