@@ -99,6 +99,11 @@ add_library(pathfollow_policy STATIC ${PF_POLICY_SOURCES})
 target_include_directories(pathfollow_policy PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
                            $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pathfollow_policy PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+if(PATHFOLLOW_SANITIZE)
+  # A sanitized static library needs the sanitizer runtimes wherever it is
+  # linked, also in a project that finds the installed package.
+  target_link_options(pathfollow_policy INTERFACE ${PF_SANITIZE_FLAGS})
+endif()
 target_compile_definitions(pathfollow_policy PUBLIC EIGEN_NO_DEBUG)
 if(PATHFOLLOW_NATIVE)
   # Eigen's vector width and alignment follow -march: code built against the
