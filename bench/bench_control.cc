@@ -10,6 +10,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "latency_counters.h"
+
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
 #include "control/stanley.h"
@@ -46,12 +48,7 @@ void DriveTimed(benchmark::State& state, pf::Controller& c, bool first_step_only
     times.push_back(secs);
     env.Step(a);
   }
-  if (!times.empty()) {
-    const double mx = *std::max_element(times.begin(), times.end());
-    std::nth_element(times.begin(), times.begin() + static_cast<long>(times.size() / 2), times.end());
-    state.counters["median_ms"] = 1e3 * times[times.size() / 2];
-    state.counters["max_ms"] = 1e3 * mx;
-  }
+  pf::bench::ReportLatencyCounters(state, times, 1e3, "ms");
 }
 
 // One MPC control step: warm-started iLQR solve (default horizon 30,

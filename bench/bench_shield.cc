@@ -9,6 +9,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "latency_counters.h"
+
 #include "agent/policy.h"
 #include "config/config.h"
 #include "control/shield.h"
@@ -40,12 +42,7 @@ void BM_ShieldStep(benchmark::State& state) {
     times.push_back(secs);
     env.Step(a);
   }
-  if (!times.empty()) {
-    const double mx = *std::max_element(times.begin(), times.end());
-    std::nth_element(times.begin(), times.begin() + static_cast<long>(times.size() / 2), times.end());
-    state.counters["median_us"] = 1e6 * times[times.size() / 2];
-    state.counters["max_us"] = 1e6 * mx;
-  }
+  pf::bench::ReportLatencyCounters(state, times, 1e6, "us");
 }
 BENCHMARK(BM_ShieldStep)->UseManualTime()->Unit(benchmark::kMicrosecond);
 

@@ -134,7 +134,8 @@ std::string PolicyParams::Validate() const {
   return "";
 }
 
-PolicyController::PolicyController(const std::string& policy_file, const PolicyParams& params) : params_(params) {
+PolicyController::PolicyController(const std::string& policy_file, const PolicyParams& params)
+    : params_(params), file_(policy_file) {
   if (const std::string err = params.Validate(); !err.empty()) throw Error(err);
   const TensorFile f = LoadTensorFile(policy_file);
   settings_ = PolicySettingsFrom(f, policy_file);

@@ -58,6 +58,8 @@ class PolicyController : public Controller {
                    const PolicyParams& params = PolicyParams{});
 
   std::string name() const override { return "ddpg"; }
+  // The policy file this was loaded from (empty: built from tensors).
+  const std::string& file() const { return file_; }
   // Forgets the action history and the pending commands (a new episode).
   void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
@@ -74,6 +76,7 @@ class PolicyController : public Controller {
  private:
   PolicySettings settings_;
   PolicyParams params_;
+  std::string file_;
   std::unique_ptr<nn::Policy> policy_;
   DelayPredictor predictor_;
   Observation predicted_obs_{};

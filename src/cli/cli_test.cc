@@ -221,6 +221,29 @@ TEST(Cli, ResultsRecordWhatWasEvaluated) {
   EXPECT_EQ(comparison[1]["provenance"]["config_sha256"], Sha256Of(out2 + "/config.toml"));
 }
 
+// robustness.json names its inputs too: each policy and the conditions file
+// with their hashes, the test seeds, the config's hash.
+TEST(Cli, RobustnessRecordsWhatWasDriven) {
+  const std::string policy = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors";
+  const std::string conditions = Tmp("prov_conditions.toml"), out = Tmp("prov_robustness");
+  {
+    std::ofstream f(conditions);
+    f << "[[condition]]\nname = \"noise\"\ngroup = \"pose_noise\"\nmagnitude = 0.05\n"
+         "set = [\"perturb.pose_noise=0.05\"]\n";
+  }
+  ASSERT_EQ(Cli("robustness --tracks 1 --policy " + policy + " --conditions " + conditions + " --out " + out).status,
+            0);
+  const auto p = nlohmann::json::parse(Slurp(out + "/robustness.json"))["provenance"];
+  EXPECT_EQ(p["pathfollow_version"], PATHFOLLOW_VERSION);
+  EXPECT_NE(p["command"].get<std::string>().find("robustness --tracks 1"), std::string::npos);
+  ASSERT_EQ(p["policies"].size(), 1u);
+  EXPECT_EQ(p["policies"][0]["file"], policy);
+  EXPECT_EQ(p["policies"][0]["sha256"], Sha256Of(policy));
+  EXPECT_EQ(p["conditions"]["sha256"], Sha256Of(conditions));
+  EXPECT_EQ(p["test_tracks"]["count"], 1);
+  EXPECT_EQ(p["config_sha256"], Sha256Of(out + "/config.toml"));
+}
+
 TEST(Cli, PathGenerateThenEvalOnThatPath) {
   const std::string csv = Tmp("p.csv"), out = Tmp("eval_path");
   ASSERT_EQ(Cli("path generate --seed 1000000000000 --out " + csv).status, 0);

@@ -50,13 +50,14 @@ std::string TracksDescription(const EvalParams& eval, const TrackOptions& o) {
 }  // namespace
 
 namespace {
-std::string& RecordedCommandLine() {
+std::string& CommandLineStore() {
   static std::string line;
   return line;
 }
 }  // namespace
 
-void RecordCommandLine(int argc, const char* const* argv) { RecordedCommandLine() = QuotedCommandLine(argc, argv); }
+void RecordCommandLine(int argc, const char* const* argv) { CommandLineStore() = QuotedCommandLine(argc, argv); }
+const std::string& RecordedCommandLine() { return CommandLineStore(); }
 
 Provenance EvaluationProvenance(const Config& cfg, const std::string& controller_name,
                                 const std::string& policy_file, const std::string& path_file) {

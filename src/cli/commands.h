@@ -43,6 +43,8 @@ Command AddConfigCommand(CLI::App& root);
 // The command line of this process, recorded by main for the provenance of
 // results files (eval/provenance.h).
 void RecordCommandLine(int argc, const char* const* argv);
+// The line recorded above (empty if none was).
+const std::string& RecordedCommandLine();
 
 // DescribeEvaluation plus this binary's version and command line.
 Provenance EvaluationProvenance(const Config& cfg, const std::string& controller_name,

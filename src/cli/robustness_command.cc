@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli/commands.h"
 #include "cli/options.h"
 #include "common/io.h"
 #include "config/config.h"
+#include "eval/provenance.h"
 #include "eval/robustness.h"
 
 namespace pf::cli {
@@ -34,13 +36,15 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
   const std::size_t total = conditions.size() * entrants.size();
   std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
                conditions.size(), base.eval.tracks);
-  const RobustnessResult r =
+  RobustnessResult r =
       RunRobustness(base, conditions, entrants, base.eval, o.threads.value_or(2), [&](const RobustnessRow& row) {
         ++done;
         std::fprintf(stderr, "pathfollow: [%zu/%zu] %-22s %-28s %2d/%zu completed, avg cte %.3f m\n", done, total,
                      row.entrant.c_str(), conditions[row.condition].name.c_str(), CompletedTracks(row.result),
                      row.result.tracks.size(), row.result.average.avg_cte);
       });
+  r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
+                                               RecordedCommandLine());
   WriteRobustness(r, o.out);
   WriteFileAtomic(o.out + "/config.toml", ConfigToToml(base));
   std::fputs(RobustnessMarkdown(r).c_str(), stdout);

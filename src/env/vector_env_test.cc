@@ -86,7 +86,9 @@ void ExpectSingleEnvironmentsWithNextStepAutoreset(const VectorEnvOptions& optio
       ASSERT_EQ(buf.terminated[k], term);
       ASSERT_EQ(buf.truncated[k], trunc);
       ASSERT_EQ(buf.cte[k], single[k].info().cte);
-      if (options.path_seeds > 0) ASSERT_LT(buf.path_seed[k], options.path_seeds);
+      if (options.path_seeds > 0) {
+        ASSERT_LT(buf.path_seed[k], options.path_seeds);
+      }
       std::vector<float> expected(static_cast<std::size_t>(vec.obs_size()));
       WriteAgentObservation(single[k], expected.data());
       ASSERT_EQ(0, std::memcmp(expected.data(), buf.obs.data() + k * expected.size(), expected.size() * 4));

@@ -79,6 +79,24 @@ std::string ProvenanceJson(const Provenance& p) {
   return j.dump();
 }
 
+std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::string>& policy_files,
+                                     const std::string& conditions_file, const std::string& version,
+                                     const std::string& command_line) {
+  nlohmann::ordered_json j;
+  if (!version.empty()) j["pathfollow_version"] = version;
+  if (!command_line.empty()) j["command"] = command_line;
+  nlohmann::ordered_json policies = nlohmann::ordered_json::array();
+  for (const std::string& f : policy_files) policies.push_back({{"file", f}, {"sha256", Sha256Hex(ReadFile(f))}});
+  j["policies"] = policies;
+  if (conditions_file.empty())
+    j["conditions"] = "built-in";
+  else
+    j["conditions"] = {{"file", conditions_file}, {"sha256", Sha256Hex(ReadFile(conditions_file))}};
+  j["test_tracks"] = {{"first_seed", cfg.eval.first_seed}, {"count", cfg.eval.tracks}};
+  j["config_sha256"] = Sha256Hex(ConfigToToml(cfg));
+  return j.dump();
+}
+
 std::string QuotedCommandLine(int argc, const char* const* argv) {
   std::string line;
   for (int i = 0; i < argc; ++i) {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace pf {
 
@@ -36,6 +37,14 @@ Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_n
 
 // The "provenance" object of results.json (keys in a fixed order).
 std::string ProvenanceJson(const Provenance& p);
+
+// The "provenance" object of robustness.json: version and command line (as
+// given), each policy file with its SHA-256, the conditions file with its
+// SHA-256 (empty: the built-in grid), the test seeds and the SHA-256 of
+// ConfigToToml(cfg). Throws pf::Error if a file cannot be read.
+std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::string>& policy_files,
+                                     const std::string& conditions_file, const std::string& version,
+                                     const std::string& command_line);
 
 // argv as one line a shell would split back into the same arguments.
 std::string QuotedCommandLine(int argc, const char* const* argv);

@@ -238,6 +238,7 @@ std::string RobustnessJson(const RobustnessResult& r) {
   nlohmann::ordered_json j;
   j["tracks"] = r.tracks.tracks;
   j["first_seed"] = r.tracks.first_seed;
+  if (!r.provenance_json.empty()) j["provenance"] = nlohmann::ordered_json::parse(r.provenance_json);
   j["controllers"] = r.entrants;
   nlohmann::ordered_json conds = nlohmann::ordered_json::array();
   for (const Condition& c : r.conditions)

@@ -65,6 +65,7 @@ struct RobustnessResult {
   std::vector<std::string> entrants;
   EvalParams tracks;
   std::vector<RobustnessRow> rows;  // condition-major, entrants in order
+  std::string provenance_json;      // a JSON object (eval/provenance.h); empty: not recorded
 };
 
 // Drives every entrant in every condition on the same tracks; `threads`

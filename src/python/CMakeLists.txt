@@ -3,8 +3,13 @@
 # <build>/python/pathfollow so that PYTHONPATH=<build>/python imports it.
 set(PF_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 file(GLOB PF_PYTHON_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# No link-time optimisation of the bindings (pybind11's default when this is
+# undefined): the core they call is an ordinary static library, and GCC's
+# serial LTRANS step would print a warning in every build.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_core ${PF_PYTHON_BINDINGS})
 target_link_libraries(_core PRIVATE pathfollow_core)
+target_compile_definitions(_core PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PF_PYTHON_DIR}/pathfollow)
 
 # Copied on every build (cheap), so an edited .py file is never stale.

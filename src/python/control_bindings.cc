@@ -10,10 +10,12 @@
 #include "agent/policy.h"
 #include "bindings.h"
 #include "common/error.h"
+#include "common/checksum.h"
 #include "common/io.h"
 #include "config/controller_factory.h"
 #include "env_handle.h"
 #include "eval/evaluate.h"
+#include "eval/provenance.h"
 #include "eval/results_io.h"
 
 namespace pf::python {
@@ -120,6 +122,30 @@ py::dict PathColumns(const Path& p) {
   return d;
 }
 
+// What Evaluate drove, as `pathfollow eval` records it; a path given as
+// arrays is named "<arrays>" with the SHA-256 of its CSV form, and the
+// command line is the Python process's sys.argv.
+Provenance DescribePythonEvaluation(const Config& cfg, const Controller& c, const std::string& path_csv,
+                                    const Path* path_arrays) {
+  const auto* policy = dynamic_cast<const PolicyController*>(&c);
+  Provenance p = policy && !policy->file().empty() ? DescribeEvaluation(cfg, "", policy->file(), path_csv)
+                                                   : DescribeEvaluation(cfg, c.name(), "", path_csv);
+  if (path_arrays) {
+    p.path_file = "<arrays>";
+    p.path_sha256 = Sha256Hex(PathToCsv(*path_arrays));
+  }
+  p.version = PATHFOLLOW_VERSION;
+  const py::module_ sys = py::module_::import("sys");
+  if (py::hasattr(sys, "argv")) {
+    std::vector<std::string> argv{"python"};
+    for (const py::handle a : sys.attr("argv")) argv.push_back(py::str(a).cast<std::string>());
+    std::vector<const char*> ptrs;
+    for (const std::string& a : argv) ptrs.push_back(a.c_str());
+    p.command_line = QuotedCommandLine(static_cast<int>(ptrs.size()), ptrs.data());
+  }
+  return p;
+}
+
 // Drives `controller` (a _core.Controller or a Python callable) on the
 // config's test tracks or on `path` (a CSV file name, or x, y, v_ref arrays).
 py::dict Evaluate(py::object controller, const std::string& config_file, const std::vector<std::string>& overrides,
@@ -156,6 +182,7 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
     py::gil_scoped_release release;  // a callable takes it back for each step
     r = path ? EvaluateOnPath(*c, env, *path, keep_log) : EvaluateOnSeeds(*c, env, cfg.eval, keep_log);
   }
+  r.provenance = DescribePythonEvaluation(cfg, *c, path_csv, path_arrays ? &*path : nullptr);
   if (!out_dir.empty()) {
     WriteEvalResults(r, out_dir);
     WriteFileAtomic(out_dir + "/config.toml", ConfigToToml(cfg));

@@ -10,6 +10,7 @@ PYBIND11_MODULE(_core, m) {
   // Every pf::Error (bad config, path, policy file, action) arrives as
   // pathfollow.Error with the same one-line message the CLI prints.
   py::register_exception<pf::Error>(m, "Error", PyExc_ValueError);
+  m.attr("__version__") = PATHFOLLOW_VERSION;
   m.attr("OBS_SIZE") = pf::kObsSize;
   m.attr("ACTION_SIZE") = pf::kActionSize;
   m.attr("LOOKAHEAD_WAYPOINTS") = pf::kLookaheadWaypoints;

@@ -15,16 +15,13 @@
 #include "common/io.h"
 #include "env/env.h"
 #include "report/csv.h"
+#include "report/svg_plot.h"
 
 namespace pf {
 
 namespace {
 
-std::string N(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
+const auto& N = SvgNumber;
 
 struct Drive {
   std::vector<double> t, x, y, theta, s, cte, v;

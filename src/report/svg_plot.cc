@@ -9,13 +9,15 @@
 
 namespace pf {
 
-namespace {
-
-std::string N(double v) {
+std::string SvgNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", v);
   return buf;
 }
+
+namespace {
+
+const auto& N = SvgNumber;
 
 std::string Escape(const std::string& s) {
   std::string o;

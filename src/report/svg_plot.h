@@ -50,6 +50,10 @@ struct PlotSpec {
   Inset inset{};  // none unless active()
 };
 
+// A coordinate or length as SVG text: two decimals, so the same data gives
+// the same file (also for the figures drawn without a PlotSpec).
+std::string SvgNumber(double v);
+
 // The chart as an <svg> element (no XML prolog), for inlining in HTML.
 std::string RenderSvg(const PlotSpec& spec);
 // A standalone SVG file's content.

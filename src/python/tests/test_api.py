@@ -101,7 +101,13 @@ def test_evaluate_a_python_callable_and_a_user_path(tmp_path):
     assert result.average["avg_cte"] == 0.0
     csv = tmp_path / "p.csv"
     csv.write_text("x,y,v_ref\n" + "".join(f"{v},0,4\n" for v in x))
-    assert pathfollow.evaluate(Straight(), path=csv).to_json() == result.to_json()
+    from_csv = pathfollow.evaluate(Straight(), path=csv)
+    assert from_csv.tracks == result.tracks and from_csv.average == result.average
+    # The provenance names the path: the file, or "<arrays>" with the hash of
+    # the path's CSV form.
+    assert from_csv.metrics["provenance"]["path"]["file"] == str(csv)
+    assert result.metrics["provenance"]["path"]["file"] == "<arrays>"
+    assert result.metrics["provenance"]["controller"] == "straight"
     # A plain function is named after its type.
     assert pathfollow.evaluate(lambda obs: (0.0, 0.0), path=path).controller == "function"
 

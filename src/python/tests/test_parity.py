@@ -116,13 +116,16 @@ def test_python_evaluation_equals_the_cli(cli, tmp_path, repo):
         subprocess.run([cli, "eval", *args, "--tracks", "2", "--out", str(out)], check=True,
                        capture_output=True)
         result = pathfollow.evaluate(controller, tracks=2, out=tmp_path / "py")
-        # The CLI's results.json also says which command made it (provenance);
-        # the Python results do not record one yet. Everything else is equal.
+        # Both record what was evaluated (provenance); only the command line
+        # differs (the CLI's argv, this process's sys.argv).
         cli_results = json.loads((out / "results.json").read_text())
-        assert "provenance" in cli_results
-        del cli_results["provenance"]
-        assert json.loads(result.to_json()) == cli_results
-        assert result.metrics == cli_results
+        py_results = json.loads(result.to_json())
+        assert cli_results["provenance"].pop("command").startswith(cli)
+        assert py_results["provenance"].pop("command").startswith("python ")
+        assert py_results["provenance"]["pathfollow_version"] == pathfollow.__version__
+        assert py_results == cli_results
+        assert result.metrics["tracks"] == cli_results["tracks"]
+        assert result.metrics["average"] == cli_results["average"]
         for name in ("results.md", "results.csv", "track_01.csv", "track_02_path.csv"):
             assert (tmp_path / "py" / name).read_bytes() == (out / name).read_bytes(), name
         cli_log = np.genfromtxt(out / "track_01.csv", delimiter=",", names=True)
