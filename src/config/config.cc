@@ -247,6 +247,9 @@ std::vector<ConfigField> MakeFields() {
                "consecutive clean steps before the primary drives again"),
       PF_FIELD("shield", "release_fraction", shield.release_fraction,
                "the envelopes a release must meet, as a share of the hand-over envelopes"),
+      PF_FIELD("shield", "release_backoff", shield.release_backoff,
+               "each hand-over of an episode multiplies the clean steps the next release needs by this "
+               "(1: always release_steps)"),
   });
   return f;
 }

@@ -39,6 +39,8 @@ std::string ShieldParams::Validate() const {
     return bad("release_steps", std::to_string(release_steps), "must be in [1, 100000]");
   if (!(release_fraction > 0.0 && release_fraction <= 1.0))
     return bad("release_fraction", FormatExact(release_fraction), "must be in (0, 1]");
+  if (!(release_backoff >= 1.0 && release_backoff <= 100.0))
+    return bad("release_backoff", FormatExact(release_backoff), "must be in [1, 100]");
   return {};
 }
 
@@ -127,6 +129,7 @@ void ShieldController::Reset(const ControlInput& in) {
   fallback_->Reset(in);
   fallback_driving_ = false;
   clean_steps_ = 0;
+  handovers_ = 0;
   last_ = Supervision{};
   assessment_ = ShieldAssessment{};
 }
@@ -144,6 +147,7 @@ Action ShieldController::Act(const ControlInput& in) {
     }
     fallback_driving_ = true;
     clean_steps_ = 0;
+    ++handovers_;
     last_.handed_over = true;
     if (!p.hot_standby) fallback_->Reset(in);  // its plan (if any) is from the last time it drove
   } else {
@@ -152,7 +156,10 @@ Action ShieldController::Act(const ControlInput& in) {
     assessment_ = release.triggers == 0 ? release : monitor_.Assess(in, proposed, 1.0);
     last_.triggers = assessment_.triggers;
     clean_steps_ = release.triggers == 0 ? clean_steps_ + 1 : 0;
-    if (clean_steps_ >= p.release_steps) {
+    // A double: after enough hand-overs the threshold exceeds any int (or
+    // becomes infinite), and the primary never drives again this episode.
+    const double needed = p.release_steps * std::pow(p.release_backoff, handovers_ - 1);
+    if (clean_steps_ >= needed) {
       fallback_driving_ = false;
       clean_steps_ = 0;
       if (p.hot_standby) fallback_->Act(in);

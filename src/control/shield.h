@@ -27,7 +27,9 @@
 // release_steps consecutive steps in which its proposal raises no trigger
 // with the envelopes tightened to release_fraction and the car itself is
 // inside those tightened envelopes (hysteresis: no chattering between the
-// two drivers at the edge of the envelope).
+// two drivers at the edge of the envelope). Each further hand-over of an
+// episode multiplies the clean steps needed by release_backoff: a primary
+// that keeps failing (garbage weights) loses control for good.
 #pragma once
 
 #include <memory>
@@ -95,6 +97,7 @@ class ShieldController : public Controller {
   ShieldMonitor monitor_;
   bool fallback_driving_ = false;
   int clean_steps_ = 0;  // consecutive steps fit for the release
+  int handovers_ = 0;    // this episode's, for the release's backoff
   Supervision last_;
   ShieldAssessment assessment_;
 };

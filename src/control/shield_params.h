@@ -24,6 +24,11 @@ struct ShieldParams {
   bool hot_standby = true;
   int release_steps = 10;             // clean steps before control returns to the primary, in [1, 100000]
   double release_fraction = 0.5;      // envelopes for the release, as a share of the above, in (0, 1]
+  // Each hand-over of an episode multiplies the clean steps the next release
+  // needs by this (the k-th: release_steps x release_backoff^(k-1)), so a
+  // primary that fails again and again soon stops getting control back; in
+  // [1, 100], 1: always release_steps.
+  double release_backoff = 10.0;
 
   // Empty if valid, else "shield.<key> = <value>: <why>".
   std::string Validate() const;

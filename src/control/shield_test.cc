@@ -10,10 +10,13 @@
 
 #include <gtest/gtest.h>
 
+#include "agent/policy_file.h"
 #include "common/error.h"
+#include "common/rng.h"
 #include "config/config.h"
 #include "control/mpc_test_paths.h"
 #include "control/stanley.h"
+#include "env/env.h"
 #include "eval/evaluate.h"
 
 namespace pf {
@@ -196,6 +199,7 @@ TEST(ShieldParams, ValidatesEveryKey) {
   check([](ShieldParams& p) { p.ood_distance = 0.0; }, "ood_distance");
   check([](ShieldParams& p) { p.release_steps = 0; }, "release_steps");
   check([](ShieldParams& p) { p.release_fraction = 1.5; }, "release_fraction");
+  check([](ShieldParams& p) { p.release_backoff = 0.5; }, "release_backoff");
 }
 
 // Drives `shield` over `path` and returns the supervision of every step.
@@ -240,6 +244,37 @@ TEST(ShieldController, HandsBackOnlyAfterReleaseStepsCleanSteps) {
   for (int k = last_fallback + 1; k < static_cast<int>(steps.size()); ++k) EXPECT_FALSE(steps[k].fallback_acted) << k;
 }
 
+// The steps the fallback drives when the primary proposes full lock at steps
+// 5..7 and again at 25..27 (straight otherwise), with release_steps = 10.
+std::vector<int> FallbackStepsOfTwoFailures(double backoff) {
+  ShieldParams p = HeldOverHorizon();
+  p.release_steps = 10;
+  p.release_backoff = backoff;
+  auto primary = std::make_unique<ScriptedController>([](int k) {
+    return (k >= 5 && k <= 7) || (k >= 25 && k <= 27) ? Action{1.0, 0.0} : Action{0.0, 0.0};
+  });
+  ShieldController shield(std::move(primary), std::make_unique<StanleyController>(StanleyParams{}), Monitor(p));
+  const std::vector<Supervision> steps = DriveSupervised(shield, testpaths::Straight(200, 10.0));
+  std::vector<int> fallback;
+  for (int k = 0; k < static_cast<int>(steps.size()); ++k)
+    if (steps[k].fallback_acted) fallback.push_back(k);
+  return fallback;
+}
+
+TEST(ShieldController, EachHandOverDoublesTheCleanStepsTheNextReleaseNeeds) {
+  // First failure: fallback for steps 5..16 (10 clean steps from 8 on), as
+  // above. Second: from step 25, clean from 28; with the backoff of 2 the
+  // release needs 20 clean steps (the fallback drives through step 46),
+  // without backoff 10 (through step 36).
+  std::vector<int> expected;
+  for (int k = 5; k <= 16; ++k) expected.push_back(k);
+  std::vector<int> once = expected, doubled = expected;
+  for (int k = 25; k <= 36; ++k) once.push_back(k);
+  for (int k = 25; k <= 46; ++k) doubled.push_back(k);
+  EXPECT_EQ(FallbackStepsOfTwoFailures(1.0), once);
+  EXPECT_EQ(FallbackStepsOfTwoFailures(2.0), doubled);
+}
+
 TEST(ShieldController, DoesNotChatterOnAFlickeringProposal) {
   // Every other proposal is full lock: without hysteresis control would
   // change hands every step; with it the fallback keeps driving.
@@ -282,6 +317,33 @@ TEST(ShieldController, ANeverTriggeredShieldChangesNothing) {
     EXPECT_EQ(shielded.tracks[0].log[k].x, plain.tracks[0].log[k].x) << k;
     EXPECT_EQ(shielded.tracks[0].log[k].actor, 0) << k;
     EXPECT_EQ(plain.tracks[0].log[k].actor, -1) << k;
+  }
+}
+
+// A policy file with garbage weights (the shipped policy's tensors redrawn
+// at random) under the shield with the Stanley fallback: the fallback drives
+// nearly every step and every test track is completed; the results say who
+// drove. (With the MPC fallback some slow tracks end stopped: the MPC, taking
+// over a slow car at a large heading error, brakes it to a standstill;
+// docs/safety.md.)
+TEST(ShieldController, GarbageWeightsCompleteTheTestTracksWithTheFallbackDriving) {
+  TensorFile f = LoadTensorFile(std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors");
+  Rng rng(5);
+  for (nn::Tensor& t : f.tensors) {
+    const bool variance = t.name.find("running_var") != std::string::npos;
+    for (float& w : t.data) w = static_cast<float>(variance ? rng.Uniform(0.5, 2.0) : rng.Normal());
+  }
+  const std::string file = ::testing::TempDir() + "/shield_garbage_policy.safetensors";
+  SaveTensorFile(f, file);
+  Config cfg;
+  cfg.shield.fallback = "stanley";
+  auto shielded = MakeShieldedPolicy(file, cfg);
+  PathFollowEnv env = MakeEnv(cfg);
+  const EvalResult r = EvaluateOnSeeds(*shielded, env, cfg.eval, false);
+  ASSERT_EQ(r.tracks.size(), 10u);
+  for (const TrackResult& t : r.tracks) {
+    EXPECT_EQ(t.metrics.end_reason, EndReason::kPathCompleted) << t.metrics.seed;
+    EXPECT_GT(t.supervision.intervention_rate(), 0.9) << t.metrics.seed;
   }
 }
 
