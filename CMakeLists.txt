@@ -60,6 +60,14 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)   # CRC-32 of the checkpoints
 find_package(CLI11 2 CONFIG REQUIRED)   # command-line parsing of the pathfollow binary only
+# NLopt's derivative-free optimisers: the falsifier's local searches
+# (eval/falsify.h, `pathfollow falsify`). Required, so that no build lacks
+# the command silently.
+pkg_check_modules(NLOPT IMPORTED_TARGET nlopt)
+if(NOT NLOPT_FOUND)
+  message(FATAL_ERROR "pathfollow needs NLopt for `pathfollow falsify` (eval/falsify.h): install Debian's "
+                      "libnlopt-dev (scripts/install_deps.sh installs it)")
+endif()
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
@@ -111,7 +119,7 @@ add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
 target_include_directories(pathfollow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
                            $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pathfollow_core PUBLIC pathfollow_policy Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PkgConfig::TOMLPP Threads::Threads ZLIB::ZLIB)
+                      PkgConfig::TOMLPP PkgConfig::NLOPT Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG
                            $<BUILD_INTERFACE:PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}">)
 set_target_properties(pathfollow_core PROPERTIES EXPORT_NAME core)

@@ -243,4 +243,92 @@ std::string RenderSvg(const PlotSpec& p) {
 
 std::string SvgFile(const PlotSpec& spec) { return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + RenderSvg(spec); }
 
+namespace {
+
+// Red - yellow - green (ColorBrewer RdYlGn's ends and middle), t in [0, 1].
+std::string ScaleColour(double t) {
+  const double stops[3][3] = {{215, 48, 39}, {254, 224, 139}, {26, 152, 80}};
+  t = std::clamp(t, 0.0, 1.0);
+  const int k = t < 0.5 ? 0 : 1;
+  const double f = t < 0.5 ? 2.0 * t : 2.0 * t - 1.0;
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(std::lround(stops[k][0] + f * (stops[k + 1][0] - stops[k][0]))),
+                static_cast<int>(std::lround(stops[k][1] + f * (stops[k + 1][1] - stops[k][1]))),
+                static_cast<int>(std::lround(stops[k][2] + f * (stops[k + 1][2] - stops[k][2]))));
+  return buf;
+}
+
+}  // namespace
+
+std::string HeatmapSvgFile(const HeatmapSpec& p) {
+  const std::size_t rows = p.y_ticks.size(), cols = p.x_ticks.size();
+  double tick_width = 0;
+  for (const std::string& t : p.y_ticks) tick_width = std::max(tick_width, TextWidth(t));
+  const double ml = 30 + tick_width + 6, mt = p.title.empty() ? 30 : 48, mb = 44, gap = 16, bar = 40;
+  const double pw = static_cast<double>(cols) * p.cell_width, ph = static_cast<double>(rows) * p.cell_height;
+  const std::size_t n = std::max<std::size_t>(p.panels.size(), 1);
+  double title_width = 0;
+  for (const HeatmapPanel& panel : p.panels) title_width = std::max(title_width, TextWidth(panel.title));
+  const double panel_width = std::max(pw, title_width);
+  const int width = static_cast<int>(std::ceil(ml + n * panel_width + (n - 1) * gap + bar + 24));
+  const int height = static_cast<int>(std::ceil(mt + ph + mb + 16));
+  std::string o = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
+                  std::to_string(width) + "\" height=\"" + std::to_string(height) + "\" viewBox=\"0 0 " +
+                  std::to_string(width) + " " + std::to_string(height) +
+                  "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"11\">\n";
+  o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  if (!p.title.empty())
+    o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + Escape(p.title) + "</text>\n";
+  auto t_of = [&](double v) {
+    const double t = p.hi > p.lo ? (v - p.lo) / (p.hi - p.lo) : 1.0;
+    return p.high_is_good ? t : 1.0 - t;
+  };
+  for (std::size_t k = 0; k < p.panels.size(); ++k) {
+    const HeatmapPanel& panel = p.panels[k];
+    const double x0 = ml + static_cast<double>(k) * (panel_width + gap);
+    o += "<text x=\"" + N(x0 + pw / 2) + "\" y=\"" + N(mt - 8) + "\" text-anchor=\"middle\" font-weight=\"bold\">" +
+         Escape(panel.title) + "</text>\n";
+    for (std::size_t r = 0; r < rows; ++r)
+      for (std::size_t c = 0; c < cols; ++c) {
+        const double v = r < panel.values.size() && c < panel.values[r].size()
+                             ? panel.values[r][c]
+                             : std::numeric_limits<double>::quiet_NaN();
+        const double cx = x0 + static_cast<double>(c) * p.cell_width;
+        const double cy = mt + ph - static_cast<double>(r + 1) * p.cell_height;
+        o += "<rect class=\"cell\" x=\"" + N(cx) + "\" y=\"" + N(cy) + "\" width=\"" + N(p.cell_width) +
+             "\" height=\"" + N(p.cell_height) + "\" fill=\"" + (std::isfinite(v) ? ScaleColour(t_of(v)) : "#cccccc") +
+             "\" stroke=\"white\"/>\n";
+        if (r < panel.labels.size() && c < panel.labels[r].size() && !panel.labels[r][c].empty())
+          o += "<text x=\"" + N(cx + p.cell_width / 2.0) + "\" y=\"" + N(cy + p.cell_height / 2.0 + 4) +
+               "\" text-anchor=\"middle\">" + Escape(panel.labels[r][c]) + "</text>\n";
+      }
+    for (std::size_t c = 0; c < cols; ++c)
+      o += "<text x=\"" + N(x0 + (static_cast<double>(c) + 0.5) * p.cell_width) + "\" y=\"" + N(mt + ph + 14) +
+           "\" text-anchor=\"middle\">" + Escape(p.x_ticks[c]) + "</text>\n";
+    o += "<text x=\"" + N(x0 + pw / 2) + "\" y=\"" + N(mt + ph + 32) + "\" text-anchor=\"middle\">" +
+         Escape(p.x_label) + "</text>\n";
+  }
+  for (std::size_t r = 0; r < rows; ++r)
+    o += "<text x=\"" + N(ml - 5) + "\" y=\"" + N(mt + ph - (static_cast<double>(r) + 0.5) * p.cell_height + 4) +
+         "\" text-anchor=\"end\">" + Escape(p.y_ticks[r]) + "</text>\n";
+  o += "<text transform=\"translate(14," + N(mt + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
+       Escape(p.y_label) + "</text>\n";
+  // The colour scale: best at the top.
+  const double bx = ml + n * panel_width + (n - 1) * gap + 10;
+  const int steps = 10;
+  for (int i = 0; i < steps; ++i) {
+    const double t = 1.0 - (i + 0.5) / steps;
+    o += "<rect x=\"" + N(bx) + "\" y=\"" + N(mt + i * ph / steps) + "\" width=\"10\" height=\"" + N(ph / steps + 0.5) +
+         "\" fill=\"" + ScaleColour(t) + "\"/>\n";
+  }
+  const double best = p.high_is_good ? p.hi : p.lo, worst = p.high_is_good ? p.lo : p.hi;
+  const double label_step = p.hi > p.lo ? NiceStep(p.hi - p.lo, 10) : 1.0;
+  o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + 8) + "\">" + TickLabel(best, label_step) + "</text>\n";
+  o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + ph) + "\">" + TickLabel(worst, label_step) + "</text>\n";
+  if (!p.scale_label.empty())
+    o += "<text x=\"" + N(ml) + "\" y=\"" + N(height - 6.0) + "\" fill=\"#555\">" + Escape(p.scale_label) + "</text>\n";
+  o += "</svg>\n";
+  return o;
+}
+
 }  // namespace pf

@@ -55,6 +55,28 @@ std::string RenderSvg(const PlotSpec& spec);
 // A standalone SVG file's content.
 std::string SvgFile(const PlotSpec& spec);
 
+// A grid of coloured cells, one panel per entry of `panels` side by side on
+// shared axes (e.g. one per controller): each cell's colour runs from red
+// (worst) over yellow to green (best) between lo and hi, and it shows its
+// label. Grey cells have no value (NaN).
+struct HeatmapPanel {
+  std::string title;
+  std::vector<std::vector<double>> values;        // [row][column]; row 0 at the bottom
+  std::vector<std::vector<std::string>> labels;   // the same shape, or empty
+};
+
+struct HeatmapSpec {
+  std::string title, x_label, y_label;
+  std::vector<std::string> x_ticks, y_ticks;  // column and row names
+  std::vector<HeatmapPanel> panels;
+  double lo = 0.0, hi = 1.0;                  // the colour scale's range
+  bool high_is_good = true;                   // false: lo is green (e.g. an error)
+  std::string scale_label;                    // says what the colours mean
+  int cell_width = 46, cell_height = 26;      // [px]
+};
+
+std::string HeatmapSvgFile(const HeatmapSpec& spec);
+
 // The q-quantile (q clamped to 0..1) of the finite values, interpolated as
 // Quantile (report/seed_stats.h); NaN if none is finite.
 double FiniteQuantile(std::vector<double> v, double q);
