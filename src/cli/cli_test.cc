@@ -1,6 +1,7 @@
 // Smoke runs of the real CLI binary: exit codes, one-line errors, output files.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -49,7 +50,7 @@ std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/cli_"
 TEST(Cli, HelpForEverySubcommand) {
   EXPECT_EQ(Cli("--help").status, 0);
   for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "config",
-                          "render"}) {
+                          "render", "falsify", "domain"}) {
     const CliRun r = Cli(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << sub;
@@ -278,6 +279,45 @@ TEST(Cli, ConfigFileAndSetAreSavedResolved) {
   const CliRun bad = Cli("config --config " + cfg + " --set pure_pursuit.kk=1");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("unknown key 'pure_pursuit.kk'"), std::string::npos);
+}
+
+TEST(Cli, FalsifyAndDomainRejectBadCombinationsAsUsageErrors) {
+  const std::string out = Tmp("falsify_bad");
+  CliRun r = Cli("falsify --budget 10 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--controller or --policy"), std::string::npos) << r.out;
+  r = Cli("falsify --controller stanley --algorithm cmaes --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("cmaes"), std::string::npos) << r.out;
+  r = Cli("falsify --controller stanley --steer-range 30,10 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  r = Cli("domain --controller stanley --shield --out " + out);
+  EXPECT_EQ(r.status, 2) << r.out;
+  r = Cli("domain --controller stanley --axis perturb.nonsense --out " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("perturb.nonsense"), std::string::npos) << r.out;
+  r = Cli("domain --controller nosuch --out " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("nosuch"), std::string::npos) << r.out;
+}
+
+TEST(Cli, FalsifyAndDomainWriteTheirFolders) {
+  const std::string f = Tmp("falsify_run");
+  CliRun r = Cli("falsify --controller stanley --budget 10 --local-evaluations 5 --keep 2 --out " + f);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("random tracks"), std::string::npos) << r.out;
+  for (const char* file : {"/falsify.md", "/falsify.csv", "/falsify.json", "/episodes.csv", "/config.toml",
+                           "/tracks/rank_01_path.csv", "/tracks/rank_02_trace.csv"})
+    EXPECT_TRUE(std::ifstream(f + file).good()) << file;
+  // A saved track is a path file the CLI drives.
+  r = Cli("eval --controller stanley --quiet --path " + f + "/tracks/rank_01_path.csv --out " + f + "/eval");
+  EXPECT_EQ(r.status, 0) << r.out;
+  const std::string d = Tmp("domain_run");
+  r = Cli("domain --controller stanley --v-avg 8,16 --steer 20 --axis none --tracks-per-cell 1 --out " + d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string csv = Slurp(d + "/domain.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;  // header + 2 cells
+  EXPECT_TRUE(std::ifstream(d + "/figures/domain_completion_1.svg").good());
 }
 
 }  // namespace

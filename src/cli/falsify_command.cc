@@ -156,12 +156,12 @@ Command AddDomainCommand(CLI::App& root) {
   app->add_option("--controller", o->controllers, "classical controller (repeatable)")->type_name("NAME");
   app->add_option("--policy", o->policies, "a trained policy file (repeatable)")->type_name("FILE");
   AddShieldFlag(*app, o->shield, "also drive each --policy");
-  app->add_option("--v-avg", o->params.v_avg, "average reference speeds of the grid (default 4,8,12,16,20,24)")
+  app->add_option("--v-avg", o->params.v_avg, "average reference speeds of the grid (default 5,10,15,20,25,30)")
       ->type_name("V,V,...")
       ->delimiter(',')
       ->allow_extra_args(false);
   app->add_option("--steer", o->params.steer_deg,
-                  "ranges of the generator's steering requests [deg], the curvature axis (default 10,20,30,40)")
+                  "ranges of the generator's steering requests [deg], the curvature axis (default 10,20,30,40,50)")
       ->type_name("D,D,...")
       ->delimiter(',')
       ->allow_extra_args(false);
@@ -169,7 +169,7 @@ Command AddDomainCommand(CLI::App& root) {
                   "a setting swept as the third axis, e.g. perturb.pose_noise, or none (default "
                   "perturb.action_delay)")
       ->type_name("SECTION.KEY");
-  app->add_option("--magnitudes", o->params.magnitudes, "its values (default 0,0.2)")
+  app->add_option("--magnitudes", o->params.magnitudes, "its values (default 0,0.1)")
       ->type_name("X,X,...")
       ->delimiter(',')
       ->allow_extra_args(false);

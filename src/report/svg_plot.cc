@@ -322,7 +322,7 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
          "\" fill=\"" + ScaleColour(t) + "\"/>\n";
   }
   const double best = p.high_is_good ? p.hi : p.lo, worst = p.high_is_good ? p.lo : p.hi;
-  const double label_step = p.hi > p.lo ? NiceStep(p.hi - p.lo, 10) : 1.0;
+  const double label_step = p.hi > p.lo ? NiceStep(p.hi - p.lo, 5) : 1.0;
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + 8) + "\">" + TickLabel(best, label_step) + "</text>\n";
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + ph) + "\">" + TickLabel(worst, label_step) + "</text>\n";
   if (!p.scale_label.empty())
