@@ -16,6 +16,7 @@
 
 #include "agent/exploration.h"
 #include "agent/learner.h"
+#include "agent/obs_stats.h"
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
 #include "agent/progress_line.h"
@@ -650,14 +651,28 @@ class TrainingRun {
     summary->wall_seconds = std::chrono::duration<double>(Clock::now() - t_start_).count();
     if (!summary->finished) return;
     const std::string last_selection = "last: the weights after episode " + std::to_string(total_episodes_);
-    const std::string last_policy = PolicyBytes(last_selection);
+    // What the policies saw in training, for the runtime monitor
+    // (agent/obs_stats.h, docs/safety.md): the replay buffer at the end.
+    const ObsStats stats = ObsStatsFromReplayBuffer(buffer_, scaling_);
+    const std::string last_policy = WithObsStats(PolicyBytes(last_selection), stats, "policy_last");
     WriteFileAtomic(opts_.run_dir + "/policy_last.safetensors", last_policy);
-    if (st_.best_episode >= 0) WriteFileAtomic(opts_.run_dir + "/policy_best.safetensors", st_.best_policy);
+    const std::string best_policy =
+        st_.best_episode >= 0 ? WithObsStats(st_.best_policy, stats, "policy_best") : std::string();
+    if (st_.best_episode >= 0) WriteFileAtomic(opts_.run_dir + "/policy_best.safetensors", best_policy);
     const bool use_best = tp_.select_policy == "best" && st_.best_episode >= 0;
     summary->selection = use_best ? BestSelection(tp_, st_) : last_selection;
     summary->policy_file = opts_.run_dir + "/policy.safetensors";
-    WriteFileAtomic(summary->policy_file, use_best ? st_.best_policy : last_policy);
+    WriteFileAtomic(summary->policy_file, use_best ? best_policy : last_policy);
     if (opts_.on_finished) opts_.on_finished(*summary);  // still under the lock
+  }
+
+  // A policy file's bytes with the observation statistics added (as they
+  // are if the buffer held nothing).
+  static std::string WithObsStats(const std::string& policy, const ObsStats& stats, const std::string& where) {
+    if (stats.count == 0) return policy;
+    TensorFile f = DecodeSafetensors(policy, where);
+    f.metadata["obs_stats"] = ObsStatsToJson(stats);
+    return EncodeSafetensors(f);
   }
 
   // The actor's current weights as a policy file; `selection` says which.

@@ -157,6 +157,14 @@ TEST(Trainer, PolicyIsTheBestValidatedWeights) {
   // The stored weights are the validated ones: driving the validation tracks
   // again gives the logged score.
   PolicyController p(o.run_dir + "/policy.safetensors");
+  // Both saved policies carry what training saw, the replay buffer at the
+  // end, for the runtime monitor (agent/obs_stats.h).
+  for (const char* file : {"/policy.safetensors", "/policy_last.safetensors"}) {
+    const std::optional<ObsStats> stats = PolicyController(o.run_dir + file).settings().obs_stats;
+    ASSERT_TRUE(stats.has_value()) << file;
+    EXPECT_EQ(stats->count, s.total_steps) << file;  // the buffer holds every transition of this short run
+    EXPECT_NE(stats->source.find("replay buffer"), std::string::npos) << file;
+  }
   PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
   EvalParams ep;
   ep.tracks = cfg.train.validation_tracks;

@@ -15,6 +15,7 @@
 
 #include "cli/commands.h"
 #include "cli/falsify_command.h"
+#include "cli/obs_stats_command.h"
 #include "cli/robustness_command.h"
 #include "cli/sweep_command.h"
 #include "common/error.h"
@@ -163,7 +164,8 @@ int ParseAndRun(int argc, char** argv) {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
       pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
       pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root),   pf::cli::AddSweepCommand(root),
-      pf::cli::AddRenderCommand(root),    pf::cli::AddFalsifyCommand(root),      pf::cli::AddDomainCommand(root)};
+      pf::cli::AddRenderCommand(root),    pf::cli::AddFalsifyCommand(root),      pf::cli::AddDomainCommand(root),
+      pf::cli::AddObsStatsCommand(root)};
   CollectUnrecognisedArguments(root);
   root.footer("pathfollow COMMAND --help prints the options of a command.");  // after the commands: not inherited
 
