@@ -2,6 +2,9 @@
 //   BM_DdpgStep (P64): one DDPG training step (critic update, actor update,
 //     both Polyak updates), default networks with BatchNorm, batch 64, from a
 //     full 100,000-transition replay buffer; one thread.
+//   BM_DdpgStep_2cores: the same step with train.threads = 2 (the caller
+//     and one worker thread, docs/algorithms.md "Two cores"); compare its
+//     wall time with BM_DdpgStep's from the same run.
 //   BM_Td3Step, BM_SacStep: one TD3 / SAC training step on the same
 //     workload (the paper's networks for actor and both critics, batch 64,
 //     one thread); TD3's includes the delayed actor step every other call.
@@ -36,9 +39,11 @@ const pf::ReplayBuffer& FullBuffer() {
   return *buffer;
 }
 
-void BM_DdpgStep(benchmark::State& state) {
+void DdpgStep(benchmark::State& state, int threads) {
   const pf::ReplayBuffer& rb = FullBuffer();
-  pf::DdpgLearner learner(pf::LearnerParams{}, pf::NetworkShape{}, 2);
+  pf::LearnerParams params;
+  params.threads = threads;
+  pf::DdpgLearner learner(params, pf::NetworkShape{}, 2);
   pf::Rng rng(3);
   for (int i = 0; i < 20; ++i) learner.Update(rb, rng);
   for (auto _ : state) {
@@ -47,7 +52,11 @@ void BM_DdpgStep(benchmark::State& state) {
   }
   state.counters["batch"] = learner.params().batch_size;
 }
+void BM_DdpgStep(benchmark::State& state) { DdpgStep(state, 1); }
+void BM_DdpgStep_2cores(benchmark::State& state) { DdpgStep(state, 2); }
 BENCHMARK(BM_DdpgStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// Wall time is the figure: the CPU time counts the calling thread only.
+BENCHMARK(BM_DdpgStep_2cores)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 template <typename L>
 void LearnerStep(benchmark::State& state) {

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <string>
@@ -93,6 +95,32 @@ TEST(DdpgPyTorchReference, NoBatchNormSmallWidths) {
   RunPyTorchReference(p, shape, 3, 7);
 }
 
+// train.threads = 2: the split step against the same reference, with a
+// batch that both parts share (40 samples: 32 + 8) and widths that the
+// feature split cuts unevenly (SmallShape's 12 / 10 / 14: all on part 0).
+TEST(DdpgPyTorchReference, TwoThreadsDefaultNetworksThreeSteps) {
+  LearnerParams p;
+  p.threads = 2;
+  p.batch_size = 40;
+  p.gamma = 0.9;
+  p.tau = 0.1;
+  p.actor_lr = 1e-3;
+  p.critic_lr = 2e-3;
+  p.critic_weight_decay = 0.01;
+  RunPyTorchReference(p, NetworkShape{}, 3, 43);
+}
+
+TEST(DdpgPyTorchReference, TwoThreadsNoBatchNormSmallWidths) {
+  LearnerParams p;
+  p.threads = 2;
+  p.batch_norm = false;
+  p.batch_size = 21;
+  p.tau = 0.3;
+  p.actor_lr = 3e-3;
+  p.critic_lr = 1e-3;
+  RunPyTorchReference(p, SmallShape(), 3, 8);
+}
+
 // ---- other learner tests
 
 ReplayBuffer FilledBuffer(std::size_t capacity, std::size_t count, std::uint64_t seed) {
@@ -171,6 +199,57 @@ TEST(DdpgLearner, UpdateAndActAllocateNothing) {
   // (Only the float learner is promised allocation-free: in double, Eigen's
   // GEMM packing buffer for the stacked 256-row head layer exceeds its
   // 128 KB stack limit and is taken from the heap.)
+}
+
+std::vector<std::vector<float>> StateCopy(DdpgLearner& learner) {
+  std::vector<std::vector<float>> out;
+  for (const auto& t : learner.StateTensors()) out.emplace_back(t.data, t.data + t.size);
+  return out;
+}
+
+// train.threads = 2 twice: every bit the same (the partition is fixed); and
+// close to one thread (the split changes no formula, only which GEMM call
+// computes which entries).
+TEST(DdpgLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
+  ReplayBuffer rb = FilledBuffer(3000, 3000, 31);
+  auto run = [&](int threads, double* critic_loss) {
+    LearnerParams p;
+    p.threads = threads;
+    DdpgLearner learner(p, NetworkShape{}, 32);
+    Rng rng(33);
+    for (int i = 0; i < 40; ++i) learner.Update(rb, rng);
+    *critic_loss = learner.stats().critic_loss;
+    return StateCopy(learner);
+  };
+  double loss2a = 0, loss2b = 0, loss1 = 0;
+  const auto two_a = run(2, &loss2a), two_b = run(2, &loss2b), one = run(1, &loss1);
+  ASSERT_EQ(two_a.size(), one.size());
+  EXPECT_EQ(loss2a, loss2b);
+  EXPECT_NEAR(loss2a, loss1, 1e-5 * std::abs(loss1));
+  double worst = 0;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(std::memcmp(two_a[i].data(), two_b[i].data(), sizeof(float) * two_a[i].size()), 0) << i;
+    double scale = 0, diff = 0;
+    for (std::size_t k = 0; k < one[i].size(); ++k) {
+      scale = std::max(scale, double(std::abs(one[i][k])));
+      diff = std::max(diff, double(std::abs(one[i][k] - two_a[i][k])));
+    }
+    if (scale > 0) worst = std::max(worst, diff / scale);
+  }
+  EXPECT_LT(worst, 1e-4);
+  std::cout << "threads 2 vs 1 after 40 updates: worst max|diff| / max|value| over tensors " << worst << "\n";
+}
+
+TEST(DdpgLearner, TwoThreadUpdateAllocatesNothing) {
+  LearnerParams p;
+  p.threads = 2;
+  DdpgLearner learner(p, NetworkShape{}, 8);
+  ReplayBuffer rb = FilledBuffer(1000, 1000, 9);
+  Rng rng(10);
+  learner.Update(rb, rng);
+  const long long before = testing::HeapAllocations();
+  for (int i = 0; i < 5; ++i) learner.Update(rb, rng);
+  EXPECT_EQ(testing::HeapAllocations() - before, 0);
 }
 
 TEST(DdpgLearner, SaveLoadResumesBitIdentically) {

@@ -106,6 +106,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("train", "seed", train.seed, "run seed: networks, episode paths, noise (< 1e6)"),
       PF_FIELD("train", "epochs", train.epochs, "epochs (paper: 10)"),
       PF_FIELD("train", "episodes_per_epoch", train.episodes_per_epoch, "episodes per epoch (paper: 500)"),
+      PF_FIELD("train", "threads", train.learner.threads,
+               "threads of each update step: 1, or 2 (both cores, fixed partition; docs/algorithms.md)"),
       PF_FIELD("train", "checkpoint_every", train.checkpoint_every, "episodes between checkpoints (0: end only)"),
       PF_FIELD("train", "initial_explore_episodes", train.initial_explore_episodes,
                "first episodes with uniform random actions (paper: ~1000)"),
