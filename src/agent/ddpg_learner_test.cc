@@ -11,8 +11,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <iostream>
-#include <algorithm>
 #include <map>
 #include <sstream>
 #include <string>
@@ -201,43 +199,11 @@ TEST(DdpgLearner, UpdateAndActAllocateNothing) {
   // 128 KB stack limit and is taken from the heap.)
 }
 
-std::vector<std::vector<float>> StateCopy(DdpgLearner& learner) {
-  std::vector<std::vector<float>> out;
-  for (const auto& t : learner.StateTensors()) out.emplace_back(t.data, t.data + t.size);
-  return out;
-}
-
 // train.threads = 2 twice: every bit the same (the partition is fixed); and
 // close to one thread (the split changes no formula, only which GEMM call
-// computes which entries).
+// computes which entries; on an AVX-512 machine even the bits agree).
 TEST(DdpgLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
-  ReplayBuffer rb = FilledBuffer(3000, 3000, 31);
-  auto run = [&](int threads, double* critic_loss) {
-    LearnerParams p;
-    p.threads = threads;
-    DdpgLearner learner(p, NetworkShape{}, 32);
-    Rng rng(33);
-    for (int i = 0; i < 40; ++i) learner.Update(rb, rng);
-    *critic_loss = learner.stats().critic_loss;
-    return StateCopy(learner);
-  };
-  double loss2a = 0, loss2b = 0, loss1 = 0;
-  const auto two_a = run(2, &loss2a), two_b = run(2, &loss2b), one = run(1, &loss1);
-  ASSERT_EQ(two_a.size(), one.size());
-  EXPECT_EQ(loss2a, loss2b);
-  EXPECT_NEAR(loss2a, loss1, 1e-5 * std::abs(loss1));
-  double worst = 0;
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(std::memcmp(two_a[i].data(), two_b[i].data(), sizeof(float) * two_a[i].size()), 0) << i;
-    double scale = 0, diff = 0;
-    for (std::size_t k = 0; k < one[i].size(); ++k) {
-      scale = std::max(scale, double(std::abs(one[i][k])));
-      diff = std::max(diff, double(std::abs(one[i][k] - two_a[i][k])));
-    }
-    if (scale > 0) worst = std::max(worst, diff / scale);
-  }
-  EXPECT_LT(worst, 1e-4);
-  std::cout << "threads 2 vs 1 after 40 updates: worst max|diff| / max|value| over tensors " << worst << "\n";
+  EXPECT_LT(testing::TwoThreadsAgainstOne<DdpgLearner>(40, 31), 1e-5);
 }
 
 TEST(DdpgLearner, TwoThreadUpdateAllocatesNothing) {

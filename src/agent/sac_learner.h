@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <vector>
 
 #include "agent/learner.h"
@@ -25,6 +26,7 @@
 #include "common/rng.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
+#include "nn/parallel.h"
 #include "nn/squashed_gaussian.h"
 #include "nn/tensor.h"
 
@@ -59,7 +61,11 @@ class SacLearnerT : public LearnerT<T> {
 
  private:
   std::vector<nn::Adam<T>*> Adams() { return {&actor_adam_, &critic1_adam_, &critic2_adam_, &alpha_adam_}; }
-  double CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n);
+  // dq is its [1, B] workspace.
+  double CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n, nn::Mat<T>& dq);
+  // UpdateOnBatch with params.threads = 2 (docs/algorithms.md, "Two cores").
+  void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps,
+                          nn::TwoParts& parts);
   void ActorForwardEval(const float* obs);
 
   LearnerParams p_;
@@ -73,6 +79,7 @@ class SacLearnerT : public LearnerT<T> {
   ReplayBatchT<T> batch_;
   nn::Mat<T> y_, dq_, dq2_, eps_next_, eps_, d_action_, d_log_prob_, d_raw_, act_obs_, act_eps_;
   LearnerStats stats_;
+  std::unique_ptr<nn::TwoParts> parts_;  // the worker thread when params.threads = 2
 };
 
 using SacLearner = SacLearnerT<float>;

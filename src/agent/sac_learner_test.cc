@@ -96,6 +96,26 @@ ReplayBuffer FilledBuffer(std::size_t count, std::uint64_t seed) {
   return rb;
 }
 
+// train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
+// reference with a batch both parts share (40 = 32 + 8), repeatable to the
+// bit, close to one thread.
+TEST(SacPyTorchReference, TwoThreadsDefaultNetworks) {
+  LearnerParams p;
+  p.threads = 2;
+  p.batch_size = 40;
+  p.gamma = 0.9;
+  p.tau = 0.1;
+  p.actor_lr = 1e-3;
+  p.critic_lr = 2e-3;
+  p.critic_weight_decay = 0.01;
+  p.sac.target_entropy = -1.5;
+  RunSacReference(p, NetworkShape{}, 3, 44);
+}
+
+TEST(SacLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
+  EXPECT_LT(testing::TwoThreadsAgainstOne<SacLearner>(40, 51), 1e-5);
+}
+
 TEST(SacLearner, UpdateAndActAllocateNothing) {
   SacLearner learner(LearnerParams{}, NetworkShape{}, 8);
   ReplayBuffer rb = FilledBuffer(1000, 9);

@@ -92,6 +92,26 @@ ReplayBuffer FilledBuffer(std::size_t count, std::uint64_t seed) {
   return rb;
 }
 
+// train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
+// reference with a batch both parts share (40 = 32 + 8), repeatable to the
+// bit, close to one thread.
+TEST(Td3PyTorchReference, TwoThreadsDefaultNetworks) {
+  LearnerParams p;
+  p.threads = 2;
+  p.batch_size = 40;
+  p.gamma = 0.9;
+  p.tau = 0.1;
+  p.actor_lr = 1e-3;
+  p.critic_lr = 2e-3;
+  p.critic_weight_decay = 0.01;
+  p.td3.policy_noise = 0.3;
+  RunTd3Reference(p, NetworkShape{}, 4, 44);
+}
+
+TEST(Td3Learner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
+  EXPECT_LT(testing::TwoThreadsAgainstOne<Td3Learner>(40, 51), 1e-5);
+}
+
 TEST(Td3Learner, UpdateAndActAllocateNothing) {
   Td3Learner learner(LearnerParams{}, NetworkShape{}, 8);
   ReplayBuffer rb = FilledBuffer(1000, 9);
