@@ -3,7 +3,10 @@
 # step in PyTorch (scripts/bench_pytorch_p64.py, float32, one thread), in one
 # session, and likewise BM_Td3Step and BM_SacStep with their PyTorch peers; prints both and the ratio PyTorch / pathfollow, for wall time and
 # for CPU time (CPU time is the fairer figure when other work shares the
-# machine's two cores).
+# machine's two cores). Last, BM_DdpgStep against BM_DdpgStep_2cores in one
+# run (train.threads = 2; wall time, the figure that threads can improve).
+# The load average is printed first and last: on a machine busy with other
+# work the two-core figure says little.
 #   usage: scripts/bench_p64_ratio.sh [build dir, default ./build]
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,17 +14,19 @@ BUILD=${1:-$ROOT/build}
 BENCH="$BUILD/pathfollow_bench"
 [ -x "$BENCH" ] || { echo "bench_p64_ratio: $BENCH not found; build first" >&2; exit 1; }
 
+echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg) (on $(nproc) cores)"
 json=$(mktemp)
 trap 'rm -f "$json"' EXIT
 # One pair per algorithm: pathfollow's benchmark and its PyTorch peer.
 for pair in "BM_DdpgStep ddpg p64 P64" "BM_Td3Step td3 td3 TD3" "BM_SacStep sac sac SAC"; do
   read -r bench algo key label <<<"$pair"
-  "$BENCH" --benchmark_filter="^${bench}\$" --benchmark_repetitions=3 \
+  # The benchmarks' names carry a "/min_time:..." suffix.
+  "$BENCH" --benchmark_filter="^${bench}(/|\$)" --benchmark_repetitions=3 \
     --benchmark_report_aggregates_only=true --benchmark_format=json > "$json"
-  read -r ours_wall ours_cpu < <(/usr/bin/python3 - "$json" <<'PY'
+  read -r ours_wall ours_cpu < <(/usr/bin/python3 - "$json" "$bench" <<'PY'
 import json, sys
 runs = json.load(open(sys.argv[1]))["benchmarks"]
-med = next(r for r in runs if r.get("aggregate_name") == "median")
+med = next(r for r in runs if r.get("aggregate_name") == "median" and r["run_name"].split("/")[0] == sys.argv[2])
 scale = {"ms": 1.0, "us": 1e-3, "ns": 1e-6}[med["time_unit"]]
 print(med["real_time"] * scale, med["cpu_time"] * scale)
 PY
@@ -38,3 +43,17 @@ PY
     printf "%s ratio (pytorch / pathfollow): %.2fx wall, %.2fx cpu\n", l, tw / ow, tc / oc
   }'
 done
+
+# One thread against two, same run, interleaved repetitions.
+"$BENCH" --benchmark_filter='^BM_DdpgStep(_2cores)?/' --benchmark_repetitions=5 \
+  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
+  --benchmark_format=json > "$json"
+/usr/bin/python3 - "$json" <<'PY'
+import json, sys
+runs = json.load(open(sys.argv[1]))["benchmarks"]
+med = {r["run_name"].split("/")[0]: r for r in runs if r.get("aggregate_name") == "median"}
+one, two = med["BM_DdpgStep"], med["BM_DdpgStep_2cores"]
+print(f"P64 one thread: {one['real_time']:.4f} ms/step wall; two threads: {two['real_time']:.4f} ms/step wall")
+print(f"P64 speed-up of train.threads = 2 (wall, medians of 5): {one['real_time'] / two['real_time']:.2f}x")
+PY
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"

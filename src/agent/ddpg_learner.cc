@@ -6,7 +6,7 @@
 #include <ostream>
 #include <type_traits>
 
-#include "agent/split_step.h"
+#include "agent/learner_steps.h"
 #include "common/error.h"
 #include "common/worker_team.h"
 #include "nn/policy.h"
@@ -46,20 +46,11 @@ void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
     if (!std::isfinite(data[i])) throw Error(std::string("ddpg: learner checkpoint holds a non-finite value (") + what + ")");
 }
 
-const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
-  std::string err = p.Validate();
-  if (err.empty()) err = shape.Validate();
-  if (err.empty() && shape.batch_norm && p.batch_size < 2)
-    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
-  if (!err.empty()) throw Error(err);
-  return p;
-}
-
 }  // namespace
 
 template <typename T>
 DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
-    : p_(Checked(params, shape)),
+    : p_(CheckedForLearner(params, shape)),
       shape_(shape),
       actor_(shape_.actor_settings(), p_.batch_size),
       actor_targ_(shape_.actor_settings(), p_.batch_size, nn::kForwardOnly),
@@ -84,14 +75,7 @@ DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& s
 
 template <typename T>
 void DdpgLearnerT<T>::Act(const float* obs, float* action) {
-  if constexpr (std::is_same_v<T, float>) {
-    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
-  } else {
-    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
-    actor_.Forward(act_obs_, nn::BnMode::kEval);
-  }
-  action[0] = static_cast<float>(actor_.output(1)(0, 0));
-  action[1] = static_cast<float>(actor_.output(1)(1, 0));
+  ActDeterministic(actor_, act_obs_, obs, action);
 }
 
 template <typename T>
@@ -100,12 +84,7 @@ void DdpgLearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
   if constexpr (std::is_same_v<T, float>) {
     UpdateOnBatch(sampled_);
   } else {
-    batch_.obs = sampled_.obs.template cast<T>();
-    batch_.action = sampled_.action.template cast<T>();
-    batch_.reward = sampled_.reward.template cast<T>();
-    batch_.next_obs = sampled_.next_obs.template cast<T>();
-    batch_.done = sampled_.done.template cast<T>();
-    batch_.size = sampled_.size;
+    CastBatch(sampled_, &batch_);
     UpdateOnBatch(batch_);
   }
 }

@@ -2,6 +2,7 @@
 
 #include "agent/learner.h"
 #include "agent/range_check.h"
+#include "common/error.h"
 
 namespace pf {
 
@@ -30,6 +31,15 @@ std::string LearnerParams::Validate() const {
   if (!(sac.log_std_min < sac.log_std_max)) return "sac.log_std_min must be < sac.log_std_max";
   if (!IsLearnerName(algorithm)) return "agent.algorithm = \"" + algorithm + "\": must be one of " + LearnerNames();
   return {};
+}
+
+const LearnerParams& CheckedForLearner(const LearnerParams& p, const NetworkShape& shape) {
+  std::string err = p.Validate();
+  if (err.empty()) err = shape.Validate();
+  if (err.empty() && shape.batch_norm && p.batch_size < 2)
+    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
+  if (!err.empty()) throw Error(err);
+  return p;
 }
 
 NetworkShape NetworkShape::From(const LearnerParams& p, int obs_dim) {

@@ -53,6 +53,11 @@ struct LearnerParams {
   std::string Validate() const;
 };
 
+struct NetworkShape;
+// `p` if it and `shape` are valid for building a learner (with BatchNorm in
+// the shape, batches of >= 2); else throws pf::Error naming the field.
+const LearnerParams& CheckedForLearner(const LearnerParams& p, const NetworkShape& shape);
+
 // The widths of the networks a learner builds.
 struct NetworkShape {
   int obs_dim = 77;           // observation size (docs/environment.md); the action size is 2

@@ -4,6 +4,7 @@
 #include <type_traits>
 
 #include "agent/learner_state.h"
+#include "agent/learner_steps.h"
 #include "common/error.h"
 #include "common/worker_team.h"
 #include "nn/policy.h"
@@ -15,15 +16,6 @@ namespace {
 constexpr char kMagic[9] = "PFSACS01";
 constexpr int kActionDim = 2;
 
-const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
-  std::string err = p.Validate();
-  if (err.empty()) err = shape.Validate();
-  if (err.empty() && shape.batch_norm && p.batch_size < 2)
-    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
-  if (!err.empty()) throw Error(err);
-  return p;
-}
-
 nn::ActorSettings GaussianActor(const NetworkShape& shape) {
   nn::ActorSettings s = shape.actor_settings();
   s.gaussian = true;
@@ -34,7 +26,7 @@ nn::ActorSettings GaussianActor(const NetworkShape& shape) {
 
 template <typename T>
 SacLearnerT<T>::SacLearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
-    : p_(Checked(params, shape)),
+    : p_(CheckedForLearner(params, shape)),
       shape_(shape),
       actor_(GaussianActor(shape_), p_.batch_size),
       critic1_(shape_.critic_settings(), p_.batch_size),
@@ -70,12 +62,7 @@ SacLearnerT<T>::SacLearnerT(const LearnerParams& params, const NetworkShape& sha
 
 template <typename T>
 void SacLearnerT<T>::ActorForwardEval(const float* obs) {
-  if constexpr (std::is_same_v<T, float>) {
-    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
-  } else {
-    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
-    actor_.Forward(act_obs_, nn::BnMode::kEval);
-  }
+  ForwardOneObservation(actor_, act_obs_, obs);
 }
 
 template <typename T>
@@ -111,19 +98,6 @@ void SacLearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
 }
 
 template <typename T>
-double SacLearnerT<T>::CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n,
-                                  nn::Mat<T>& dq_buffer) {
-  auto dq = dq_buffer.leftCols(n);
-  critic.Forward(b.obs.leftCols(n), b.action.leftCols(n));
-  dq = critic.q(n) - y_.leftCols(n);
-  const double loss = static_cast<double>(dq.squaredNorm()) / n;
-  dq *= T(2) / T(n);
-  critic.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
-  adam.Step(critic.params(), critic.grads());
-  return loss;
-}
-
-template <typename T>
 void SacLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps) {
   const int n = b.size;
   if (n < 1 || n > p_.batch_size) throw Error("sac: batch size " + std::to_string(n) + " out of range");
@@ -146,9 +120,9 @@ void SacLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& e
           (critic1_targ_.q(n).array().min(critic2_targ_.q(n).array()) - alpha * head_.log_prob(n).array());
 
   // 2. Both critics towards y.
-  stats_.critic_loss = CriticStep(critic1_, critic1_adam_, b, n, dq_);
+  stats_.critic_loss = CriticStepTowards(critic1_, critic1_adam_, b, n, y_, dq_);
   stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
-  stats_.critic_loss += CriticStep(critic2_, critic2_adam_, b, n, dq_);
+  stats_.critic_loss += CriticStepTowards(critic2_, critic2_adam_, b, n, y_, dq_);
 
   // 3. Actor: mean(alpha log pi(a~|s) - min_i Q_i(s, a~)), batch statistics.
   actor_.Forward(s, nn::BnMode::kTrain);
@@ -204,7 +178,7 @@ void SacLearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, const nn::Mat<
           (critic1_targ_.q(n).array().min(critic2_targ_.q(n).array()) - alpha * head_.log_prob(n).array());
 
   double losses[2] = {0, 0};
-  parts.Run([&](int part) { losses[part] = CriticStep(*critics[part], *adams[part], b, n, *dqs[part]); });
+  parts.Run([&](int part) { losses[part] = CriticStepTowards(*critics[part], *adams[part], b, n, y_, *dqs[part]); });
   stats_.critic_loss = losses[0];
   stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
   stats_.critic_loss += losses[1];

@@ -61,8 +61,6 @@ class SacLearnerT : public LearnerT<T> {
 
  private:
   std::vector<nn::Adam<T>*> Adams() { return {&actor_adam_, &critic1_adam_, &critic2_adam_, &alpha_adam_}; }
-  // dq is its [1, B] workspace.
-  double CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n, nn::Mat<T>& dq);
   // UpdateOnBatch with params.threads = 2 (docs/algorithms.md, "Two cores").
   void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps,
                           nn::TwoParts& parts);

@@ -3,7 +3,7 @@
 #include <type_traits>
 
 #include "agent/learner_state.h"
-#include "agent/split_step.h"
+#include "agent/learner_steps.h"
 #include "common/worker_team.h"
 #include "common/error.h"
 #include "nn/policy.h"
@@ -15,20 +15,11 @@ namespace {
 constexpr char kMagic[9] = "PFTD3S01";
 constexpr int kActionDim = 2;
 
-const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
-  std::string err = p.Validate();
-  if (err.empty()) err = shape.Validate();
-  if (err.empty() && shape.batch_norm && p.batch_size < 2)
-    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
-  if (!err.empty()) throw Error(err);
-  return p;
-}
-
 }  // namespace
 
 template <typename T>
 Td3LearnerT<T>::Td3LearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
-    : p_(Checked(params, shape)),
+    : p_(CheckedForLearner(params, shape)),
       shape_(shape),
       actor_(shape_.actor_settings(), p_.batch_size),
       actor_targ_(shape_.actor_settings(), p_.batch_size, nn::kForwardOnly),
@@ -64,14 +55,7 @@ Td3LearnerT<T>::Td3LearnerT(const LearnerParams& params, const NetworkShape& sha
 
 template <typename T>
 void Td3LearnerT<T>::Act(const float* obs, float* action) {
-  if constexpr (std::is_same_v<T, float>) {
-    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
-  } else {
-    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
-    actor_.Forward(act_obs_, nn::BnMode::kEval);
-  }
-  action[0] = static_cast<float>(actor_.output(1)(0, 0));
-  action[1] = static_cast<float>(actor_.output(1)(1, 0));
+  ActDeterministic(actor_, act_obs_, obs, action);
 }
 
 template <typename T>
@@ -85,19 +69,6 @@ void Td3LearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
     CastBatch(sampled_, &batch_);
     UpdateOnBatch(batch_, z_);
   }
-}
-
-template <typename T>
-double Td3LearnerT<T>::CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n,
-                                  nn::Mat<T>& dq_buffer) {
-  auto dq = dq_buffer.leftCols(n);
-  critic.Forward(b.obs.leftCols(n), b.action.leftCols(n));
-  dq = critic.q(n) - y_.leftCols(n);
-  const double loss = static_cast<double>(dq.squaredNorm()) / n;
-  dq *= T(2) / T(n);
-  critic.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
-  adam.Step(critic.params(), critic.grads());
-  return loss;
 }
 
 template <typename T>
@@ -124,9 +95,9 @@ void Td3LearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& z
                                          critic1_targ_.q(n).array().min(critic2_targ_.q(n).array());
 
   // Both critics towards y.
-  stats_.critic_loss = CriticStep(critic1_, critic1_adam_, b, n, dq_);
+  stats_.critic_loss = CriticStepTowards(critic1_, critic1_adam_, b, n, y_, dq_);
   stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
-  stats_.critic_loss += CriticStep(critic2_, critic2_adam_, b, n, dq_);
+  stats_.critic_loss += CriticStepTowards(critic2_, critic2_adam_, b, n, y_, dq_);
   if (critic1_adam_.step_count() % p_.td3.policy_delay != 0) return;
 
   // Delayed: the actor on Q1 (train mode), then all three targets.
@@ -165,7 +136,7 @@ void Td3LearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, const nn::Mat<
 
   double losses[2] = {0, 0};
   parts.Run([&](int part) {
-    losses[part] = part == 0 ? CriticStep(critic1_, critic1_adam_, b, n, dq_) : CriticStep(critic2_, critic2_adam_, b, n, dq2_);
+    losses[part] = part == 0 ? CriticStepTowards(critic1_, critic1_adam_, b, n, y_, dq_) : CriticStepTowards(critic2_, critic2_adam_, b, n, y_, dq2_);
   });
   stats_.critic_loss = losses[0];
   stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;

@@ -56,9 +56,6 @@ class Td3LearnerT : public LearnerT<T> {
 
  private:
   std::vector<nn::Adam<T>*> Adams() { return {&actor_adam_, &critic1_adam_, &critic2_adam_}; }
-  // One critic's step towards y_; returns its loss.
-  // dq is its [1, B] workspace.
-  double CriticStep(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n, nn::Mat<T>& dq);
   void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& z, nn::TwoParts& parts);
 
   LearnerParams p_;

@@ -1,0 +1,75 @@
+// Pieces of the learners that more than one algorithm uses: acting on one
+// observation, one critic's step towards a target, and the deterministic
+// actor's step split over two threads (train.threads = 2; docs/algorithms.md,
+// "Two cores").
+#pragma once
+
+#include <type_traits>
+
+#include "agent/replay_buffer.h"
+#include "nn/adam.h"
+#include "nn/networks.h"
+#include "nn/parallel.h"
+#include "nn/tensor.h"
+
+namespace pf {
+
+// The actor on one observation (obs_dim floats), running BatchNorm
+// statistics; the result in actor.output(1). `obs_workspace` ([obs_dim, 1])
+// holds the observation in T when T is not float.
+template <typename T>
+void ForwardOneObservation(nn::Actor<T>& actor, nn::Mat<T>& obs_workspace, const float* obs) {
+  const int obs_dim = actor.settings().obs_dim;
+  if constexpr (std::is_same_v<T, float>) {
+    actor.Forward(Eigen::Map<const nn::Mat<float>>(obs, obs_dim, 1), nn::BnMode::kEval);
+  } else {
+    obs_workspace = Eigen::Map<const nn::Mat<float>>(obs, obs_dim, 1).cast<T>();
+    actor.Forward(obs_workspace, nn::BnMode::kEval);
+  }
+}
+
+// A deterministic actor's action on one observation: 2 floats in [-1, 1].
+template <typename T>
+void ActDeterministic(nn::Actor<T>& actor, nn::Mat<T>& obs_workspace, const float* obs, float* action) {
+  ForwardOneObservation(actor, obs_workspace, obs);
+  action[0] = static_cast<float>(actor.output(1)(0, 0));
+  action[1] = static_cast<float>(actor.output(1)(1, 0));
+}
+
+// One critic's step towards the targets y ([1, >= n]): minimise
+// mean_batch (Q(s, a) - y)^2 with Adam; `dq` is a [1, >= n] workspace.
+// Returns the loss before the step.
+template <typename T>
+double CriticStepTowards(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayBatchT<T>& b, int n,
+                         const nn::Mat<T>& y, nn::Mat<T>& dq_buffer) {
+  auto dq = dq_buffer.leftCols(n);
+  critic.Forward(b.obs.leftCols(n), b.action.leftCols(n));
+  dq = critic.q(n) - y.leftCols(n);
+  const double loss = static_cast<double>(dq.squaredNorm()) / n;
+  dq *= T(2) / T(n);
+  critic.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
+  adam.Step(critic.params(), critic.grads());
+  return loss;
+}
+
+// The deterministic actor's step through `critic`: minimise -mean_batch
+// Q(s, mu(s)) with the actor in train mode, only the actor steps (Adam).
+// `dq` is a [1, >= n] workspace. Returns the actor's loss before the step.
+template <typename T>
+double DeterministicActorStepSplit(nn::Actor<T>& actor, nn::Adam<T>& adam, nn::Critic<T>& critic,
+                                   const nn::CMatRef<T>& s, nn::Mat<T>& dq, nn::TwoParts& parts) {
+  const Eigen::Index n = s.cols();
+  actor.Forward(s, nn::BnMode::kTrain, parts);
+  dq.leftCols(n).setConstant(T(-1) / T(n));
+  parts.Run([&](int part) {
+    const nn::PartRange c = nn::SplitRange(n, part);
+    critic.ForwardCols(s, actor.output(n), c);
+    critic.BackwardActionCols(dq.leftCols(n), c);
+  });
+  const double loss = -static_cast<double>(critic.q(n).sum()) / n;
+  actor.Backward(critic.d_action(n), parts);
+  adam.Step(actor.params(), actor.grads(), parts);
+  return loss;
+}
+
+}  // namespace pf
