@@ -25,6 +25,8 @@ namespace pf {
 namespace {
 
 using testing::AddBatch;
+using testing::FilledBuffer;
+using testing::ReferenceStepParams;
 using testing::AddInitialState;
 using testing::ExpectStateMatches;
 using testing::RandomBatch;
@@ -72,13 +74,7 @@ void RunPyTorchReference(const LearnerParams& p, const NetworkShape& shape, int 
 }
 
 TEST(DdpgPyTorchReference, DefaultNetworksThreeSteps) {
-  LearnerParams p;  // the paper's networks, BatchNorm on
-  p.batch_size = 16;
-  p.gamma = 0.9;
-  p.tau = 0.1;  // large, so a wrong Polyak shows
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
+  LearnerParams p = ReferenceStepParams(16);  // the paper's networks, BatchNorm on
   RunPyTorchReference(p, NetworkShape{}, 3, 42);
 }
 
@@ -97,14 +93,8 @@ TEST(DdpgPyTorchReference, NoBatchNormSmallWidths) {
 // batch that both parts share (40 samples: 32 + 8) and widths that the
 // feature split cuts unevenly (SmallShape's 12 / 10 / 14: all on part 0).
 TEST(DdpgPyTorchReference, TwoThreadsDefaultNetworksThreeSteps) {
-  LearnerParams p;
+  LearnerParams p = ReferenceStepParams(40);
   p.threads = 2;
-  p.batch_size = 40;
-  p.gamma = 0.9;
-  p.tau = 0.1;
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
   RunPyTorchReference(p, NetworkShape{}, 3, 43);
 }
 
@@ -120,18 +110,6 @@ TEST(DdpgPyTorchReference, TwoThreadsNoBatchNormSmallWidths) {
 }
 
 // ---- other learner tests
-
-ReplayBuffer FilledBuffer(std::size_t capacity, std::size_t count, std::uint64_t seed) {
-  ReplayBuffer rb(capacity, 77, 2);
-  Rng rng(seed);
-  std::vector<float> obs(77), next(77);
-  for (std::size_t k = 0; k < count; ++k) {
-    for (int i = 0; i < 77; ++i) obs[i] = float(rng.Uniform(-1, 1)), next[i] = float(rng.Uniform(-1, 1));
-    const float act[2] = {float(rng.Uniform(-1, 1)), float(rng.Uniform(-1, 1))};
-    rb.Add(obs.data(), act, float(rng.Uniform(-1, 1)), next.data(), rng.Uniform01() < 0.1);
-  }
-  return rb;
-}
 
 TEST(DdpgLearner, ValidationNamesTheField) {
   LearnerParams p;

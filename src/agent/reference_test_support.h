@@ -175,6 +175,35 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
             << worst_name << ")\n";
 }
 
+// ---- shared workloads
+
+// The hyperparameters of the reference tests on the paper's networks:
+// large rates and tau, so that a wrong step or Polyak average shows.
+inline LearnerParams ReferenceStepParams(int batch_size = 16) {
+  LearnerParams p;
+  p.batch_size = batch_size;
+  p.gamma = 0.9;
+  p.tau = 0.1;
+  p.actor_lr = 1e-3;
+  p.critic_lr = 2e-3;
+  p.critic_weight_decay = 0.01;
+  return p;
+}
+
+// `count` random transitions (observations and actions in [-1, 1], 10 %
+// done) in a buffer of `capacity`.
+inline ReplayBuffer FilledBuffer(std::size_t capacity, std::size_t count, std::uint64_t seed) {
+  ReplayBuffer rb(capacity, 77, 2);
+  Rng rng(seed);
+  std::vector<float> obs(77), next(77);
+  for (std::size_t k = 0; k < count; ++k) {
+    for (int i = 0; i < 77; ++i) obs[i] = float(rng.Uniform(-1, 1)), next[i] = float(rng.Uniform(-1, 1));
+    const float act[2] = {float(rng.Uniform(-1, 1)), float(rng.Uniform(-1, 1))};
+    rb.Add(obs.data(), act, float(rng.Uniform(-1, 1)), next.data(), rng.Uniform01() < 0.1);
+  }
+  return rb;
+}
+
 // ---- train.threads = 2
 
 // Trains learner type L (default parameters and networks, `threads`
@@ -182,14 +211,7 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
 // its state tensors.
 template <typename L>
 std::vector<std::vector<float>> TrainedState(int threads, int updates, std::uint64_t seed) {
-  ReplayBuffer rb(3000, 77, 2);
-  Rng fill(seed);
-  std::vector<float> obs(77), next(77);
-  while (!rb.full()) {
-    for (int i = 0; i < 77; ++i) obs[i] = float(fill.Uniform(-1, 1)), next[i] = float(fill.Uniform(-1, 1));
-    const float act[2] = {float(fill.Uniform(-1, 1)), float(fill.Uniform(-1, 1))};
-    rb.Add(obs.data(), act, float(fill.Uniform(-1, 1)), next.data(), fill.Uniform01() < 0.1);
-  }
+  const ReplayBuffer rb = FilledBuffer(3000, 3000, seed);
   LearnerParams p;
   p.threads = threads;
   L learner(p, NetworkShape{}, seed + 1);

@@ -18,7 +18,9 @@
 namespace pf {
 namespace {
 
+using testing::FilledBuffer;
 using testing::Record;
+using testing::ReferenceStepParams;
 
 void RunSacReference(const LearnerParams& p, const NetworkShape& shape, int steps, std::uint64_t seed) {
   if (!testing::TorchAvailable()) GTEST_SKIP() << "/usr/bin/python3 cannot import torch; PyTorch reference skipped";
@@ -54,13 +56,7 @@ void RunSacReference(const LearnerParams& p, const NetworkShape& shape, int step
 }
 
 TEST(SacPyTorchReference, DefaultNetworksThreeSteps) {
-  LearnerParams p;  // the paper's networks, BatchNorm on, learned temperature
-  p.batch_size = 16;
-  p.gamma = 0.9;
-  p.tau = 0.1;
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
+  LearnerParams p = ReferenceStepParams(16);  // the paper's networks, BatchNorm on, learned temperature
   p.sac.target_entropy = -1.5;
   RunSacReference(p, NetworkShape{}, 3, 42);
 }
@@ -84,30 +80,12 @@ TEST(SacPyTorchReference, NoBatchNormSmallWidthsFixedTemperature) {
   RunSacReference(p, shape, 3, 7);
 }
 
-ReplayBuffer FilledBuffer(std::size_t count, std::uint64_t seed) {
-  ReplayBuffer rb(count, 77, 2);
-  Rng rng(seed);
-  std::vector<float> obs(77), next(77);
-  for (std::size_t k = 0; k < count; ++k) {
-    for (int i = 0; i < 77; ++i) obs[i] = float(rng.Uniform(-1, 1)), next[i] = float(rng.Uniform(-1, 1));
-    const float act[2] = {float(rng.Uniform(-1, 1)), float(rng.Uniform(-1, 1))};
-    rb.Add(obs.data(), act, float(rng.Uniform(-1, 1)), next.data(), rng.Uniform01() < 0.1);
-  }
-  return rb;
-}
-
 // train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
 // reference with a batch both parts share (40 = 32 + 8), repeatable to the
 // bit, close to one thread.
 TEST(SacPyTorchReference, TwoThreadsDefaultNetworks) {
-  LearnerParams p;
+  LearnerParams p = ReferenceStepParams(40);
   p.threads = 2;
-  p.batch_size = 40;
-  p.gamma = 0.9;
-  p.tau = 0.1;
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
   p.sac.target_entropy = -1.5;
   RunSacReference(p, NetworkShape{}, 3, 44);
 }
@@ -118,7 +96,7 @@ TEST(SacLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
 
 TEST(SacLearner, UpdateAndActAllocateNothing) {
   SacLearner learner(LearnerParams{}, NetworkShape{}, 8);
-  ReplayBuffer rb = FilledBuffer(1000, 9);
+  ReplayBuffer rb = FilledBuffer(1000, 1000, 9);
   Rng rng(10);
   float action[2];
   learner.Update(rb, rng);
@@ -136,7 +114,7 @@ TEST(SacLearner, UpdateAndActAllocateNothing) {
 TEST(SacLearner, SaveLoadResumesBitIdentically) {
   LearnerParams p;
   p.batch_size = 32;
-  ReplayBuffer rb = FilledBuffer(2000, 11);
+  ReplayBuffer rb = FilledBuffer(2000, 2000, 11);
   SacLearner a(p, NetworkShape{}, 12);
   Rng rng_a(13);
   for (int i = 0; i < 3; ++i) a.Update(rb, rng_a);
@@ -167,7 +145,7 @@ TEST(SacLearner, SaveLoadResumesBitIdentically) {
 
 TEST(SacLearner, ExportedPolicyActsTanhOfTheMeanAndSamplesStayInBounds) {
   SacLearner learner(LearnerParams{}, NetworkShape{}, 5);
-  ReplayBuffer rb = FilledBuffer(500, 6);
+  ReplayBuffer rb = FilledBuffer(500, 500, 6);
   Rng rng(7);
   for (int i = 0; i < 20; ++i) learner.Update(rb, rng);  // non-trivial BN stats
   nn::Policy policy(learner.ActorTensors());

@@ -16,7 +16,9 @@
 namespace pf {
 namespace {
 
+using testing::FilledBuffer;
 using testing::Record;
+using testing::ReferenceStepParams;
 
 void RunTd3Reference(const LearnerParams& p, const NetworkShape& shape, int steps, std::uint64_t seed) {
   if (!testing::TorchAvailable()) GTEST_SKIP() << "/usr/bin/python3 cannot import torch; PyTorch reference skipped";
@@ -51,13 +53,7 @@ void RunTd3Reference(const LearnerParams& p, const NetworkShape& shape, int step
 }
 
 TEST(Td3PyTorchReference, DefaultNetworksFourStepsTwoActorSteps) {
-  LearnerParams p;  // the paper's networks, BatchNorm on
-  p.batch_size = 16;
-  p.gamma = 0.9;
-  p.tau = 0.1;  // large, so a wrong Polyak shows
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
+  LearnerParams p = ReferenceStepParams(16);  // the paper's networks, BatchNorm on
   p.td3.policy_noise = 0.3;
   RunTd3Reference(p, NetworkShape{}, 4, 42);
 }
@@ -80,30 +76,12 @@ TEST(Td3PyTorchReference, NoBatchNormSmallWidthsDelayThree) {
   RunTd3Reference(p, shape, 4, 7);
 }
 
-ReplayBuffer FilledBuffer(std::size_t count, std::uint64_t seed) {
-  ReplayBuffer rb(count, 77, 2);
-  Rng rng(seed);
-  std::vector<float> obs(77), next(77);
-  for (std::size_t k = 0; k < count; ++k) {
-    for (int i = 0; i < 77; ++i) obs[i] = float(rng.Uniform(-1, 1)), next[i] = float(rng.Uniform(-1, 1));
-    const float act[2] = {float(rng.Uniform(-1, 1)), float(rng.Uniform(-1, 1))};
-    rb.Add(obs.data(), act, float(rng.Uniform(-1, 1)), next.data(), rng.Uniform01() < 0.1);
-  }
-  return rb;
-}
-
 // train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
 // reference with a batch both parts share (40 = 32 + 8), repeatable to the
 // bit, close to one thread.
 TEST(Td3PyTorchReference, TwoThreadsDefaultNetworks) {
-  LearnerParams p;
+  LearnerParams p = ReferenceStepParams(40);
   p.threads = 2;
-  p.batch_size = 40;
-  p.gamma = 0.9;
-  p.tau = 0.1;
-  p.actor_lr = 1e-3;
-  p.critic_lr = 2e-3;
-  p.critic_weight_decay = 0.01;
   p.td3.policy_noise = 0.3;
   RunTd3Reference(p, NetworkShape{}, 4, 44);
 }
@@ -114,7 +92,7 @@ TEST(Td3Learner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
 
 TEST(Td3Learner, UpdateAndActAllocateNothing) {
   Td3Learner learner(LearnerParams{}, NetworkShape{}, 8);
-  ReplayBuffer rb = FilledBuffer(1000, 9);
+  ReplayBuffer rb = FilledBuffer(1000, 1000, 9);
   Rng rng(10);
   float action[2];
   learner.Update(rb, rng);
@@ -131,7 +109,7 @@ TEST(Td3Learner, UpdateAndActAllocateNothing) {
 TEST(Td3Learner, SaveLoadResumesBitIdentically) {
   LearnerParams p;
   p.batch_size = 32;
-  ReplayBuffer rb = FilledBuffer(2000, 11);
+  ReplayBuffer rb = FilledBuffer(2000, 2000, 11);
   Td3Learner a(p, NetworkShape{}, 12);
   Rng rng_a(13);
   for (int i = 0; i < 3; ++i) a.Update(rb, rng_a);  // odd: the next update steps the actor
@@ -167,7 +145,7 @@ TEST(Td3Learner, ActorAndTargetsStepOnlyEveryPolicyDelayUpdates) {
   LearnerParams p;
   p.td3.policy_delay = 3;
   Td3Learner learner(p, NetworkShape{}, 14);
-  ReplayBuffer rb = FilledBuffer(500, 15);
+  ReplayBuffer rb = FilledBuffer(500, 500, 15);
   Rng rng(16);
   std::vector<float> actor_before(learner.StateTensors()[0].data, learner.StateTensors()[0].data + 10);
   learner.Update(rb, rng);
