@@ -40,22 +40,29 @@ class Head(nn.Module):
 
 
 class Actor(nn.Module):
-    def __init__(self, obs_dim, hidden, head_hidden, batch_norm):
+    """The two-layer trunk and the steer / accel heads; `head` is the heads'
+    module (sac_step_ref.GaussianActor passes its Gaussian head)."""
+
+    def __init__(self, obs_dim, hidden, head_hidden, batch_norm, head=Head):
         super().__init__()
         self.fc1 = nn.Linear(obs_dim, hidden)
         self.bn1 = nn.BatchNorm1d(hidden) if batch_norm else None
         self.fc2 = nn.Linear(hidden, hidden)
         self.bn2 = nn.BatchNorm1d(hidden) if batch_norm else None
-        self.steer = Head(hidden, head_hidden, batch_norm)
-        self.accel = Head(hidden, head_hidden, batch_norm)
+        self.steer = head(hidden, head_hidden, batch_norm)
+        self.accel = head(hidden, head_hidden, batch_norm)
 
-    def forward(self, obs):
+    def trunk(self, obs):
         x = F.relu(self.fc1(obs))
         if self.bn1 is not None:
             x = self.bn1(x)
         x = F.relu(self.fc2(x))
         if self.bn2 is not None:
             x = self.bn2(x)
+        return x
+
+    def forward(self, obs):
+        x = self.trunk(obs)
         return torch.cat([self.steer(x), self.accel(x)], dim=1)
 
 

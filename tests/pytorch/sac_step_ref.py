@@ -26,7 +26,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 from torch.distributions import Normal
 
-from ddpg_step_ref import Critic, load, polyak
+from ddpg_step_ref import Actor, Critic, load, polyak
 from td3_step_ref import adam_state
 from tensor_io import read_tensors, write_tensors
 
@@ -48,23 +48,14 @@ class GaussianHead(nn.Module):
         return self.out(x), self.log_std(x)
 
 
-class GaussianActor(nn.Module):
+class GaussianActor(Actor):
+    """DDPG's actor (the same trunk and tensor names) with Gaussian heads."""
+
     def __init__(self, obs_dim, hidden, head_hidden, batch_norm):
-        super().__init__()
-        self.fc1 = nn.Linear(obs_dim, hidden)
-        self.bn1 = nn.BatchNorm1d(hidden) if batch_norm else None
-        self.fc2 = nn.Linear(hidden, hidden)
-        self.bn2 = nn.BatchNorm1d(hidden) if batch_norm else None
-        self.steer = GaussianHead(hidden, head_hidden, batch_norm)
-        self.accel = GaussianHead(hidden, head_hidden, batch_norm)
+        super().__init__(obs_dim, hidden, head_hidden, batch_norm, head=GaussianHead)
 
     def forward(self, obs):
-        x = F.relu(self.fc1(obs))
-        if self.bn1 is not None:
-            x = self.bn1(x)
-        x = F.relu(self.fc2(x))
-        if self.bn2 is not None:
-            x = self.bn2(x)
+        x = self.trunk(obs)
         (m_s, l_s), (m_a, l_a) = self.steer(x), self.accel(x)
         return torch.cat([m_s, m_a], dim=1), torch.cat([l_s, l_a], dim=1)
 
