@@ -6,7 +6,9 @@
 #include <ostream>
 #include <type_traits>
 
+#include "agent/learner_steps.h"
 #include "common/error.h"
+#include "common/worker_team.h"
 #include "nn/policy.h"
 
 namespace pf {
@@ -44,20 +46,11 @@ void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
     if (!std::isfinite(data[i])) throw Error(std::string("ddpg: learner checkpoint holds a non-finite value (") + what + ")");
 }
 
-const LearnerParams& Checked(const LearnerParams& p, const NetworkShape& shape) {
-  std::string err = p.Validate();
-  if (err.empty()) err = shape.Validate();
-  if (err.empty() && shape.batch_norm && p.batch_size < 2)
-    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
-  if (!err.empty()) throw Error(err);
-  return p;
-}
-
 }  // namespace
 
 template <typename T>
 DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& shape, std::uint64_t seed)
-    : p_(Checked(params, shape)),
+    : p_(CheckedForLearner(params, shape)),
       shape_(shape),
       actor_(shape_.actor_settings(), p_.batch_size),
       actor_targ_(shape_.actor_settings(), p_.batch_size, nn::kForwardOnly),
@@ -77,18 +70,12 @@ DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& s
   critic_.Init(critic_rng);
   actor_targ_.CopyFrom(actor_);
   critic_targ_.CopyFrom(critic_);
+  if (p_.threads == 2) parts_ = std::make_unique<WorkerTeam>();
 }
 
 template <typename T>
 void DdpgLearnerT<T>::Act(const float* obs, float* action) {
-  if constexpr (std::is_same_v<T, float>) {
-    actor_.Forward(Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1), nn::BnMode::kEval);
-  } else {
-    act_obs_ = Eigen::Map<const nn::Mat<float>>(obs, shape_.obs_dim, 1).cast<T>();
-    actor_.Forward(act_obs_, nn::BnMode::kEval);
-  }
-  action[0] = static_cast<float>(actor_.output(1)(0, 0));
-  action[1] = static_cast<float>(actor_.output(1)(1, 0));
+  ActDeterministic(actor_, act_obs_, obs, action);
 }
 
 template <typename T>
@@ -97,18 +84,14 @@ void DdpgLearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
   if constexpr (std::is_same_v<T, float>) {
     UpdateOnBatch(sampled_);
   } else {
-    batch_.obs = sampled_.obs.template cast<T>();
-    batch_.action = sampled_.action.template cast<T>();
-    batch_.reward = sampled_.reward.template cast<T>();
-    batch_.next_obs = sampled_.next_obs.template cast<T>();
-    batch_.done = sampled_.done.template cast<T>();
-    batch_.size = sampled_.size;
+    CastBatch(sampled_, &batch_);
     UpdateOnBatch(batch_);
   }
 }
 
 template <typename T>
 void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
+  if (parts_) return UpdateOnBatchSplit(b, *parts_);
   const int n = b.size;
   if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
   const auto s = b.obs.leftCols(n);
@@ -146,6 +129,45 @@ void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
   // Polyak averaging of both targets, BatchNorm running statistics included.
   actor_targ_.PolyakFrom(actor_, tau);
   critic_targ_.PolyakFrom(critic_, tau);
+}
+
+template <typename T>
+void DdpgLearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, nn::TwoParts& parts) {
+  const int n = b.size;
+  if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
+  const auto s = b.obs.leftCols(n);
+  const auto a = b.action.leftCols(n);
+  const auto s_next = b.next_obs.leftCols(n);
+  auto dq = dq_.leftCols(n);
+  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
+
+  // Critic target (target actor in eval mode), then the critic on (s, a),
+  // per sample: y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), dq = Q - y.
+  actor_targ_.Forward(s_next, nn::BnMode::kEval, parts);
+  parts.Run([&](int part) {
+    const nn::PartRange c = nn::SplitRange(n, part);
+    const Eigen::Index j = c.begin, m = c.size();
+    critic_targ_.ForwardCols(s_next, actor_targ_.output(n), c);
+    y_.row(0).segment(j, m) = b.reward.row(0).segment(j, m).array() +
+                              gamma * (T(1) - b.done.row(0).segment(j, m).array()) *
+                                  critic_targ_.q(n).row(0).segment(j, m).array();
+    critic_.ForwardCols(s, a, c);
+    dq_.row(0).segment(j, m) = critic_.q(n).row(0).segment(j, m) - y_.row(0).segment(j, m);
+  });
+  stats_.critic_loss = static_cast<double>(dq.squaredNorm()) / n;
+  stats_.mean_q = static_cast<double>(critic_.q(n).sum()) / n;
+  dq *= T(2) / T(n);
+  critic_.BackwardParams(dq, parts);
+  critic_adam_.Step(critic_.params(), critic_.grads(), parts);
+
+  // Actor: minimise -mean Q(s, mu(s)), actor in train mode; only the actor steps.
+  stats_.actor_loss = DeterministicActorStepSplit<T>(actor_, actor_adam_, critic_, s, dq_, parts);
+
+  // Polyak averaging of both targets, BatchNorm running statistics included.
+  parts.Run([&](int part) {
+    actor_targ_.PolyakFromPart(actor_, tau, part);
+    critic_targ_.PolyakFromPart(critic_, tau, part);
+  });
 }
 
 template <typename T>

@@ -41,12 +41,22 @@ struct LearnerParams {
   double critic_weight_decay = 0.0;  // L2 on the critics' parameters (torch Adam weight_decay)
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
+  // Threads of each update step (train.threads; docs/algorithms.md, "Two
+  // cores"): 1 is the reference path; 2 splits the step over the caller and
+  // one worker thread with a fixed partition (each run bit-identical to
+  // every other run with 2).
+  int threads = 1;
   Td3Params td3;
   SacParams sac;
 
   // "" if valid, else "section.key = value: must be ..." for the first bad field.
   std::string Validate() const;
 };
+
+struct NetworkShape;
+// `p` if it and `shape` are valid for building a learner (with BatchNorm in
+// the shape, batches of >= 2); else throws pf::Error naming the field.
+const LearnerParams& CheckedForLearner(const LearnerParams& p, const NetworkShape& shape);
 
 // The widths of the networks a learner builds.
 struct NetworkShape {
