@@ -112,6 +112,21 @@ TEST(Cli, FailedWriteToStdoutIsAnError) {
   }
 }
 
+// Two policies evaluated without --out get a folder each, named after the
+// policy's folder (and the file's stem unless it is "policy").
+TEST(Cli, EvalOfAPolicyDefaultsToAFolderNamedAfterIt) {
+  const std::string dir = Tmp("eval_policy_default");
+  ASSERT_EQ(Shell("rm -rf " + dir + " && mkdir -p " + dir + "/other").status, 0);
+  const std::string models = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/";
+  ASSERT_EQ(Shell("cp " + models + "default/policy.safetensors " + dir + "/other/policy_last.safetensors").status, 0);
+  const std::string eval = "eval --tracks 1 --quiet --policy ";
+  ASSERT_EQ(CliIn(dir, eval + models + "default/policy.safetensors").status, 0);
+  ASSERT_EQ(CliIn(dir, eval + models + "robust/policy.safetensors").status, 0);
+  ASSERT_EQ(CliIn(dir, eval + "other/policy_last.safetensors --shield").status, 0);
+  for (const char* name : {"eval-default", "eval-robust", "eval-other-policy_last+shield"})
+    EXPECT_FALSE(Slurp(dir + "/runs/" + name + "/results.json").empty()) << name;
+}
+
 TEST(Cli, EvalKeepsResultsInItsDefaultFolderUnlessForced) {
   const std::string dir = Tmp("eval_default");
   std::remove((dir + "/runs/eval-pure_pursuit/results.json").c_str());

@@ -1,6 +1,7 @@
 #include "cli/commands.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -177,12 +178,26 @@ struct EvalOptions {
   ConfigOptions config;
 };
 
+// NAME of runs/eval-NAME: the controller's name; for a policy file the
+// name of its folder, with the file's stem unless it is "policy"
+// (models/robust/policy.safetensors: "robust"; runs/a/policy_last.safetensors:
+// "a-policy_last"), so that two shipped policies do not share a folder.
+std::string DefaultEvalName(const EvalOptions& o, const Controller& c) {
+  if (o.policy_file.empty()) return c.name();
+  const std::filesystem::path file(o.policy_file);
+  const std::string folder = std::filesystem::absolute(file).parent_path().filename().string();
+  const std::string stem = file.stem().string();
+  std::string name = folder.empty() ? stem : stem == "policy" ? folder : folder + "-" + stem;
+  if (o.shield) name += "+shield";
+  return name;
+}
+
 // The default folder is shared by every eval of a controller, so a second
 // run would silently replace the first one's results; an explicit --out is
 // the user's choice and is always written.
 std::string EvalOutputFolder(const EvalOptions& o, const Controller& c) {
   if (!o.out.empty()) return o.out;
-  const std::string dir = "runs/eval-" + c.name();
+  const std::string dir = "runs/eval-" + DefaultEvalName(o, c);
   if (!o.force && FileExists(dir + "/results.json"))
     throw Error(dir + " already holds results; pass --out DIR for a new folder or --force to overwrite it");
   return dir;
