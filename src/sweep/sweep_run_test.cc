@@ -124,8 +124,9 @@ void ExpectSameRun(const std::string& a, const std::string& b, bool with_eval_la
     EXPECT_EQ(Slurp(a + "/" + f), Slurp(b + "/" + f)) << f << " differs between " << a << " and " << b;
   }
   EXPECT_EQ(ResultsWithoutPaths(a + "/eval/results.json"), ResultsWithoutPaths(b + "/eval/results.json"));
-  if (with_eval_last)
+  if (with_eval_last) {
     EXPECT_EQ(ResultsWithoutPaths(a + "/eval_last/results.json"), ResultsWithoutPaths(b + "/eval_last/results.json"));
+  }
   EXPECT_EQ(ProgressWithoutWallTime(a + "/progress.csv"), ProgressWithoutWallTime(b + "/progress.csv"));
 }
 
