@@ -12,6 +12,7 @@
 #include "config/controller_factory.h"
 #include "control/shield.h"
 #include "eval/parallel.h"
+#include "report/csv.h"
 #include "report/svg_plot.h"
 
 namespace pf {
@@ -142,15 +143,6 @@ int ShieldShortfall(const DomainResult& r, const std::string& shielded, const st
 
 namespace {
 
-std::string F(double v, int decimals) { return FormatFixed(v, decimals); }
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 bool AnySupervised(const DomainResult& r) {
   for (const DomainCell& c : r.cells)
     if (TotalSupervision(c.result).active) return true;
@@ -168,11 +160,11 @@ std::string DomainCsv(const DomainResult& r) {
     const TrackMetrics& a = c.result.average;
     out += CsvField(r.entrants[c.entrant]) + "," + Num(c.v_avg) + "," + Num(c.steer_deg) + "," +
            CsvField(r.params.axis) + "," + Num(c.magnitude) + "," + std::to_string(c.result.tracks.size()) + "," +
-           std::to_string(CompletedTracks(c.result)) + "," + F(a.completion_pct, 3) + "," + F(a.avg_cte, 6) + "," +
-           F(a.max_cte, 6) + "," + F(WorstMaxCte(c.result), 6);
+           std::to_string(CompletedTracks(c.result)) + "," + FormatFixed(a.completion_pct, 3) + "," + FormatFixed(a.avg_cte, 6) + "," +
+           FormatFixed(a.max_cte, 6) + "," + FormatFixed(WorstMaxCte(c.result), 6);
     if (supervised) {
       const SupervisionSummary sv = TotalSupervision(c.result);
-      out += sv.active ? "," + F(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
+      out += sv.active ? "," + FormatFixed(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
     }
     out += "\n";
   }
@@ -201,7 +193,7 @@ std::string DomainMarkdown(const DomainResult& r, const std::string& fallback) {
       if (k == static_cast<int>(c.result.tracks.size())) ++full, cte += c.result.average.avg_cte;
     }
     out += "| " + r.entrants[e] + " | " + std::to_string(full) + "/" + std::to_string(cells) + " | " +
-           std::to_string(done) + "/" + std::to_string(tracks) + " | " + (full > 0 ? F(cte / full, 3) : "-") + " |\n";
+           std::to_string(done) + "/" + std::to_string(tracks) + " | " + (full > 0 ? FormatFixed(cte / full, 3) : "-") + " |\n";
   }
   for (const std::string& name : r.entrants) {
     if (name.size() < 7 || name.compare(name.size() - 7, 7, "+shield") != 0) continue;
@@ -252,7 +244,7 @@ void WriteDomain(const DomainResult& r, const std::string& fallback, const std::
           pc.values.back().push_back(done);
           pc.labels.back().push_back(std::to_string(done));
           pe.values.back().push_back(c.result.average.avg_cte);
-          pe.labels.back().push_back(F(c.result.average.avg_cte, 2));
+          pe.labels.back().push_back(FormatFixed(c.result.average.avg_cte, 2));
         }
       }
       completion.panels.push_back(pc);

@@ -15,6 +15,7 @@
 #include "common/io.h"
 #include "config/controller_factory.h"
 #include "control/shield.h"
+#include "report/csv.h"
 #include "report/svg_plot.h"
 
 namespace pf {
@@ -192,15 +193,6 @@ RobustnessResult RunRobustness(const Config& base, const std::vector<Condition>&
 
 namespace {
 
-std::string F(double v, int decimals) { return FormatFixed(v, decimals); }
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 bool AnySupervised(const RobustnessResult& r) {
   for (const RobustnessRow& row : r.rows)
     if (TotalSupervision(row.result).active) return true;
@@ -222,12 +214,12 @@ std::string RobustnessCsv(const RobustnessResult& r) {
     const TrackMetrics& a = row.result.average;
     out += CsvField(row.entrant) + "," + CsvField(c.name) + "," + CsvField(c.group) + "," + FormatExact(c.magnitude) +
            "," + std::to_string(row.result.tracks.size()) + "," + std::to_string(CompletedTracks(row.result)) + "," +
-           F(a.completion_pct, 3) + "," + F(a.avg_cte, 6) + "," + F(a.max_cte, 6) + "," +
-           F(WorstMaxCte(row.result), 6) + "," + F(a.avg_abs_dv, 6) + "," + F(a.max_abs_dv, 6) + "," +
-           F(a.avg_reward, 6);
+           FormatFixed(a.completion_pct, 3) + "," + FormatFixed(a.avg_cte, 6) + "," + FormatFixed(a.max_cte, 6) + "," +
+           FormatFixed(WorstMaxCte(row.result), 6) + "," + FormatFixed(a.avg_abs_dv, 6) + "," + FormatFixed(a.max_abs_dv, 6) + "," +
+           FormatFixed(a.avg_reward, 6);
     if (supervised) {
       const SupervisionSummary sv = TotalSupervision(row.result);
-      out += sv.active ? "," + F(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
+      out += sv.active ? "," + FormatFixed(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers) : ",,";
     }
     out += "\n";
   }
@@ -297,7 +289,7 @@ std::string RobustnessMarkdown(const RobustnessResult& r) {
       const EvalResult& e = r.rows[ci * n + ei].result;
       const int done = CompletedTracks(e);
       const std::string cell = std::to_string(done) + "/" + std::to_string(e.tracks.size()) + " · " +
-                               F(e.average.avg_cte, 3);
+                               FormatFixed(e.average.avg_cte, 3);
       const bool is_best = done == best && e.average.avg_cte == best_cte;
       out += " " + (is_best ? "**" + cell + "**" : cell) + " |";
     }

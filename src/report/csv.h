@@ -20,4 +20,9 @@ struct Csv {
 // Throws pf::Error naming the file if it is missing or empty.
 Csv ReadCsv(const std::string& file);
 
+// One cell for writing: as is, or quoted (RFC 4180: in double quotes, inner
+// quotes doubled) if it holds a comma, a quote or a line break, the way
+// spreadsheets and pandas read it. The project's own names never need it.
+std::string CsvField(const std::string& s);
+
 }  // namespace pf
