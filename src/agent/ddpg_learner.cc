@@ -172,8 +172,7 @@ void DdpgLearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, nn::TwoParts&
 
 template <typename T>
 void DdpgLearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
-  if (!Finite(actor_lr) || actor_lr <= 0 || !Finite(critic_lr) || critic_lr <= 0)
-    throw Error("ddpg: learning rates must be finite and > 0");
+  CheckLearningRates("ddpg", actor_lr, critic_lr);
   actor_adam_.set_lr(actor_lr);
   critic_adam_.set_lr(critic_lr);
 }
@@ -245,10 +244,8 @@ std::vector<nn::TensorView<T>> DdpgLearnerT<T>::StateTensors() {
   add(actor_targ_.Tensors("actor_target/"));
   add(critic_.Tensors("critic/"));
   add(critic_targ_.Tensors("critic_target/"));
-  add(nn::Views<T>(actor_.param_layout(), actor_adam_.exp_avg().data(), "actor_adam/exp_avg/"));
-  add(nn::Views<T>(actor_.param_layout(), actor_adam_.exp_avg_sq().data(), "actor_adam/exp_avg_sq/"));
-  add(nn::Views<T>(critic_.param_layout(), critic_adam_.exp_avg().data(), "critic_adam/exp_avg/"));
-  add(nn::Views<T>(critic_.param_layout(), critic_adam_.exp_avg_sq().data(), "critic_adam/exp_avg_sq/"));
+  AppendAdamMoments<T>(&out, "actor_adam/", actor_, actor_adam_);
+  AppendAdamMoments<T>(&out, "critic_adam/", critic_, critic_adam_);
   return out;
 }
 

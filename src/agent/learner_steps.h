@@ -4,15 +4,36 @@
 // "Two cores").
 #pragma once
 
+#include <cmath>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include "agent/replay_buffer.h"
+#include "common/error.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
 #include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf {
+
+// Throws pf::Error "ALGORITHM: learning rates must be finite and > 0"
+// unless both are.
+inline void CheckLearningRates(const char* algorithm, double actor_lr, double critic_lr) {
+  if (!std::isfinite(actor_lr) || actor_lr <= 0 || !std::isfinite(critic_lr) || critic_lr <= 0)
+    throw Error(std::string(algorithm) + ": learning rates must be finite and > 0");
+}
+
+// Appends the named views of `adam`'s two moment estimates (laid out like
+// `net`'s parameters): PREFIX "exp_avg/..." then PREFIX "exp_avg_sq/...".
+template <typename T>
+void AppendAdamMoments(std::vector<nn::TensorView<T>>* out, const std::string& prefix, const nn::Network<T>& net,
+                       nn::Adam<T>& adam) {
+  for (auto& v : nn::Views<T>(net.param_layout(), adam.exp_avg().data(), prefix + "exp_avg/")) out->push_back(std::move(v));
+  for (auto& v : nn::Views<T>(net.param_layout(), adam.exp_avg_sq().data(), prefix + "exp_avg_sq/"))
+    out->push_back(std::move(v));
+}
 
 // The actor on one observation (obs_dim floats), running BatchNorm
 // statistics; the result in actor.output(1). `obs_workspace` ([obs_dim, 1])

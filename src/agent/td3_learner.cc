@@ -153,8 +153,7 @@ void Td3LearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, const nn::Mat<
 
 template <typename T>
 void Td3LearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
-  if (!std::isfinite(actor_lr) || actor_lr <= 0 || !std::isfinite(critic_lr) || critic_lr <= 0)
-    throw Error("td3: learning rates must be finite and > 0");
+  CheckLearningRates("td3", actor_lr, critic_lr);
   actor_adam_.set_lr(actor_lr);
   critic1_adam_.set_lr(critic_lr);
   critic2_adam_.set_lr(critic_lr);
@@ -189,14 +188,9 @@ std::vector<nn::TensorView<T>> Td3LearnerT<T>::StateTensors() {
   add(critic1_targ_.Tensors("critic1_target/"));
   add(critic2_.Tensors("critic2/"));
   add(critic2_targ_.Tensors("critic2_target/"));
-  const std::pair<const char*, std::pair<nn::Network<T>*, nn::Adam<T>*>> adams[] = {
-      {"actor_adam/", {&actor_, &actor_adam_}},
-      {"critic1_adam/", {&critic1_, &critic1_adam_}},
-      {"critic2_adam/", {&critic2_, &critic2_adam_}}};
-  for (const auto& [prefix, na] : adams) {
-    add(nn::Views<T>(na.first->param_layout(), na.second->exp_avg().data(), std::string(prefix) + "exp_avg/"));
-    add(nn::Views<T>(na.first->param_layout(), na.second->exp_avg_sq().data(), std::string(prefix) + "exp_avg_sq/"));
-  }
+  AppendAdamMoments<T>(&out, "actor_adam/", actor_, actor_adam_);
+  AppendAdamMoments<T>(&out, "critic1_adam/", critic1_, critic1_adam_);
+  AppendAdamMoments<T>(&out, "critic2_adam/", critic2_, critic2_adam_);
   return out;
 }
 
