@@ -18,6 +18,7 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "common/run_lock.h"
+#include "common/shell_test_support.h"
 
 namespace pf {
 namespace {
@@ -274,19 +275,7 @@ TEST(Checkpoint, WallTimeCheckpointsDoNotChangeTheRun) {
   EXPECT_EQ(Train(cfg, Options(Dir("by_time_default"), -1)).checkpoints_written, 1);
 }
 
-struct CliRun {
-  int status;
-  std::string out;
-};
-CliRun Cli(const std::string& args) {
-  const std::string cmd = std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+ShellRun Cli(const std::string& args) { return RunShell(std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1"); }
 
 TEST(RunFolder, OneWriterPerFolder) {
   const Config cfg = Small();
@@ -304,7 +293,7 @@ TEST(RunFolder, OneWriterPerFolder) {
     }
     // Another process: the CLI, both ways of writing to a run folder.
     for (const std::string& args : {"train --resume " + dir + " --quiet --no-eval", "train --out " + dir + " --quiet"}) {
-      const CliRun r = Cli(args);
+      const ShellRun r = Cli(args);
       EXPECT_EQ(r.status, 1) << args << ": " << r.out;
       EXPECT_EQ(r.out, "pathfollow: " + in_use + "\n") << args;
     }

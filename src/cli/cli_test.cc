@@ -12,22 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/shell_test_support.h"
+
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;  // stdout + stderr
-};
+using CliRun = pf::ShellRun;
 
-// Runs a shell command line; returns its exit status and what it wrote to the pipe.
-CliRun Shell(const std::string& cmd) {
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+CliRun Shell(const std::string& cmd) { return pf::RunShell(cmd); }
 
 CliRun Cli(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args + " 2>&1"); }
 

@@ -19,7 +19,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+
+#include "common/shell_test_support.h"
 
 extern char** environ;
 
@@ -44,19 +47,9 @@ std::string Dir(const std::string& name) {
 
 void WriteText(const std::string& file, const std::string& text) { std::ofstream(file) << text; }
 
-struct Outcome {
-  int status;
-  std::string out;
-};
+using Outcome = pf::ShellRun;
 
-Outcome Shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+Outcome Shell(const std::string& cmd) { return pf::RunShell(cmd + " 2>&1"); }
 
 Outcome Pathfollow(const std::string& args) { return Shell(std::string(PATHFOLLOW_CLI) + " " + args); }
 
