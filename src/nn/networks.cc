@@ -253,14 +253,21 @@ void Actor<T>::Init(Rng& rng) {
 }
 
 template <typename T>
-void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode) {
+Eigen::Index Actor<T>::BeginForward(const CMatRef<T>& obs, BnMode mode, bool split) {
   const Eigen::Index n = obs.cols();
   CheckBatch("actor", n, this->max_batch_);
   if (obs.rows() != s_.obs_dim) throw Error("actor: observation has the wrong size");
-  const bool bn = s_.batch_norm;
-  if (bn && mode == BnMode::kTrain && n < 2) throw Error("actor: BatchNorm training needs a batch of >= 2");
+  if (s_.batch_norm && mode == BnMode::kTrain && n < 2)
+    throw Error("actor: BatchNorm training needs a batch of >= 2");
   last_mode_ = mode;
-  last_split_ = false;
+  last_split_ = split;
+  return n;
+}
+
+template <typename T>
+void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode) {
+  const Eigen::Index n = BeginForward(obs, mode, /*split=*/false);
+  const bool bn = s_.batch_norm;
   const int hh = s_.head_hidden;
   auto norm = [&](const BatchNorm<T>& layer, BatchNormCache<T>& c, Mat<T>& a, Mat<T>& y) {
     if (mode == BnMode::kTrain)
@@ -365,13 +372,8 @@ void Actor<T>::NormSplit(const BatchNorm<T>& layer, BatchNormCache<T>* caches, c
 
 template <typename T>
 void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode, TwoParts& parts) {
-  const Eigen::Index n = obs.cols();
-  CheckBatch("actor", n, this->max_batch_);
-  if (obs.rows() != s_.obs_dim) throw Error("actor: observation has the wrong size");
+  const Eigen::Index n = BeginForward(obs, mode, /*split=*/true);
   const bool bn = s_.batch_norm;
-  if (bn && mode == BnMode::kTrain && n < 2) throw Error("actor: BatchNorm training needs a batch of >= 2");
-  last_mode_ = mode;
-  last_split_ = true;
   const int hh = s_.head_hidden;
   Mat<T>& y1 = bn ? y1_ : a1_;
   Mat<T>& y2 = bn ? y2_ : a2_;

@@ -145,6 +145,9 @@ class Actor : public Network<T> {
   const ActorSettings& settings() const { return s_; }
 
  private:
+  // Checks the batch and the observation size, records how this forward
+  // ran (for Backward) and returns the batch size.
+  Eigen::Index BeginForward(const CMatRef<T>& obs, BnMode mode, bool split);
   // The stages of the split passes.
   void NormSplit(const BatchNorm<T>& layer, BatchNormCache<T>* caches, const Mat<T>& a, Mat<T>& y,
                  Eigen::Index n, BnMode mode, TwoParts& parts);
