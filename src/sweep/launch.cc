@@ -120,6 +120,33 @@ bool IsNumber(const std::string& s) {
   return !s.empty() && s.size() <= 9 && s.find_first_not_of("0123456789") == std::string::npos;
 }
 
+// The ids of the jobs submitted for this sweep, comma-separated ("" if none).
+std::string SubmittedJobs(const std::string& slurm_dir) {
+  const std::string jobs_file = slurm_dir + "/jobs";
+  std::string list;
+  if (FileExists(jobs_file))
+    for (const std::string& id : Split(ReadFile(jobs_file), '\n'))
+      if (IsNumber(id)) list += (list.empty() ? "" : ",") + id;
+  return list;
+}
+
+// A second array over the same run folders would start runs twice (the run
+// lock would refuse the second, failing its task): submit again only once
+// the sweep's earlier jobs have left the queue. If squeue cannot answer,
+// sbatch will say what is wrong with the cluster.
+void RefuseWhileJobsAreQueued(const std::string& dir) {
+  const std::string jobs = SubmittedJobs(SweepMetaDir(dir) + "/slurm");
+  if (jobs.empty()) return;
+  std::string out;
+  if (Capture("squeue -h -j " + jobs + " -o '%i' 2>/dev/null", &out) != 0) return;
+  std::string active;
+  for (const std::string& line : Split(out, '\n'))
+    if (!line.empty()) active += (active.empty() ? "" : ", ") + line;
+  if (!active.empty())
+    throw Error(dir + ": Slurm still has this sweep's job(s) " + active +
+                " queued or running (squeue); wait for them (pathfollow sweep status) or scancel them, then submit again");
+}
+
 bool Selected(const SweepRun& run, const std::vector<std::string>& only) {
   if (only.empty()) return true;
   for (const std::string& name : only)
@@ -337,6 +364,7 @@ std::string SubmitSlurmSweep(const std::string& dir_in, const SweepPlan& plan, c
   const std::string slurm_dir = SweepMetaDir(dir) + "/slurm";
   const std::string script = slurm_dir + "/array.sh";
   if (indices.empty()) return script;
+  if (!dry_run) RefuseWhileJobsAreQueued(dir);
   MakeDirs(slurm_dir);
   WriteFileAtomic(script, SlurmArrayScript(dir, plan, indices, exe));
   if (dry_run) return script;
@@ -355,12 +383,8 @@ std::string SubmitSlurmSweep(const std::string& dir_in, const SweepPlan& plan, c
 
 std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
   const std::string dir = Absolute(dir_in);
-  const std::string jobs_file = SweepMetaDir(dir) + "/slurm/jobs";
   std::map<int, std::string> slurm;  // array task index -> "STATE (job, time, reason)"
-  std::string job_list;
-  if (FileExists(jobs_file))
-    for (const std::string& id : Split(ReadFile(jobs_file), '\n'))
-      if (IsNumber(id)) job_list += (job_list.empty() ? "" : ",") + id;
+  const std::string job_list = SubmittedJobs(SweepMetaDir(dir) + "/slurm");
   const bool have_slurm = !job_list.empty();
   std::string slurm_note;
   if (have_slurm) {

@@ -276,12 +276,19 @@ TEST(Slurm, ATwoTaskArrayJobOnALocalClusterGivesTheLocalLaunchersRuns) {
   const Outcome submit = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/slurm --launcher slurm");
   ASSERT_EQ(submit.status, 0) << submit.out;
   EXPECT_NE(submit.out.find("submitted"), std::string::npos) << submit.out;
+  // The same command again while the array is queued or running starts nothing twice.
+  const Outcome again = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/slurm --launcher slurm");
+  EXPECT_NE(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("still has this sweep's job(s) 1_"), std::string::npos) << again.out;
   const bool done = WaitFor(
       [&] { return Pathfollow("sweep status " + d + "/slurm").out.find("2 of 2 runs done") != std::string::npos; }, -1,
       90);
   const Outcome status = Pathfollow("sweep status " + d + "/slurm");
   ASSERT_TRUE(done) << status.out << Shell("cat " + d + "/slurm/_sweep/logs/*").out;
   EXPECT_NE(status.out.find("| Slurm |"), std::string::npos) << status.out;
+  const Outcome finished = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/slurm --launcher slurm");
+  EXPECT_EQ(finished.status, 0) << finished.out;
+  EXPECT_NE(finished.out.find("nothing submitted"), std::string::npos) << finished.out;
 
   // Both run folders are complete, and equal to the local launcher's.
   const Outcome local = Pathfollow("sweep " + d + "/sweep.toml --out " + d + "/local --jobs 2");
