@@ -33,11 +33,6 @@ std::string RegisteredControllers() {
 }
 
 
-void SaveConfig(const Config& cfg, const std::string& dir) {
-  MakeDirs(dir);
-  WriteFileAtomic(dir + "/config.toml", ConfigToToml(cfg));
-}
-
 EvalResult EvaluateOnChosenTracks(Controller& c, PathFollowEnv& env, const EvalParams& eval,
                                   const std::optional<Path>& user_path) {
   return user_path ? EvaluateOnPath(c, env, *user_path, true) : EvaluateOnSeeds(c, env, eval, true);
@@ -95,6 +90,11 @@ std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::strin
                    policy_file.c_str());
   }
   return MakeShielded(std::move(c), cfg, std::move(stats));
+}
+
+void SaveConfig(const Config& cfg, const std::string& dir) {
+  MakeDirs(dir);
+  WriteFileAtomic(dir + "/config.toml", ConfigToToml(cfg));
 }
 
 void AddShieldFlag(CLI::App& app, bool& shield, const std::string& what) {

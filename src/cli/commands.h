@@ -59,6 +59,10 @@ std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, cons
 std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::string& policy_file, const Config& cfg,
                                        bool shield);
 
+// Writes the resolved config as DIR/config.toml (atomically, DIR made if
+// missing), so that every result folder says how it was made.
+void SaveConfig(const Config& cfg, const std::string& dir);
+
 // Adds --shield to a subcommand; `what` says what it wraps.
 void AddShieldFlag(CLI::App& app, bool& shield, const std::string& what);
 

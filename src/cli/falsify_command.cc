@@ -46,7 +46,7 @@ int RunFalsify(FalsifyOptions o) {
     std::fprintf(stderr, "pathfollow: %s done (%d episodes)\n", phase.c_str(), done);
   });
   WriteFalsify(r, cfg, make, o.out);
-  WriteFileAtomic(o.out + "/config.toml", ConfigToToml(cfg));
+  SaveConfig(cfg, o.out);
   std::fputs(FalsifyMarkdown(r).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/falsify.{md,csv,json}, episodes.csv, tracks/ and config.toml\n",
                o.out.c_str());
@@ -141,7 +141,7 @@ int RunDomainCommand(DomainOptions o) {
     (void)c;
   });
   WriteDomain(r, cfg.shield.fallback, o.out);
-  WriteFileAtomic(o.out + "/config.toml", ConfigToToml(cfg));
+  SaveConfig(cfg, o.out);
   std::fputs(DomainMarkdown(r, cfg.shield.fallback).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/domain.{md,csv}, figures/ and config.toml\n", o.out.c_str());
   return 0;

@@ -46,7 +46,7 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
   r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
                                                RecordedCommandLine());
   WriteRobustness(r, o.out);
-  WriteFileAtomic(o.out + "/config.toml", ConfigToToml(base));
+  SaveConfig(base, o.out);
   std::fputs(RobustnessMarkdown(r).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json}, figures/ and config.toml\n", o.out.c_str());
   return 0;
