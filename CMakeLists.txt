@@ -95,6 +95,7 @@ list(FILTER PF_NN_SOURCES EXCLUDE REGEX "_test\\.cc$")
 set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
     ${CMAKE_SOURCE_DIR}/src/agent/policy.cc ${CMAKE_SOURCE_DIR}/src/agent/policy_file.cc
     ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
+    ${CMAKE_SOURCE_DIR}/src/common/safetensors.cc
     ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc
     # the shield's training statistics in the policy file
     ${CMAKE_SOURCE_DIR}/src/agent/obs_stats.cc

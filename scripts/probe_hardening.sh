@@ -76,7 +76,7 @@ fi
 
 # ---- a finished tiny run: its policy and checkpoint -------------------------
 "$BIN" train --out run "${TINY[@]}" --quiet > /dev/null 2> train.log || { cat train.log; report "tiny training run" 1 "failed"; }
-cp run/checkpoint.bin good.bin
+cp run/checkpoint.safetensors good.bin
 
 # ---- policy files ----------------------------------------------------------
 # edit_policy OUT PYTHON: applies PYTHON to the header h (dict) and data d (bytearray).
@@ -120,40 +120,47 @@ expect_refused() {  # NAME NEEDLE
 }
 size=$(stat -c %s good.bin)
 for k in 1 2 3 4 5 6 7 8 9 10; do
-  "$PY" -c "import random,sys; random.seed($k); b=bytearray(open('good.bin','rb').read()); i=random.randrange(len(b)); b[i]^=1<<random.randrange(8); open('run/checkpoint.bin','wb').write(b)"
-  expect_refused "checkpoint: bit flip $k" "checkpoint.bin"
+  "$PY" -c "import random,sys; random.seed($k); b=bytearray(open('good.bin','rb').read()); i=random.randrange(len(b)); b[i]^=1<<random.randrange(8); open('run/checkpoint.safetensors','wb').write(b)"
+  expect_refused "checkpoint: bit flip $k" "checkpoint.safetensors"
 done
-head -c $((size / 2)) good.bin > run/checkpoint.bin
-expect_refused "checkpoint: truncated to half" "checkpoint.bin"
-: > run/checkpoint.bin
-expect_refused "checkpoint: empty" "checkpoint.bin"
-# Damage behind valid CRC-32s (the layout of docs/reliability.md): the run
-# state is the first section; next_episode is its first i64.
-recrc() {  # PYTHON editing the run-state section s (bytearray)
+head -c $((size / 2)) good.bin > run/checkpoint.safetensors
+expect_refused "checkpoint: truncated to half" "checkpoint.safetensors"
+: > run/checkpoint.safetensors
+expect_refused "checkpoint: empty" "checkpoint.safetensors"
+# Damage behind a valid checksum (the layout of docs/reliability.md):
+# PYTHON edits the header text t (str) or the data d (bytearray; at(NAME)
+# and end(NAME) are a tensor's byte range in d), then the checksum is
+# written again.
+recrc() {
   "$PY" - "$1" <<'EOF'
-import struct, sys, zlib
+import json, re, struct, sys, zlib
 b = open("good.bin", "rb").read()
-assert b[:8] == b"PFCKPT03", "checkpoint format changed: update probe_hardening.sh"
-tag, n = b[8:12], struct.unpack("<Q", b[12:20])[0]
-s = bytearray(b[20:20 + n]); rest = b[20 + n + 4:]
+n = struct.unpack("<Q", b[:8])[0]
+t = b[8:8 + n].decode(); d = bytearray(b[8 + n:]); h = json.loads(t)
+meta = h["__metadata__"]
+assert (meta["format"], meta["version"]) == ("pathfollow-checkpoint", "4"), "checkpoint format changed: update probe_hardening.sh"
+at = lambda name: h[name]["data_offsets"][0]
+end = lambda name: h[name]["data_offsets"][1]
 exec(sys.argv[1])
-head = tag + struct.pack("<Q", len(s))
-open("run/checkpoint.bin", "wb").write(b[:8] + head + s + struct.pack("<I", zlib.crc32(bytes(s), zlib.crc32(head))) + rest)
+hb = t.encode(); b = bytearray(struct.pack("<Q", len(hb)) + hb + d)
+m = re.search(rb'"checksum":"([0-9a-f]{8})"', b)
+b[m.start(1):m.end(1)] = b"%08x" % zlib.crc32(bytes(b[:m.start(1)]) + b"00000000" + bytes(b[m.end(1):]))
+open("run/checkpoint.safetensors", "wb").write(b)
 EOF
 }
-recrc 's[0:8] = struct.pack("<q", 1000)'
+recrc 'd[at("run/next_episode"):end("run/next_episode")] = struct.pack("<q", 1000)'
 expect_refused "checkpoint: next_episode past the schedule" "schedule"
-# progress_rows' length field: after 3 i64/f64 and 8 u64 generator words.
-recrc 's[88:96] = struct.pack("<Q", 1 << 32)'
-expect_refused "checkpoint: string length 2^32" "checkpoint.bin"
-# The last weight of the best policy (the string before the u32 config CRC)
-# made NaN: still well framed, but not a policy.
-recrc 's[-8:-4] = struct.pack("<f", float("nan"))'
+# progress_rows declared 2^32 bytes long.
+recrc 't = re.sub(r"(\"run/progress_rows\":\{\"dtype\":\"U8\",\"shape\":\[)[0-9]+", r"\g<1>4294967296", t)'
+expect_refused "checkpoint: string length 2^32" "progress_rows"
+# The last weight of the best policy (a policy file inside the checkpoint)
+# made NaN: the checkpoint is intact, but that is not a policy.
+recrc 'd[end("run/best_policy") - 4:end("run/best_policy")] = struct.pack("<f", float("nan"))'
 rm -f run/policy*.safetensors
 expect_refused "checkpoint: damaged best policy" "best_policy"
 [ ! -e run/policy.safetensors ] && report "checkpoint: damaged best policy is not written out" 0 "no policy.safetensors" \
   || report "checkpoint: damaged best policy is not written out" 1 "policy.safetensors written"
-cp good.bin run/checkpoint.bin
+cp good.bin run/checkpoint.safetensors
 cp run/config.toml config.bak
 : > run/config.toml
 expect_refused "run: 0-byte config.toml" "config.toml"

@@ -25,7 +25,7 @@ train_one() {  # RUN_DIR [train options]
   shift
   if [ -f "$run/eval/results.json" ]; then
     echo "reproduce_paper: $run done"
-  elif [ -f "$run/checkpoint.bin" ]; then
+  elif [ -f "$run/checkpoint.safetensors" ]; then
     build/pathfollow train --resume "$run" --quiet
   else
     build/pathfollow train --out "$run" --quiet "$@"

@@ -15,7 +15,7 @@ shift || true
 if [ -f "$run/policy.safetensors" ]; then
   echo "run_main: $run is already trained; re-evaluating"
   build/pathfollow eval --policy "$run/policy.safetensors" --config "$run/config.toml" --out "$run/eval" --quiet
-elif [ -f "$run/checkpoint.bin" ]; then
+elif [ -f "$run/checkpoint.safetensors" ]; then
   echo "run_main: resuming $run"
   build/pathfollow train --resume "$run"
 else

@@ -13,11 +13,13 @@
 
 #include <gtest/gtest.h>
 
+#include "agent/checkpoint.h"
 #include "agent/trainer.h"
 #include "common/checksum.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "common/run_lock.h"
+#include "common/safetensors.h"
 #include "common/shell_test_support.h"
 
 namespace pf {
@@ -78,34 +80,36 @@ void ExpectRefused(const Config& cfg, const std::string& dir, const std::string&
   }
 }
 
-// Section layout (docs/reliability.md): magic, then per section tag(4),
-// u64 length, bytes, u32 CRC-32 of tag + length + bytes.
-struct Section {
-  std::size_t head, data, size;
-};
-std::vector<Section> Sections(const std::string& ck) {
-  std::vector<Section> out;
-  std::size_t at = 8;
-  while (at + 12 <= ck.size()) {
-    std::uint64_t n;
-    std::memcpy(&n, ck.data() + at + 4, 8);
-    out.push_back({at, at + 12, static_cast<std::size_t>(n)});
-    at += 12 + n + 4;
-  }
-  return out;
+// Where tensor `name`'s bytes start in a checkpoint.
+std::size_t TensorAt(const std::string& ck, const std::string& name) {
+  const RawTensorFile f = ParseRawSafetensors(ck, "checkpoint");
+  const RawTensor* t = f.Find(name);
+  if (t == nullptr) throw Error("no tensor " + name);
+  return static_cast<std::size_t>(t->bytes.data() - ck.data());
 }
-void Reseal(std::string* ck, const Section& s) {
-  const std::uint32_t crc = Crc32(std::string_view(*ck).substr(s.head, 12 + s.size));
-  std::memcpy(ck->data() + s.data + s.size, &crc, 4);
+
+// `ck` with `from` replaced by `to` in its JSON header (the header's length
+// field follows), checksummed again.
+std::string WithHeaderEdit(const std::string& ck, const std::string& from, const std::string& to) {
+  std::uint64_t n;
+  std::memcpy(&n, ck.data(), 8);
+  std::string header = ck.substr(8, n);
+  const std::size_t at = header.find(from);
+  if (at == std::string::npos) throw Error("header lacks " + from);
+  header.replace(at, from.size(), to);
+  const std::uint64_t m = header.size();
+  std::string out(reinterpret_cast<const char*>(&m), 8);
+  out += header + ck.substr(8 + n);
+  SealCheckpoint(&out);
+  return out;
 }
 
 TEST(Checkpoint, RandomBitFlipsAreAllRefusedAndLeaveTheFolderUntouched) {
   const Config cfg = Small();
   const std::string dir = Dir("flips");
   Train(cfg, Options(dir, 3));  // a validation after episode 2: best weights in the checkpoint
-  const std::string file = dir + "/checkpoint.bin";
+  const std::string file = dir + "/checkpoint.safetensors";
   const std::string good = ReadFile(file);
-  ASSERT_EQ(Sections(good).size(), 3u);
   const auto before = Snapshot(dir);
   std::mt19937_64 rng(20240601);  // fixed: the same 40 offsets on every run
   for (int i = 0; i < 40; ++i) {
@@ -128,7 +132,7 @@ TEST(Checkpoint, TruncatedOrEmptyFilesAreRefused) {
   const Config cfg = Small();
   const std::string dir = Dir("truncated");
   Train(cfg, Options(dir, 3));
-  const std::string file = dir + "/checkpoint.bin";
+  const std::string file = dir + "/checkpoint.safetensors";
   const std::string good = ReadFile(file);
   for (std::size_t n : {std::size_t{0}, std::size_t{5}, std::size_t{8}, std::size_t{19}, std::size_t{200},
                         good.size() / 2, good.size() - 4, good.size() - 1}) {
@@ -136,7 +140,12 @@ TEST(Checkpoint, TruncatedOrEmptyFilesAreRefused) {
     ExpectRefused(cfg, dir, file, "", "truncated to " + std::to_string(n));
   }
   WriteFileAtomic(file, good + "x");
-  ExpectRefused(cfg, dir, file, "unexpected bytes", "one byte appended");
+  ExpectRefused(cfg, dir, file, "CRC-32 mismatch", "one byte appended");
+  // Appended behind a valid checksum: bytes that belong to no tensor.
+  std::string longer = good + std::string(8, '\0');
+  SealCheckpoint(&longer);
+  WriteFileAtomic(file, longer);
+  ExpectRefused(cfg, dir, file, "belong to no tensor", "eight bytes appended and sealed");
 }
 
 long MaxRssKb() {
@@ -149,40 +158,62 @@ TEST(Checkpoint, AbsurdLengthIsRefusedWithoutAllocatingIt) {
   const Config cfg = Small();
   const std::string dir = Dir("length");
   Train(cfg, Options(dir, 3));
-  const std::string file = dir + "/checkpoint.bin";
-  std::string ck = ReadFile(file);
-  const Section run = Sections(ck)[0];
-  // progress_rows' length: after next_episode, total_steps, wall (3 x 8) and
-  // two generator states (2 x 32). The section's CRC is made valid again, so
-  // only the bound stands between the length and an allocation.
-  const std::uint64_t absurd = 1ULL << 32;
-  std::memcpy(ck.data() + run.data + 88, &absurd, 8);
-  Reseal(&ck, run);
-  WriteFileAtomic(file, ck);
+  const std::string file = dir + "/checkpoint.safetensors";
+  const std::string good = ReadFile(file);
+  // progress_rows claims 2^32 bytes, behind a valid checksum: only the
+  // bound stands between the shape and an allocation.
+  const std::string rows = "\"run/progress_rows\":{\"dtype\":\"U8\",\"shape\":[";
+  const std::size_t at = good.find(rows);
+  ASSERT_NE(at, std::string::npos);
+  const std::string old_shape = good.substr(at, good.find(']', at) + 1 - at);
+  WriteFileAtomic(file, WithHeaderEdit(good, old_shape, rows + "4294967296]"));
   const long rss = MaxRssKb();
-  ExpectRefused(cfg, dir, file, "progress_rows has length 4294967296 but only", "absurd string length");
+  ExpectRefused(cfg, dir, file, "tensor 'run/progress_rows' has a bad shape [4294967296]", "absurd string length");
   EXPECT_LT(MaxRssKb() - rss, 1024L * 1024L) << "KiB of peak memory grew by more than 1 GiB";
 
-  // An absurd section length (without a valid CRC, since that would need
-  // the 4 GiB): refused from the file size alone.
-  ck = ReadFile(file);
-  std::memcpy(ck.data() + 8 + 4, &absurd, 8);
+  // An absurd header length: refused from the file size alone.
+  std::string ck = good;
+  const std::uint64_t absurd = 1ULL << 32;
+  std::memcpy(ck.data(), &absurd, 8);
   WriteFileAtomic(file, ck);
-  ExpectRefused(cfg, dir, file, "has length 4294967296", "absurd section length");
+  ExpectRefused(cfg, dir, file, "no readable checksum", "absurd header length");
 }
 
 TEST(Checkpoint, NextEpisodePastTheScheduleIsRefused) {
   const Config cfg = Small();
   const std::string dir = Dir("past_end");
   Train(cfg, Options(dir, 3));
-  const std::string file = dir + "/checkpoint.bin";
+  const std::string file = dir + "/checkpoint.safetensors";
   std::string ck = ReadFile(file);
-  const Section run = Sections(ck)[0];
   const std::int64_t past = 9;  // the schedule has 8
-  std::memcpy(ck.data() + run.data, &past, 8);
-  Reseal(&ck, run);
+  std::memcpy(ck.data() + TensorAt(ck, "run/next_episode"), &past, 8);
+  SealCheckpoint(&ck);
   WriteFileAtomic(file, ck);
   ExpectRefused(cfg, dir, file, "next episode 9 lies outside the schedule of 8 episodes", "past the end");
+}
+
+TEST(Checkpoint, OtherAlgorithmVersionOrOldFormatIsRefused) {
+  const Config cfg = Small();
+  const std::string dir = Dir("mismatch");
+  Train(cfg, Options(dir, 3));
+  const std::string file = dir + "/checkpoint.safetensors";
+  const std::string good = ReadFile(file);
+  WriteFileAtomic(file, WithHeaderEdit(good, "\"algorithm\":\"ddpg\"", "\"algorithm\":\"td3\""));
+  ExpectRefused(cfg, dir, file, "a checkpoint of a td3 learner; this run's agent.algorithm is ddpg", "algorithm");
+  WriteFileAtomic(file, WithHeaderEdit(good, "\"version\":\"4\"", "\"version\":\"5\""));
+  ExpectRefused(cfg, dir, file, "checkpoint version '5'", "version");
+  WriteFileAtomic(file, WithHeaderEdit(good, "\"run/best_value\"", "\"run/best_valve\""));
+  ExpectRefused(cfg, dir, file, "tensor 'run/best_value' is missing", "renamed tensor");
+  WriteFileAtomic(file, std::string("PFCKPT03") + std::string(64, '\0'));
+  ExpectRefused(cfg, dir, file, "a checkpoint of an older pathfollow (format 03)", "format 03");
+  // A run folder of an older pathfollow, with only checkpoint.bin.
+  fs::rename(file, dir + "/checkpoint.bin");
+  ExpectRefused(cfg, dir, dir + "/checkpoint.bin", "an older pathfollow", "old file name");
+  fs::remove(dir + "/checkpoint.bin");
+  WriteFileAtomic(file, good);
+  TrainOptions o = Options(dir, -1);
+  o.resume = true;
+  EXPECT_TRUE(Train(cfg, o).finished);
 }
 
 TEST(Checkpoint, NothingIsWrittenFromADamagedCheckpoint) {
@@ -193,11 +224,12 @@ TEST(Checkpoint, NothingIsWrittenFromADamagedCheckpoint) {
   ASSERT_TRUE(Train(cfg, Options(dir, -1)).finished);
   for (const char* f : {"policy.safetensors", "policy_best.safetensors", "policy_last.safetensors"})
     fs::remove(dir + "/" + f);
-  const std::string file = dir + "/checkpoint.bin";
+  const std::string file = dir + "/checkpoint.safetensors";
   std::string ck = ReadFile(file);
-  ck[ck.size() - 10] = static_cast<char>(ck[ck.size() - 10] ^ 1);  // in the replay buffer, last section
+  const std::size_t at = TensorAt(ck, "replay/transitions") + 4;  // a stored transition
+  ck[at] = static_cast<char>(ck[at] ^ 1);
   WriteFileAtomic(file, ck);
-  ExpectRefused(cfg, dir, file, "replay buffer' is damaged (CRC-32 mismatch)", "damaged buffer");
+  ExpectRefused(cfg, dir, file, "damaged (CRC-32 mismatch)", "damaged buffer");
   EXPECT_FALSE(FileExists(dir + "/policy_best.safetensors"));
   EXPECT_FALSE(FileExists(dir + "/policy.safetensors"));
 }
@@ -242,18 +274,18 @@ TEST(RunFolder, StaleTemporaryFilesAreRemovedOnStartAndResume) {
   const std::string alive = std::to_string(::getppid());
   WriteFileAtomic(dir + "/progress.csv.tmp." + dead, "half");
   WriteFileAtomic(dir + "/policies/episode_000002.safetensors.tmp." + dead, "half");
-  WriteFileAtomic(dir + "/checkpoint.bin.tmp." + alive, "another live writer");
+  WriteFileAtomic(dir + "/checkpoint.safetensors.tmp." + alive, "another live writer");
   WriteFileAtomic(dir + "/notes.tmp.txt", "not a temporary file");
   Train(cfg, Options(dir, 3));
   EXPECT_FALSE(FileExists(dir + "/progress.csv.tmp." + dead));
   EXPECT_FALSE(FileExists(dir + "/policies/episode_000002.safetensors.tmp." + dead));
-  EXPECT_TRUE(FileExists(dir + "/checkpoint.bin.tmp." + alive));
+  EXPECT_TRUE(FileExists(dir + "/checkpoint.safetensors.tmp." + alive));
   EXPECT_TRUE(FileExists(dir + "/notes.tmp.txt"));
-  WriteFileAtomic(dir + "/checkpoint.bin.tmp." + dead, "half");
+  WriteFileAtomic(dir + "/checkpoint.safetensors.tmp." + dead, "half");
   TrainOptions o = Options(dir, 1);
   o.resume = true;
   Train(cfg, o);
-  EXPECT_FALSE(FileExists(dir + "/checkpoint.bin.tmp." + dead));
+  EXPECT_FALSE(FileExists(dir + "/checkpoint.safetensors.tmp." + dead));
 }
 
 TEST(Checkpoint, WallTimeCheckpointsDoNotChangeTheRun) {

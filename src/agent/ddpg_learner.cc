@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <istream>
-#include <ostream>
 #include <type_traits>
 
 #include "agent/learner_steps.h"
@@ -15,36 +13,7 @@ namespace pf {
 
 namespace {
 
-constexpr char kMagic[8] = {'P', 'F', 'D', 'D', 'P', 'G', '0', '1'};
 constexpr int kActionDim = 2;
-
-bool Finite(double v) { return std::isfinite(v); }
-
-template <typename V>
-void Put(std::ostream& out, V v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof(v));
-}
-template <typename V>
-V Get(std::istream& in) {
-  V v{};
-  in.read(reinterpret_cast<char*>(&v), sizeof(v));
-  if (!in) throw Error("ddpg: truncated learner checkpoint");
-  return v;
-}
-template <typename T>
-void PutArray(std::ostream& out, const nn::Vec<T>& a) {
-  Put<std::uint64_t>(out, static_cast<std::uint64_t>(a.size()));
-  out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(sizeof(T) * a.size()));
-}
-template <typename T>
-void GetArray(std::istream& in, T* data, std::size_t size, const char* what) {
-  const auto n = Get<std::uint64_t>(in);
-  if (n != size) throw Error(std::string("ddpg: learner checkpoint does not match this architecture (") + what + ")");
-  in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(sizeof(T) * size));
-  if (!in) throw Error("ddpg: truncated learner checkpoint");
-  for (std::size_t i = 0; i < size; ++i)
-    if (!std::isfinite(data[i])) throw Error(std::string("ddpg: learner checkpoint holds a non-finite value (") + what + ")");
-}
 
 }  // namespace
 
@@ -178,55 +147,8 @@ void DdpgLearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
 }
 
 template <typename T>
-void DdpgLearnerT<T>::Save(std::ostream& out) const {
-  out.write(kMagic, sizeof(kMagic));
-  Put<std::uint32_t>(out, sizeof(T));
-  for (int v : {shape_.obs_dim, shape_.actor_hidden, shape_.actor_head_hidden, shape_.critic_hidden, shape_.batch_norm ? 1 : 0})
-    Put<std::int32_t>(out, v);
-  for (const nn::Network<T>* net :
-       {static_cast<const nn::Network<T>*>(&actor_), static_cast<const nn::Network<T>*>(&actor_targ_),
-        static_cast<const nn::Network<T>*>(&critic_), static_cast<const nn::Network<T>*>(&critic_targ_)}) {
-    PutArray<T>(out, Eigen::Map<const nn::Vec<T>>(net->params(), net->params_size()));
-    PutArray<T>(out, Eigen::Map<const nn::Vec<T>>(net->buffers(), net->buffers_size()));
-  }
-  for (const nn::Adam<T>* adam : {&actor_adam_, &critic_adam_}) {
-    PutArray<T>(out, adam->exp_avg());
-    PutArray<T>(out, adam->exp_avg_sq());
-    Put<std::int64_t>(out, adam->step_count());
-    Put<double>(out, adam->params().lr);
-  }
-  if (!out) throw Error("ddpg: writing the learner checkpoint failed");
-}
-
-template <typename T>
-void DdpgLearnerT<T>::Load(std::istream& in) {
-  char magic[sizeof(kMagic)];
-  in.read(magic, sizeof(magic));
-  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
-    throw Error("ddpg: not a learner checkpoint (bad magic)");
-  if (Get<std::uint32_t>(in) != sizeof(T)) throw Error("ddpg: learner checkpoint has another number type");
-  for (int v : {shape_.obs_dim, shape_.actor_hidden, shape_.actor_head_hidden, shape_.critic_hidden, shape_.batch_norm ? 1 : 0})
-    if (Get<std::int32_t>(in) != v)
-      throw Error("ddpg: learner checkpoint was made with another architecture (obs_dim / widths / batch_norm)");
-  for (nn::Network<T>* net : {static_cast<nn::Network<T>*>(&actor_), static_cast<nn::Network<T>*>(&actor_targ_),
-                              static_cast<nn::Network<T>*>(&critic_), static_cast<nn::Network<T>*>(&critic_targ_)}) {
-    GetArray<T>(in, net->params(), net->params_size(), "parameters");
-    GetArray<T>(in, net->buffers(), net->buffers_size(), "buffers");
-  }
-  for (nn::Adam<T>* adam : {&actor_adam_, &critic_adam_}) {
-    GetArray<T>(in, adam->exp_avg().data(), adam->exp_avg().size(), "adam");
-    GetArray<T>(in, adam->exp_avg_sq().data(), adam->exp_avg_sq().size(), "adam");
-    if (adam->exp_avg_sq().size() > 0 && adam->exp_avg_sq().minCoeff() < T(0))
-      throw Error("ddpg: learner checkpoint has a negative Adam second moment");
-    const auto steps = Get<std::int64_t>(in);
-    const auto lr = Get<double>(in);
-    // 2^50 updates lie centuries away; beyond, the count could overflow when incremented.
-    if (steps < 0 || steps > (std::int64_t{1} << 50))
-      throw Error("ddpg: learner checkpoint has an Adam step count outside [0, 2^50]");
-    if (!Finite(lr) || lr <= 0) throw Error("ddpg: learner checkpoint has an Adam learning rate that is not > 0");
-    adam->set_step_count(steps);
-    adam->set_lr(lr);
-  }
+std::vector<NamedAdam<T>> DdpgLearnerT<T>::Optimizers() {
+  return {{"actor_adam", &actor_adam_}, {"critic_adam", &critic_adam_}};
 }
 
 template <typename T>

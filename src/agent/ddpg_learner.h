@@ -22,7 +22,6 @@
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,17 +65,7 @@ class DdpgLearnerT : public LearnerT<T> {
   const LearnerParams& params() const { return p_; }
   const NetworkShape& shape() const { return shape_; }
 
-  // Full state (all networks incl. targets and BN statistics, both Adams'
-  // moments, step counts and learning rates) as a binary stream:
-  //   "PFDDPG01", u32 sizeof(T), the architecture (obs_dim, widths,
-  //   batch_norm), then each flat array as u64 length + raw values, then the
-  //   Adam step counts and learning rates; native byte order. Load into a
-  //   learner built with the same architecture resumes bit-identically;
-  //   otherwise it throws pf::Error, as it does for a non-finite value, a
-  //   negative second moment or step count, or a learning rate <= 0 (the
-  //   learner is then partly overwritten and must not be used).
-  void Save(std::ostream& out) const override;
-  void Load(std::istream& in) override;
+  std::vector<NamedAdam<T>> Optimizers() override;  // "actor_adam", "critic_adam"
 
   // The online actor's tensors (float copies, state_dict names) for a policy
   // file; nn::Policy builds a standalone actor from them.

@@ -16,9 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "agent/learner_state.h"
+#include "agent/reference_test_support.h"
 #include "common/error.h"
 #include "nn/alloc_counter.h"
-#include "agent/reference_test_support.h"
 #include "nn/policy.h"
 
 namespace pf {
@@ -204,13 +205,12 @@ TEST(DdpgLearner, SaveLoadResumesBitIdentically) {
   Rng rng_a(13);
   for (int i = 0; i < 3; ++i) a.Update(rb, rng_a);
   a.SetLearningRates(5e-5, 7e-4);
-  std::stringstream saved;
-  a.Save(saved);
+  const std::string saved = LearnerStateBytes(a);
   const Rng::State rng_state = rng_a.state();
   for (int i = 0; i < 4; ++i) a.Update(rb, rng_a);
 
   DdpgLearner b(p, NetworkShape{}, 999);  // different init, all overwritten by Load
-  b.Load(saved);
+  LoadLearnerStateBytes(saved, &b, "saved");
   Rng rng_b(0);
   rng_b.set_state(rng_state);
   for (int i = 0; i < 4; ++i) b.Update(rb, rng_b);
@@ -226,11 +226,8 @@ TEST(DdpgLearner, SaveLoadResumesBitIdentically) {
   NetworkShape other;
   other.critic_hidden = 64;
   DdpgLearner c(p, other, 1);
-  saved.clear();
-  saved.seekg(0);
-  EXPECT_THROW(c.Load(saved), Error);
-  std::stringstream junk("junk");
-  EXPECT_THROW(b.Load(junk), Error);
+  EXPECT_THROW(LoadLearnerStateBytes(saved, &c, "saved"), Error);
+  EXPECT_THROW(LoadLearnerStateBytes("junk", &b, "saved"), Error);
 }
 
 // End to end: a contextual bandit (gamma = 0). The observation carries one

@@ -4,13 +4,13 @@
 // A learner owns its networks, target networks and optimisers. The trainer
 // (agent/trainer.cc) only acts through it, stores transitions in the replay
 // buffer, calls Update, sets the learning rates of the schedule, exports the
-// actor for the policy file and saves / loads the learner's state in the
-// checkpoint. Adding an algorithm is one file (its learner) and one line in
+// actor for the policy file and saves / loads the learner's state (its
+// named tensors and optimisers) in the checkpoint. Adding an algorithm is
+// one file (its learner) and one line in
 // agent/learner_registry.cc.
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +18,7 @@
 #include "agent/learner_params.h"
 #include "agent/replay_buffer.h"
 #include "common/rng.h"
+#include "nn/adam.h"
 #include "nn/tensor.h"
 
 namespace pf {
@@ -27,6 +28,12 @@ struct LearnerStats {
   double critic_loss = 0.0;  // mean_batch (Q(s, a) - y)^2 before the critic step (sum over twin critics)
   double actor_loss = 0.0;   // the actor's loss before its last step
   double mean_q = 0.0;       // mean_batch Q(s, a) before the critic step (the first critic)
+};
+
+template <typename T>
+struct NamedAdam {
+  std::string name;
+  nn::Adam<T>* adam;
 };
 
 // T is the arithmetic type of the networks: float to train, double for the
@@ -60,13 +67,6 @@ class LearnerT {
   virtual void SetLearningRates(double actor_lr, double critic_lr) = 0;
   virtual const LearnerStats& stats() const = 0;
 
-  // The full state (every network, Adam moments, step counts, learning
-  // rates) as bytes; Load into a learner built with the same parameters
-  // resumes bit-identically, anything else throws pf::Error naming what is
-  // wrong (the learner must then not be used).
-  virtual void Save(std::ostream& out) const = 0;
-  virtual void Load(std::istream& in) = 0;
-
   // The deterministic actor's tensors (float copies, state_dict names) for a
   // policy file; nn::Policy builds a standalone actor from them.
   virtual std::vector<nn::Tensor> ActorTensors() const = 0;
@@ -74,6 +74,10 @@ class LearnerT {
   // "<network>_adam/exp_avg/<tensor>", ... (the names of the PyTorch
   // reference tests).
   virtual std::vector<nn::TensorView<T>> StateTensors() = 0;
+  // The optimisers, named as the prefixes of their moments in StateTensors
+  // ("actor_adam", ...). With StateTensors they are the learner's whole
+  // state: a checkpoint saves both (agent/learner_state.h).
+  virtual std::vector<NamedAdam<T>> Optimizers() = 0;
 };
 
 using Learner = LearnerT<float>;

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <istream>
-#include <ostream>
+#include <type_traits>
+#include <vector>
 
 #include "common/error.h"
 
@@ -12,94 +12,81 @@ namespace pf {
 
 namespace {
 
-template <typename V>
-void Put(std::ostream& out, V v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof(v));
-}
+template <typename T>
+constexpr Dtype kValueDtype = std::is_same_v<T, float> ? Dtype::kF32 : Dtype::kF64;
 
-template <typename V>
-V Get(std::istream& in, const std::string& what) {
-  V v{};
-  in.read(reinterpret_cast<char*>(&v), sizeof(v));
-  if (!in) throw Error(what + ": truncated learner state");
-  return v;
-}
+// 2^50 updates lie centuries away; beyond, the count could overflow when incremented.
+constexpr std::int64_t kMaxSteps = std::int64_t{1} << 50;
 
-std::vector<int> ShapeFields(const NetworkShape& s) {
-  return {s.obs_dim, s.actor_hidden, s.actor_head_hidden, s.critic_hidden, s.batch_norm ? 1 : 0};
-}
+bool IsSecondMoment(const std::string& name) { return name.find("/exp_avg_sq/") != std::string::npos; }
 
 }  // namespace
 
 template <typename T>
-void SaveLearnerState(std::ostream& out, const char (&magic)[9], const NetworkShape& shape,
-                      const std::vector<nn::TensorView<T>>& tensors, const std::vector<const nn::Adam<T>*>& adams) {
-  out.write(magic, 8);
-  Put<std::uint32_t>(out, sizeof(T));
-  for (int v : ShapeFields(shape)) Put<std::int32_t>(out, v);
-  Put<std::uint32_t>(out, static_cast<std::uint32_t>(tensors.size()));
-  for (const auto& t : tensors) {
-    Put<std::uint32_t>(out, static_cast<std::uint32_t>(t.name.size()));
-    out.write(t.name.data(), static_cast<std::streamsize>(t.name.size()));
-    Put<std::uint64_t>(out, t.size);
-    out.write(reinterpret_cast<const char*>(t.data), static_cast<std::streamsize>(sizeof(T) * t.size));
+void AddLearnerState(LearnerT<T>& learner, const std::string& prefix, SafetensorsBuilder* out) {
+  for (const nn::TensorView<T>& t : learner.StateTensors()) out->View(prefix + t.name, kValueDtype<T>, t.shape, t.data);
+  for (const NamedAdam<T>& o : learner.Optimizers()) {
+    out->Values(prefix + o.name + "/step", Dtype::kI64, std::vector<std::int64_t>{o.adam->step_count()});
+    out->Values(prefix + o.name + "/lr", Dtype::kF64, std::vector<double>{o.adam->params().lr});
   }
-  for (const nn::Adam<T>* adam : adams) {
-    Put<std::int64_t>(out, adam->step_count());
-    Put<double>(out, adam->params().lr);
-  }
-  if (!out) throw Error("writing the learner state failed");
 }
 
 template <typename T>
-void LoadLearnerState(std::istream& in, const char (&magic)[9], const NetworkShape& shape,
-                      const std::vector<nn::TensorView<T>>& tensors, const std::vector<nn::Adam<T>*>& adams,
-                      const std::string& what) {
-  char m[8];
-  in.read(m, 8);
-  if (!in || std::memcmp(m, magic, 8) != 0) throw Error(what + ": not a " + std::string(magic, 8) + " learner state");
-  if (Get<std::uint32_t>(in, what) != sizeof(T)) throw Error(what + ": learner state has another number type");
-  for (int v : ShapeFields(shape))
-    if (Get<std::int32_t>(in, what) != v)
-      throw Error(what + ": learner state was made with another network shape (obs_dim / widths / batch_norm)");
-  if (Get<std::uint32_t>(in, what) != tensors.size()) throw Error(what + ": learner state has another tensor count");
-  std::string name;
-  for (const auto& t : tensors) {
-    const auto len = Get<std::uint32_t>(in, what);
-    if (len != t.name.size()) throw Error(what + ": learner state: expected tensor " + t.name);
-    name.resize(len);
-    in.read(name.data(), len);
-    if (!in || name != t.name) throw Error(what + ": learner state: expected tensor " + t.name);
-    if (Get<std::uint64_t>(in, what) != t.size) throw Error(what + ": learner state: " + t.name + " has another size");
-    in.read(reinterpret_cast<char*>(t.data), static_cast<std::streamsize>(sizeof(T) * t.size));
-    if (!in) throw Error(what + ": truncated learner state");
-    const bool second_moment = t.name.find("/exp_avg_sq/") != std::string::npos;
+void LoadLearnerState(const RawTensorFile& f, const std::string& prefix, LearnerT<T>* learner,
+                      const std::string& where) {
+  std::size_t expected = 0;  // tensors under prefix
+  for (const nn::TensorView<T>& t : learner->StateTensors()) {
+    const RawTensor& raw = ExpectTensor(f, prefix + t.name, kValueDtype<T>, t.size, where);
+    std::memcpy(t.data, raw.bytes.data(), raw.bytes.size());
+    const bool second_moment = IsSecondMoment(t.name);
     for (std::size_t i = 0; i < t.size; ++i) {
-      if (!std::isfinite(t.data[i])) throw Error(what + ": learner state: " + t.name + " holds a non-finite value");
-      if (second_moment && t.data[i] < T(0)) throw Error(what + ": learner state: " + t.name + " is negative");
+      if (!std::isfinite(t.data[i])) throw Error(where + ": tensor '" + raw.name + "' holds a non-finite value");
+      if (second_moment && t.data[i] < T(0)) throw Error(where + ": tensor '" + raw.name + "' is negative");
     }
+    ++expected;
   }
-  for (nn::Adam<T>* adam : adams) {
-    const auto steps = Get<std::int64_t>(in, what);
-    const auto lr = Get<double>(in, what);
-    if (steps < 0) throw Error(what + ": learner state has a negative Adam step count");
-    if (!std::isfinite(lr) || lr <= 0) throw Error(what + ": learner state has an Adam learning rate that is not > 0");
-    adam->set_step_count(steps);
-    adam->set_lr(lr);
+  for (const NamedAdam<T>& o : learner->Optimizers()) {
+    const std::string name = prefix + o.name;
+    const auto steps = TensorValues<std::int64_t>(ExpectTensor(f, name + "/step", Dtype::kI64, 1, where))[0];
+    const auto lr = TensorValues<double>(ExpectTensor(f, name + "/lr", Dtype::kF64, 1, where))[0];
+    if (steps < 0 || steps > kMaxSteps) throw Error(where + ": tensor '" + name + "/step' lies outside [0, 2^50]");
+    if (!std::isfinite(lr) || lr <= 0) throw Error(where + ": tensor '" + name + "/lr' is not a learning rate > 0");
+    o.adam->set_step_count(steps);
+    o.adam->set_lr(lr);
+    expected += 2;
   }
+  std::size_t found = 0;
+  for (const RawTensor& t : f.tensors)
+    if (t.name.compare(0, prefix.size(), prefix) == 0) ++found;
+  if (found != expected)
+    throw Error(where + ": " + std::to_string(found) + " tensors under '" + prefix + "', this learner has " +
+                std::to_string(expected) + " (another algorithm or network?)");
 }
 
-template void SaveLearnerState<float>(std::ostream&, const char (&)[9], const NetworkShape&,
-                                      const std::vector<nn::TensorView<float>>&,
-                                      const std::vector<const nn::Adam<float>*>&);
-template void SaveLearnerState<double>(std::ostream&, const char (&)[9], const NetworkShape&,
-                                       const std::vector<nn::TensorView<double>>&,
-                                       const std::vector<const nn::Adam<double>*>&);
-template void LoadLearnerState<float>(std::istream&, const char (&)[9], const NetworkShape&,
-                                      const std::vector<nn::TensorView<float>>&, const std::vector<nn::Adam<float>*>&,
-                                      const std::string&);
-template void LoadLearnerState<double>(std::istream&, const char (&)[9], const NetworkShape&,
-                                       const std::vector<nn::TensorView<double>>&,
-                                       const std::vector<nn::Adam<double>*>&, const std::string&);
+template <typename T>
+std::string LearnerStateBytes(LearnerT<T>& learner) {
+  SafetensorsBuilder b;
+  b.metadata()["format"] = "pathfollow-learner-state";
+  AddLearnerState(learner, "", &b);
+  return b.Encode();
+}
+
+template <typename T>
+void LoadLearnerStateBytes(const std::string& bytes, LearnerT<T>* learner, const std::string& where) {
+  const RawTensorFile f = ParseRawSafetensors(bytes, where + ": not a learner state", {true});
+  if (f.metadata.count("format") == 0 || f.metadata.at("format") != "pathfollow-learner-state")
+    throw Error(where + ": not a learner state (metadata 'format')");
+  LoadLearnerState(f, "", learner, where);
+}
+
+template void AddLearnerState<float>(LearnerT<float>&, const std::string&, SafetensorsBuilder*);
+template void AddLearnerState<double>(LearnerT<double>&, const std::string&, SafetensorsBuilder*);
+template void LoadLearnerState<float>(const RawTensorFile&, const std::string&, LearnerT<float>*, const std::string&);
+template void LoadLearnerState<double>(const RawTensorFile&, const std::string&, LearnerT<double>*,
+                                       const std::string&);
+template std::string LearnerStateBytes<float>(LearnerT<float>&);
+template std::string LearnerStateBytes<double>(LearnerT<double>&);
+template void LoadLearnerStateBytes<float>(const std::string&, LearnerT<float>*, const std::string&);
+template void LoadLearnerStateBytes<double>(const std::string&, LearnerT<double>*, const std::string&);
 
 }  // namespace pf

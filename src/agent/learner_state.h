@@ -1,32 +1,37 @@
-// One save / load of a learner's state, shared by the learners that are
-// described completely by their named state tensors (TD3, SAC; DDPG keeps
-// its own PFDDPG01 layout, so existing checkpoints still resume):
-//   8-byte magic, u32 sizeof(T), i32 x 5 of the network shape (obs_dim,
-//   actor_hidden, actor_head_hidden, critic_hidden, batch_norm), u32 number
-//   of tensors, then per tensor: u32 name length, name, u64 element count,
-//   the values; then per optimiser its i64 step count and f64 learning rate.
-// Native byte order. Load checks every name, count and value (finite; Adam
-// second moments >= 0; step counts >= 0; learning rates > 0) and throws
-// pf::Error "<what>: ..." on the first mismatch.
+// A learner's whole state as tensors of a safetensors file (the checkpoint,
+// docs/reliability.md): every state tensor as "<prefix><name>" (F32, or F64
+// for the double learners of the reference tests, with its shape), and per
+// optimiser "<prefix><optimiser>/step" (I64 [1], its step count) and
+// "<prefix><optimiser>/lr" (F64 [1], its learning rate). The same code
+// saves and loads every algorithm: the names come from the learner.
 #pragma once
 
-#include <iosfwd>
 #include <string>
-#include <vector>
 
-#include "agent/learner_params.h"
-#include "nn/adam.h"
-#include "nn/tensor.h"
+#include "agent/learner.h"
+#include "common/safetensors.h"
 
 namespace pf {
 
+// Adds views of `learner`'s state to `out` (the learner must outlive
+// out->Encode(); nothing is copied but the step counts and rates).
 template <typename T>
-void SaveLearnerState(std::ostream& out, const char (&magic)[9], const NetworkShape& shape,
-                      const std::vector<nn::TensorView<T>>& tensors, const std::vector<const nn::Adam<T>*>& adams);
+void AddLearnerState(LearnerT<T>& learner, const std::string& prefix, SafetensorsBuilder* out);
 
+// Loads what AddLearnerState wrote into a learner built with the same
+// parameters, which then continues bit-identically. Checks every tensor's
+// presence, dtype and size, every value (finite; Adam second moments >= 0;
+// step counts in [0, 2^50]; learning rates > 0) and that no other tensor
+// lies under `prefix`; throws pf::Error "<where>: ..." naming the tensor (the
+// learner is then partly overwritten and must not be used).
 template <typename T>
-void LoadLearnerState(std::istream& in, const char (&magic)[9], const NetworkShape& shape,
-                      const std::vector<nn::TensorView<T>>& tensors, const std::vector<nn::Adam<T>*>& adams,
-                      const std::string& what);
+void LoadLearnerState(const RawTensorFile& f, const std::string& prefix, LearnerT<T>* learner,
+                      const std::string& where);
+
+// The state alone as a file's bytes, and back (a learner's save / load).
+template <typename T>
+std::string LearnerStateBytes(LearnerT<T>& learner);
+template <typename T>
+void LoadLearnerStateBytes(const std::string& bytes, LearnerT<T>* learner, const std::string& where);
 
 }  // namespace pf

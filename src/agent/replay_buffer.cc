@@ -2,29 +2,15 @@
 
 #include <cmath>
 #include <cstring>
-#include <istream>
-#include <ostream>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
 namespace pf {
 
 namespace {
-
-constexpr char kMagic[8] = {'P', 'F', 'R', 'B', '0', '0', '0', '1'};
-
-template <typename V>
-void Put(std::ostream& out, V v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof(v));
-}
-template <typename V>
-V Get(std::istream& in) {
-  V v{};
-  in.read(reinterpret_cast<char*>(&v), sizeof(v));
-  if (!in) throw Error("replay buffer: truncated checkpoint stream");
-  return v;
-}
 
 bool AllFinite(const float* p, int n) {
   for (int i = 0; i < n; ++i)
@@ -74,49 +60,38 @@ void ReplayBuffer::Sample(Rng& rng, int batch_size, ReplayBatch* batch) const {
   batch->size = batch_size;
 }
 
-void ReplayBuffer::Save(std::ostream& out) const {
-  out.write(kMagic, sizeof(kMagic));
-  Put<std::uint64_t>(out, capacity_);
-  Put<std::uint32_t>(out, static_cast<std::uint32_t>(obs_dim_));
-  Put<std::uint32_t>(out, static_cast<std::uint32_t>(action_dim_));
-  Put<std::uint64_t>(out, size_);
-  Put<std::uint64_t>(out, next_);
-  out.write(reinterpret_cast<const char*>(data_.data()),
-            static_cast<std::streamsize>(sizeof(float) * size_ * static_cast<std::size_t>(row_)));
-  if (!out) throw Error("replay buffer: writing the checkpoint stream failed");
+void ReplayBuffer::AddTo(SafetensorsBuilder* out, const std::string& prefix) const {
+  out->View(prefix + "transitions", Dtype::kF32, {static_cast<std::int64_t>(size_), row_}, data_.data());
+  out->Values(prefix + "capacity", Dtype::kI64, std::vector<std::int64_t>{static_cast<std::int64_t>(capacity_)});
+  out->Values(prefix + "next", Dtype::kI64, std::vector<std::int64_t>{static_cast<std::int64_t>(next_)});
 }
 
-void ReplayBuffer::Load(std::istream& in) {
-  char magic[sizeof(kMagic)];
-  in.read(magic, sizeof(magic));
-  if (!in || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
-    throw Error("replay buffer: not a replay buffer checkpoint (bad magic)");
-  const auto capacity = Get<std::uint64_t>(in);
-  const auto obs_dim = Get<std::uint32_t>(in);
-  const auto action_dim = Get<std::uint32_t>(in);
-  if (capacity != capacity_ || obs_dim != static_cast<std::uint32_t>(obs_dim_) ||
-      action_dim != static_cast<std::uint32_t>(action_dim_))
-    throw Error("replay buffer: checkpoint has capacity " + std::to_string(capacity) + ", obs_dim " +
-                std::to_string(obs_dim) + ", action_dim " + std::to_string(action_dim) + "; this buffer has " +
-                std::to_string(capacity_) + ", " + std::to_string(obs_dim_) + ", " + std::to_string(action_dim_));
-  const auto size = Get<std::uint64_t>(in);
-  const auto next = Get<std::uint64_t>(in);
-  if (size > capacity_ || next >= capacity_ || (size < capacity_ && next != size))
-    throw Error("replay buffer: checkpoint has an inconsistent size / position");
-  in.read(reinterpret_cast<char*>(data_.data()),
-          static_cast<std::streamsize>(sizeof(float) * size * static_cast<std::size_t>(row_)));
-  if (!in) throw Error("replay buffer: truncated checkpoint stream");
+void ReplayBuffer::LoadFrom(const RawTensorFile& f, const std::string& prefix, const std::string& where) {
+  Clear();
+  const auto capacity = TensorValues<std::int64_t>(ExpectTensor(f, prefix + "capacity", Dtype::kI64, 1, where))[0];
+  const auto next = TensorValues<std::int64_t>(ExpectTensor(f, prefix + "next", Dtype::kI64, 1, where))[0];
+  if (capacity != static_cast<std::int64_t>(capacity_))
+    throw Error(where + ": tensor '" + prefix + "capacity' is " + std::to_string(capacity) + "; this run's buffer has " +
+                std::to_string(capacity_));
+  const RawTensor* rows = f.Find(prefix + "transitions");
+  if (rows == nullptr) throw Error(where + ": tensor '" + prefix + "transitions' is missing");
+  if (rows->dtype != Dtype::kF32 || rows->shape.size() != 2 || rows->shape[1] != row_)
+    throw Error(where + ": tensor '" + prefix + "transitions' is not F32 [size, " + std::to_string(row_) + "]");
+  const auto size = static_cast<std::uint64_t>(rows->shape[0]);
+  if (size > capacity_ || next < 0 || static_cast<std::uint64_t>(next) >= capacity_ ||
+      (size < capacity_ && static_cast<std::uint64_t>(next) != size))
+    throw Error(where + ": the replay buffer's size " + std::to_string(size) + " and position " +
+                std::to_string(next) + " are inconsistent");
+  std::memcpy(data_.data(), rows->bytes.data(), rows->bytes.size());
   // What Add would have refused to store is refused here too.
   for (std::size_t i = 0; i < size; ++i) {
     const float* row = data_.data() + i * static_cast<std::size_t>(row_);
-    if (!AllFinite(row, row_ - 1) || (row[row_ - 1] != 0.0f && row[row_ - 1] != 1.0f)) {
-      Clear();
-      throw Error("replay buffer: transition " + std::to_string(i) +
-                  " in the checkpoint holds a non-finite value or a done flag other than 0 / 1");
-    }
+    if (!AllFinite(row, row_ - 1) || (row[row_ - 1] != 0.0f && row[row_ - 1] != 1.0f))
+      throw Error(where + ": replay buffer transition " + std::to_string(i) +
+                  " holds a non-finite value or a done flag other than 0 / 1");
   }
-  size_ = size;
-  next_ = next;
+  size_ = static_cast<std::size_t>(size);
+  next_ = static_cast<std::size_t>(next);
 }
 
 }  // namespace pf

@@ -9,22 +9,23 @@
 // ReplayBatch (column j = sample j), which is what the networks consume.
 // `done` is 1 only for terminations (never for truncations).
 //
-// Serialisation (checkpoints): Save/Load write/read a binary stream:
-//   "PFRB0001" (8 bytes), then u64 capacity, u32 obs_dim, u32 action_dim,
-//   u64 size, u64 next (ring write position), then size * row_size floats
-//   (rows 0 .. size-1), all in native (little-endian) byte order.
-// Load requires the same capacity and dimensions and throws pf::Error
-// otherwise, on a truncated / foreign stream, or on a stored transition that
-// Add would have refused (non-finite values) or a done flag other than 0 / 1;
-// after an error the buffer is empty.
+// In a checkpoint (docs/reliability.md) the buffer is three tensors:
+//   PREFIX + "transitions"  F32 [size, row_size], the stored rows 0 .. size-1
+//   PREFIX + "capacity"     I64 [1]
+//   PREFIX + "next"         I64 [1], the ring's write position
+// LoadFrom requires the same capacity and row size and throws pf::Error
+// otherwise, on a missing tensor, an inconsistent size / position, or a
+// stored transition that Add would have refused (non-finite values) or a
+// done flag other than 0 / 1; after an error the buffer is empty.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <iosfwd>
+#include <string>
 #include <vector>
 
 #include "common/rng.h"
+#include "common/safetensors.h"
 #include "nn/tensor.h"
 
 namespace pf {
@@ -95,8 +96,10 @@ class ReplayBuffer {
   FieldView next_obs() const { return Field(obs_dim_ + action_dim_ + 1, obs_dim_); }
   FieldView done() const { return Field(2 * obs_dim_ + action_dim_ + 1, 1); }
 
-  void Save(std::ostream& out) const;
-  void Load(std::istream& in);
+  // The checkpoint tensors (above); AddTo views the storage, which must
+  // outlive out->Encode().
+  void AddTo(SafetensorsBuilder* out, const std::string& prefix) const;
+  void LoadFrom(const RawTensorFile& f, const std::string& prefix, const std::string& where);
 
  private:
   FieldView Field(int col, int width) const {

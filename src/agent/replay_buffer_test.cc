@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <sstream>
+#include <string>
 #include <vector>
 
 #include "common/error.h"
+#include "common/safetensors.h"
 
 namespace pf {
 namespace {
@@ -89,15 +91,25 @@ TEST(ReplayBuffer, SamplingIsReproducibleAndUsesBelow) {
   EXPECT_EQ(r1.state(), r3.state());
 }
 
+// The buffer's checkpoint tensors as a file's bytes.
+std::string Saved(const ReplayBuffer& rb) {
+  SafetensorsBuilder b;
+  rb.AddTo(&b, "replay/");
+  return b.Encode();
+}
+
+void LoadSaved(const std::string& bytes, ReplayBuffer* rb) {
+  rb->LoadFrom(ParseRawSafetensors(bytes, "saved"), "replay/", "saved");
+}
+
 TEST(ReplayBuffer, SaveLoadRoundTrip) {
-  for (int added : {3, 9}) {  // partly filled, and wrapped
+  for (int added : {0, 3, 9}) {  // empty, partly filled, and wrapped
     ReplayBuffer rb(5, 4, 2);
     for (int k = 0; k < added; ++k) AddNumbered(rb, k);
-    std::stringstream ss;
-    rb.Save(ss);
+    const std::string saved = Saved(rb);
     ReplayBuffer back(5, 4, 2);
     AddNumbered(back, 99);
-    back.Load(ss);
+    LoadSaved(saved, &back);
     EXPECT_EQ(back.size(), rb.size());
     EXPECT_EQ(back.next_index(), rb.next_index());
     EXPECT_EQ(Eigen::MatrixXf(back.obs()), Eigen::MatrixXf(rb.obs()));
@@ -109,20 +121,36 @@ TEST(ReplayBuffer, SaveLoadRoundTrip) {
   }
 }
 
+void ExpectLoadRefused(const std::string& bytes, ReplayBuffer* rb, const std::string& needle) {
+  try {
+    LoadSaved(bytes, rb);
+    ADD_FAILURE() << "loaded: " << needle;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rb->size(), 0u) << "a refused load leaves the buffer empty";
+}
+
 TEST(ReplayBuffer, LoadRejectsMismatchAndGarbage) {
   ReplayBuffer rb(5, 4, 2);
   AddNumbered(rb, 1);
-  std::stringstream ss;
-  rb.Save(ss);
-  ReplayBuffer other(6, 4, 2);
-  EXPECT_THROW(other.Load(ss), Error);
-  std::stringstream garbage("not a buffer at all");
-  EXPECT_THROW(rb.Load(garbage), Error);
-  std::stringstream full;
-  rb.Save(full);
-  std::string s = full.str();
-  std::stringstream truncated(s.substr(0, s.size() - 3));
-  EXPECT_THROW(rb.Load(truncated), Error);
+  const std::string saved = Saved(rb);
+  ReplayBuffer other_capacity(6, 4, 2);
+  ExpectLoadRefused(saved, &other_capacity, "'replay/capacity' is 5; this run's buffer has 6");
+  ReplayBuffer other_row(5, 3, 2);
+  ExpectLoadRefused(saved, &other_row, "'replay/transitions' is not F32 [size, 10]");
+  EXPECT_THROW(LoadSaved("not a buffer at all", &rb), Error);
+  EXPECT_THROW(LoadSaved(saved.substr(0, saved.size() - 3), &rb), Error);
+  // A NaN in a stored transition, and a done flag of 0.5.
+  for (float bad : {std::nanf(""), 0.5f}) {
+    std::string edited = saved;
+    const RawTensor* rows = ParseRawSafetensors(edited, "saved").Find("replay/transitions");
+    ASSERT_NE(rows, nullptr);
+    const std::size_t done_at = static_cast<std::size_t>(rows->bytes.data() - edited.data()) + 4 * (rb.row_size() - 1);
+    std::memcpy(&edited[done_at], &bad, 4);
+    ReplayBuffer target(5, 4, 2);
+    ExpectLoadRefused(edited, &target, "transition 0 holds a non-finite value or a done flag");
+  }
 }
 
 TEST(ReplayBuffer, RejectsNonFiniteAndEmptySampling) {

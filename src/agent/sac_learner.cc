@@ -3,7 +3,6 @@
 #include <cmath>
 #include <type_traits>
 
-#include "agent/learner_state.h"
 #include "agent/learner_steps.h"
 #include "common/error.h"
 #include "common/worker_team.h"
@@ -13,7 +12,6 @@ namespace pf {
 
 namespace {
 
-constexpr char kMagic[9] = "PFSACS01";
 constexpr int kActionDim = 2;
 
 nn::ActorSettings GaussianActor(const NetworkShape& shape) {
@@ -220,15 +218,11 @@ void SacLearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
 }
 
 template <typename T>
-void SacLearnerT<T>::Save(std::ostream& out) const {
-  auto* self = const_cast<SacLearnerT*>(this);  // StateTensors hands out writable views; saving only reads
-  SaveLearnerState<T>(out, kMagic, shape_, self->StateTensors(),
-                      {&actor_adam_, &critic1_adam_, &critic2_adam_, &alpha_adam_});
-}
-
-template <typename T>
-void SacLearnerT<T>::Load(std::istream& in) {
-  LoadLearnerState<T>(in, kMagic, shape_, StateTensors(), Adams(), "sac");
+std::vector<NamedAdam<T>> SacLearnerT<T>::Optimizers() {
+  return {{"actor_adam", &actor_adam_},
+          {"critic1_adam", &critic1_adam_},
+          {"critic2_adam", &critic2_adam_},
+          {"alpha_adam", &alpha_adam_}};
 }
 
 template <typename T>

@@ -17,7 +17,6 @@
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <memory>
 #include <vector>
 
@@ -49,8 +48,7 @@ class SacLearnerT : public LearnerT<T> {
   void UpdateOnBatch(const ReplayBatchT<T>& batch, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps);
   void SetLearningRates(double actor_lr, double critic_lr) override;
   const LearnerStats& stats() const override { return stats_; }
-  void Save(std::ostream& out) const override;
-  void Load(std::istream& in) override;
+  std::vector<NamedAdam<T>> Optimizers() override;
   // The mean heads only: a deterministic actor acting tanh(mean).
   std::vector<nn::Tensor> ActorTensors() const override;
   // "actor/", "critic1/", "critic1_target/", "critic2/", "critic2_target/",
@@ -60,7 +58,6 @@ class SacLearnerT : public LearnerT<T> {
   double alpha() const { return std::exp(static_cast<double>(log_alpha_(0))); }
 
  private:
-  std::vector<nn::Adam<T>*> Adams() { return {&actor_adam_, &critic1_adam_, &critic2_adam_, &alpha_adam_}; }
   // UpdateOnBatch with params.threads = 2 (docs/algorithms.md, "Two cores").
   void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps,
                           nn::TwoParts& parts);

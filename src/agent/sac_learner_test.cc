@@ -10,7 +10,9 @@
 #include <cstring>
 #include <sstream>
 
+#include "agent/learner_state.h"
 #include "agent/reference_test_support.h"
+#include "agent/td3_learner.h"
 #include "common/error.h"
 #include "nn/alloc_counter.h"
 #include "nn/policy.h"
@@ -119,13 +121,12 @@ TEST(SacLearner, SaveLoadResumesBitIdentically) {
   Rng rng_a(13);
   for (int i = 0; i < 3; ++i) a.Update(rb, rng_a);
   a.SetLearningRates(5e-5, 7e-4);
-  std::stringstream saved;
-  a.Save(saved);
+  const std::string saved = LearnerStateBytes(a);
   const Rng::State rng_state = rng_a.state();
   for (int i = 0; i < 4; ++i) a.Update(rb, rng_a);
 
   SacLearner b(p, NetworkShape{}, 999);
-  b.Load(saved);
+  LoadLearnerStateBytes(saved, &b, "saved");
   Rng rng_b(0);
   rng_b.set_state(rng_state);
   for (int i = 0; i < 4; ++i) b.Update(rb, rng_b);
@@ -136,11 +137,14 @@ TEST(SacLearner, SaveLoadResumesBitIdentically) {
   EXPECT_EQ(a.alpha(), b.alpha());
   EXPECT_NE(a.alpha(), 0.2);  // the temperature moved
 
-  std::stringstream junk("PFSACS01junk");
-  EXPECT_THROW(b.Load(junk), Error);
-  std::stringstream td3_state;
-  td3_state.write("PFTD3S01", 8);
-  EXPECT_THROW(b.Load(td3_state), Error);
+  EXPECT_THROW(LoadLearnerStateBytes("junk", &b, "saved"), Error);
+  Td3Learner td3(p, NetworkShape{}, 1);  // another algorithm's state
+  try {
+    LoadLearnerStateBytes(LearnerStateBytes(td3), &b, "td3 state");
+    ADD_FAILURE() << "SAC loaded a TD3 state";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is missing"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SacLearner, ExportedPolicyActsTanhOfTheMeanAndSamplesStayInBounds) {

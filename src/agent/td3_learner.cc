@@ -2,7 +2,6 @@
 
 #include <type_traits>
 
-#include "agent/learner_state.h"
 #include "agent/learner_steps.h"
 #include "common/worker_team.h"
 #include "common/error.h"
@@ -12,7 +11,6 @@ namespace pf {
 
 namespace {
 
-constexpr char kMagic[9] = "PFTD3S01";
 constexpr int kActionDim = 2;
 
 }  // namespace
@@ -160,15 +158,8 @@ void Td3LearnerT<T>::SetLearningRates(double actor_lr, double critic_lr) {
 }
 
 template <typename T>
-void Td3LearnerT<T>::Save(std::ostream& out) const {
-  // StateTensors hands out writable views; saving only reads them.
-  auto* self = const_cast<Td3LearnerT*>(this);
-  SaveLearnerState<T>(out, kMagic, shape_, self->StateTensors(), {&actor_adam_, &critic1_adam_, &critic2_adam_});
-}
-
-template <typename T>
-void Td3LearnerT<T>::Load(std::istream& in) {
-  LoadLearnerState<T>(in, kMagic, shape_, StateTensors(), Adams(), "td3");
+std::vector<NamedAdam<T>> Td3LearnerT<T>::Optimizers() {
+  return {{"actor_adam", &actor_adam_}, {"critic1_adam", &critic1_adam_}, {"critic2_adam", &critic2_adam_}};
 }
 
 template <typename T>

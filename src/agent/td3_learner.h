@@ -14,7 +14,6 @@
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <memory>
 #include <vector>
 
@@ -45,8 +44,7 @@ class Td3LearnerT : public LearnerT<T> {
   void UpdateOnBatch(const ReplayBatchT<T>& batch, const nn::Mat<T>& z);
   void SetLearningRates(double actor_lr, double critic_lr) override;
   const LearnerStats& stats() const override { return stats_; }
-  void Save(std::ostream& out) const override;
-  void Load(std::istream& in) override;
+  std::vector<NamedAdam<T>> Optimizers() override;
   std::vector<nn::Tensor> ActorTensors() const override;
   // "actor/", "actor_target/", "critic1/", "critic1_target/", "critic2/",
   // "critic2_target/", then "<actor|critic1|critic2>_adam/exp_avg[_sq]/".
@@ -55,7 +53,6 @@ class Td3LearnerT : public LearnerT<T> {
   std::int64_t updates() const { return critic1_adam_.step_count(); }
 
  private:
-  std::vector<nn::Adam<T>*> Adams() { return {&actor_adam_, &critic1_adam_, &critic2_adam_}; }
   void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& z, nn::TwoParts& parts);
 
   LearnerParams p_;

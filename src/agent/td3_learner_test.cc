@@ -9,6 +9,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "agent/learner_state.h"
 #include "agent/reference_test_support.h"
 #include "common/error.h"
 #include "nn/alloc_counter.h"
@@ -114,13 +115,12 @@ TEST(Td3Learner, SaveLoadResumesBitIdentically) {
   Rng rng_a(13);
   for (int i = 0; i < 3; ++i) a.Update(rb, rng_a);  // odd: the next update steps the actor
   a.SetLearningRates(5e-5, 7e-4);
-  std::stringstream saved;
-  a.Save(saved);
+  const std::string saved = LearnerStateBytes(a);
   const Rng::State rng_state = rng_a.state();
   for (int i = 0; i < 4; ++i) a.Update(rb, rng_a);
 
   Td3Learner b(p, NetworkShape{}, 999);
-  b.Load(saved);
+  LoadLearnerStateBytes(saved, &b, "saved");
   Rng rng_b(0);
   rng_b.set_state(rng_state);
   for (int i = 0; i < 4; ++i) b.Update(rb, rng_b);
@@ -134,11 +134,9 @@ TEST(Td3Learner, SaveLoadResumesBitIdentically) {
   NetworkShape other;
   other.critic_hidden = 64;
   Td3Learner c(p, other, 1);
-  saved.clear();
-  saved.seekg(0);
-  EXPECT_THROW(c.Load(saved), Error);
-  std::stringstream junk("PFTD3S01junk");
-  EXPECT_THROW(b.Load(junk), Error);
+  EXPECT_THROW(LoadLearnerStateBytes(saved, &c, "saved"), Error);
+  EXPECT_THROW(LoadLearnerStateBytes("junk", &b, "saved"), Error);
+  EXPECT_THROW(LoadLearnerStateBytes(saved.substr(0, saved.size() - 1), &b, "saved"), Error);
 }
 
 TEST(Td3Learner, ActorAndTargetsStepOnlyEveryPolicyDelayUpdates) {

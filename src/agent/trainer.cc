@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "agent/checkpoint.h"
 #include "agent/exploration.h"
 #include "agent/learner.h"
 #include "agent/obs_stats.h"
@@ -21,7 +22,6 @@
 #include "agent/policy.h"
 #include "agent/progress_line.h"
 #include "agent/replay_buffer.h"
-#include "common/byte_reader.h"
 #include "common/checksum.h"
 #include "common/error.h"
 #include "common/io.h"
@@ -38,14 +38,6 @@ std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode) {
 
 namespace {
 
-// Checkpoint format: docs/reliability.md. Version 03 adds the checksummed
-// sections; 01 and 02 are recognised only to refuse them clearly.
-constexpr char kCheckpointMagic[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '3'};
-constexpr char kCheckpointMagicV1[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr char kCheckpointMagicV2[8] = {'P', 'F', 'C', 'K', 'P', 'T', '0', '2'};
-// The sections, in file order: the run's own state, the learner, the buffer.
-constexpr const char* kSectionTags[3] = {"RUN ", "LRNR", "RPLB"};
-constexpr const char* kSectionNames[3] = {"run state", "learner", "replay buffer"};
 constexpr const char* kValidationHeader =
     "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
     "avg_max_abs_dv,best\n";
@@ -58,25 +50,6 @@ ObsScaling Scaling(const Config& cfg) {
   s.v = static_cast<float>(cfg.train.obs_scale_v);
   s.delta = static_cast<float>(1.0 / cfg.vehicle.max_steer());
   return s;
-}
-
-template <typename T>
-void Put(std::ostream& out, const T& v) {
-  out.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
-void PutString(std::ostream& out, const std::string& s) {
-  Put(out, static_cast<std::uint64_t>(s.size()));
-  out.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
-// A section: 4-byte tag, u64 length, the bytes, CRC-32 of all three.
-void PutSection(std::string* file, const char* tag, const std::string& bytes) {
-  std::string head(tag, 4);
-  const auto n = static_cast<std::uint64_t>(bytes.size());
-  head.append(reinterpret_cast<const char*>(&n), sizeof n);
-  const std::uint32_t crc = Crc32(bytes, Crc32(head));
-  *file += head;
-  *file += bytes;
-  file->append(reinterpret_cast<const char*>(&crc), sizeof crc);
 }
 
 // What one episode leaves in progress.csv.
@@ -140,162 +113,27 @@ std::string ProgressRow(const EpisodeLog& e) {
   return out + "\n";
 }
 
-// A validation's score: more tracks completed wins, then the higher value
-// (train.select_metric: the reward per step, or minus the table1 score).
-struct ValidationScore {
-  int completed = -1;
-  double value = 0.0;
-  bool BetterThan(const ValidationScore& o) const {
-    return completed != o.completed ? completed > o.completed : value > o.value;
-  }
-};
-
-// Everything that changes during a run, beside the learner and the buffer.
-struct RunState {
-  int next_episode = 0;
-  long total_steps = 0;
-  double wall_before = 0.0;  // wall seconds of earlier processes
-  Rng rng_explore, rng_replay;
-  std::string progress_rows;  // CSV rows without the header
-  std::string validation_rows;  // CSV rows without the header
-  int best_episode = -1;        // episodes done when the best weights were validated; -1: none yet
-  ValidationScore best;
-  std::string best_policy;      // those weights as a policy file (safetensors bytes)
-  std::uint32_t config_crc = 0; // CRC-32 of the run's config.toml
-};
-
 // `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
-void SaveCheckpoint(const std::string& dir, const RunState& st, double wall_total, const Learner& learner,
-                    const ReplayBuffer& buffer) {
-  std::ostringstream run(std::ios::binary), lrnr(std::ios::binary), rplb(std::ios::binary);
-  Put(run, static_cast<std::int64_t>(st.next_episode));
-  Put(run, static_cast<std::int64_t>(st.total_steps));
-  Put(run, wall_total);
-  for (auto w : st.rng_explore.state()) Put(run, w);
-  for (auto w : st.rng_replay.state()) Put(run, w);
-  PutString(run, st.progress_rows);
-  PutString(run, st.validation_rows);
-  Put(run, static_cast<std::int64_t>(st.best_episode));
-  Put(run, static_cast<std::int64_t>(st.best.completed));
-  Put(run, st.best.value);
-  PutString(run, st.best_policy);
-  Put(run, st.config_crc);
-  learner.Save(lrnr);
-  buffer.Save(rplb);
-  WriteFileAtomic(dir + "/checkpoint.bin", FrameCheckpoint({run.str(), lrnr.str(), rplb.str()}));
+void SaveCheckpoint(const std::string& dir, const TrainingState& st, double wall_total, const std::string& algorithm,
+                    Learner& learner, const ReplayBuffer& buffer) {
+  WriteFileAtomic(dir + "/" + kCheckpointFileName, EncodeCheckpoint(st, wall_total, algorithm, learner, buffer));
   WriteFileAtomic(dir + "/progress.csv", ProgressHeader() + st.progress_rows);
   WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
 
-// Splits a checkpoint into its three sections, checking the magic, every
-// length against the bytes that remain and every CRC before returning
-// anything. Throws "FILE: ..." naming what is wrong.
-std::array<std::string_view, 3> SplitCheckpoint(const std::string& bytes, const std::string& where) {
-  const std::string_view all(bytes);
-  if (all.size() >= 8 && all.substr(0, 8) == std::string_view(kCheckpointMagicV1, 8))
-    throw Error(where + ": a checkpoint of an older pathfollow (no validation state); it cannot be resumed, "
-                        "start a new run");
-  if (all.size() >= 8 && all.substr(0, 8) == std::string_view(kCheckpointMagicV2, 8))
-    throw Error(where + ": a checkpoint of an older pathfollow (no checksums); it cannot be resumed, "
-                        "start a new run");
-  if (all.size() < 8 || all.substr(0, 8) != std::string_view(kCheckpointMagic, 8))
-    throw Error(where + ": not a pathfollow checkpoint" + (all.empty() ? " (empty file)" : ""));
-  ByteReader r(all.substr(8), where);
-  std::array<std::string_view, 3> out;
-  for (int i = 0; i < 3; ++i) {
-    const std::string name = std::string("section '") + kSectionNames[i] + "'";
-    if (r.remaining() < 12) r.Fail("truncated: " + name + " is missing");
-    const std::string_view head = r.Bytes(12, "section header");
-    if (head.substr(0, 4) != std::string_view(kSectionTags[i], 4))
-      r.Fail(name + " expected, found a damaged section header");
-    std::uint64_t n;
-    std::memcpy(&n, head.data() + 4, sizeof n);
-    if (n > r.remaining() || r.remaining() - n < 4)
-      r.Fail("truncated or damaged: " + name + " has length " + std::to_string(n) + " but only " +
-             std::to_string(r.remaining()) + " bytes remain");
-    out[static_cast<std::size_t>(i)] = r.Bytes(n, "section");
-    const auto stored = r.Get<std::uint32_t>("checksum");
-    if (Crc32(out[static_cast<std::size_t>(i)], Crc32(head)) != stored)
-      r.Fail(name + " is damaged (CRC-32 mismatch)");
-  }
-  r.ExpectEnd();
-  return out;
-}
-
 // Reads and verifies the whole checkpoint into `st`, `learner` and `buffer`;
-// writes nothing anywhere. `total_episodes` and `validation_tracks` are the
-// run's schedule; `config_crc` the CRC-32 of the run's config.toml now.
-void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t config_crc, RunState* st,
+// writes nothing anywhere. `config_crc` is the CRC-32 of the run's
+// config.toml now.
+void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t config_crc, TrainingState* st,
                     Learner* learner, ReplayBuffer* buffer) {
-  const std::string where = dir + "/checkpoint.bin";
-  const std::string bytes = ReadFile(where);
-  const std::array<std::string_view, 3> sec = SplitCheckpoint(bytes, where);
-  const int total_episodes = tp.epochs * tp.episodes_per_epoch;
-
-  ByteReader r(sec[0], where + ": run state");
-  const auto ep = r.Get<std::int64_t>("next_episode");
-  const auto steps = r.Get<std::int64_t>("total_steps");
-  st->wall_before = r.Get<double>("wall_seconds");
-  Rng::State a, b;
-  for (auto& w : a) w = r.Get<std::uint64_t>("rng_explore");
-  for (auto& w : b) w = r.Get<std::uint64_t>("rng_replay");
-  st->progress_rows = r.String("progress_rows");
-  st->validation_rows = r.String("validation_rows");
-  const auto best_episode = r.Get<std::int64_t>("best_episode");
-  const auto best_completed = r.Get<std::int64_t>("best_completed");
-  st->best.value = r.Get<double>("best_value");
-  st->best_policy = r.String("best_policy");
-  st->config_crc = r.Get<std::uint32_t>("config_crc");
-  r.ExpectEnd();
-
-  if (ep < 0 || ep > total_episodes)
-    r.Fail("next episode " + std::to_string(ep) + " lies outside the schedule of " +
-           std::to_string(total_episodes) + " episodes");
-  if (steps < ep || steps > static_cast<std::int64_t>(1) << 50)
-    r.Fail("total_steps " + std::to_string(steps) + " is impossible after " + std::to_string(ep) + " episodes");
-  if (!std::isfinite(st->wall_before) || st->wall_before < 0) r.Fail("wall_seconds is not a finite time >= 0");
-  for (const Rng::State* s : {&a, &b})
-    if ((*s)[0] == 0 && (*s)[1] == 0 && (*s)[2] == 0 && (*s)[3] == 0) r.Fail("a random generator state is all zero");
-  if (static_cast<std::int64_t>(std::count(st->progress_rows.begin(), st->progress_rows.end(), '\n')) != ep)
-    r.Fail("progress_rows does not hold one row per episode done");
-  if (best_episode == -1) {
-    if (best_completed != -1 || !st->best_policy.empty()) r.Fail("best weights without a best episode");
-  } else {
-    if (best_episode < 1 || best_episode > ep)
-      r.Fail("best_episode " + std::to_string(best_episode) + " is not in [1, " + std::to_string(ep) + "]");
-    if (best_completed < 0 || best_completed > tp.validation_tracks)
-      r.Fail("best_completed " + std::to_string(best_completed) + " is not in [0, " +
-             std::to_string(tp.validation_tracks) + "]");
-    if (!std::isfinite(st->best.value)) r.Fail("best_value is not finite");
-    try {  // the best weights must be a policy this run can deploy
-      const TensorFile f = DecodeSafetensors(st->best_policy, "best_policy");
-      PolicyController(f.tensors, PolicySettingsFrom(f, "best_policy"));
-    } catch (const Error& e) {
-      r.Fail(e.what());
-    }
-  }
+  const std::string file = dir + "/" + kCheckpointFileName;
+  if (!FileExists(file) && FileExists(dir + "/" + kOldCheckpointFileName))
+    throw Error(dir + "/" + kOldCheckpointFileName +
+                ": a checkpoint of an older pathfollow; it cannot be resumed, start a new run");
+  DecodeCheckpoint(ReadFile(file), file, tp, st, learner, buffer);
   if (st->config_crc != config_crc)
     throw Error(dir + "/config.toml: changed since the checkpoint was written (a run continues with the config "
                       "it started with)");
-  st->next_episode = static_cast<int>(ep);
-  st->total_steps = static_cast<long>(steps);
-  st->best_episode = static_cast<int>(best_episode);
-  st->best.completed = static_cast<int>(best_completed);
-  st->rng_explore.set_state(a);
-  st->rng_replay.set_state(b);
-
-  const std::pair<std::string_view, std::function<void(std::istream&)>> parts[2] = {
-      {sec[1], [&](std::istream& in) { learner->Load(in); }}, {sec[2], [&](std::istream& in) { buffer->Load(in); }}};
-  for (int i = 0; i < 2; ++i) {
-    std::istringstream in(std::string(parts[i].first), std::ios::binary);
-    try {
-      parts[i].second(in);
-    } catch (const Error& e) {
-      throw Error(where + ": " + kSectionNames[i + 1] + ": " + e.what());
-    }
-    if (in.peek() != std::char_traits<char>::eof())
-      throw Error(where + ": " + kSectionNames[i + 1] + ": unexpected bytes at the end");
-  }
 }
 
 // Wall time since the last checkpoint (kCheckpointSeconds in trainer.h).
@@ -344,7 +182,7 @@ struct Recent {
   std::vector<double> ret_, cte_, compl_, wall_;
 };
 
-std::string BestSelection(const TrainParams& tp, const RunState& st) {
+std::string BestSelection(const TrainParams& tp, const TrainingState& st) {
   return "best: validated after episode " + std::to_string(st.best_episode) + " (" +
          std::to_string(st.best.completed) + " of " + std::to_string(tp.validation_tracks) +
          " validation tracks completed, " +
@@ -359,7 +197,7 @@ std::string BestSelection(const TrainParams& tp, const RunState& st) {
 // random streams are untouched.
 template <typename PolicyBytes>
 void ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner& learner,
-                    const PolicySettings& settings, PathFollowEnv& env, RunState* st, const PolicyBytes& policy_bytes) {
+                    const PolicySettings& settings, PathFollowEnv& env, TrainingState* st, const PolicyBytes& policy_bytes) {
   const TrainParams& tp = cfg.train;
   PolicyController policy(learner.ActorTensors(), settings);
   EvalParams params;
@@ -402,18 +240,6 @@ const float* BootstrapObservation(const std::string& end_bootstrap, EndReason re
   return end_bootstrap == "last" && reason == EndReason::kPathCompleted ? obs : next_obs;
 }
 
-std::string FrameCheckpoint(const std::vector<std::string>& sections) {
-  if (sections.size() != 3) throw Error("a checkpoint has 3 sections, not " + std::to_string(sections.size()));
-  std::string file(kCheckpointMagic, 8);
-  for (std::size_t i = 0; i < 3; ++i) PutSection(&file, kSectionTags[i], sections[i]);
-  return file;
-}
-
-std::vector<std::string> CheckpointSections(const std::string& bytes, const std::string& where) {
-  const std::array<std::string_view, 3> sec = SplitCheckpoint(bytes, where);
-  return {sec.begin(), sec.end()};
-}
-
 void VerifyCheckpoint(const Config& cfg, const std::string& run_dir) {
   if (const std::string err = cfg.Validate(); !err.empty()) throw Error("config: " + err);
   const TrainParams& tp = cfg.train;
@@ -423,7 +249,7 @@ void VerifyCheckpoint(const Config& cfg, const std::string& run_dir) {
   const NetworkShape shape = NetworkShape::From(tp.learner, kObsSize + MakeEnv(cfg).action_history_size());
   std::unique_ptr<Learner> learner = MakeLearner(tp.learner, shape, Rng::SplitMix64(seed_stream));
   ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), shape.obs_dim, kActionSize);
-  RunState st;
+  TrainingState st;
   LoadCheckpoint(run_dir, tp, Crc32(ReadFile(run_dir + "/config.toml")), &st, learner.get(), &buffer);
 }
 
@@ -485,7 +311,8 @@ class TrainingRun {
                      &buffer_);
       RemoveStaleTempFiles(opts_.run_dir);
     } else {
-      if (FileExists(opts_.run_dir + "/checkpoint.bin"))
+      if (FileExists(opts_.run_dir + "/" + kCheckpointFileName) ||
+          FileExists(opts_.run_dir + "/" + kOldCheckpointFileName))
         throw Error(opts_.run_dir + " already holds a run; use --resume to continue it or choose another --out");
       RemoveStaleTempFiles(opts_.run_dir);
       WriteFileAtomic(opts_.run_dir + "/config.toml", config_toml_);
@@ -506,7 +333,7 @@ class TrainingRun {
       const bool stop_now = StopRequested();
       if (opts_.progress_line) PrintProgressLine(log.epoch, last || stop_now);
       if (CheckpointDue(last, stop_now)) {
-        SaveCheckpoint(opts_.run_dir, st_, Wall(), *learner_, buffer_);
+        SaveCheckpoint(opts_.run_dir, st_, Wall(), tp_.learner.algorithm, *learner_, buffer_);
         checkpoint_clock_.Restart();
         ++summary.checkpoints_written;
       }
@@ -700,7 +527,7 @@ class TrainingRun {
   Exploration exploration_;
   const ObsScaling scaling_;
   PolicySettings policy_settings_;
-  RunState st_;
+  TrainingState st_;
   AgentObservation obs_{}, next_obs_{};
   float act_[kActionSize] = {0.0f, 0.0f};
   int episodes_this_process_ = 0;

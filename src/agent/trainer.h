@@ -18,9 +18,9 @@
 //   policy <- the best validated weights (select_policy = "best") or the last
 //
 // A run folder holds config.toml (resolved), progress.csv (a row per
-// episode), validation.csv (a row per validation), checkpoint.bin
+// episode), validation.csv (a row per validation), checkpoint.safetensors
 // (everything needed to continue: networks, Adam moments, replay buffer,
-// generator states, the best weights so far), and at the end
+// generator states, the best weights so far; agent/checkpoint.h), and at the end
 // policy.safetensors (the selected weights) beside policy_best.safetensors
 // and policy_last.safetensors.
 // All files are written atomically. Resuming from a checkpoint continues
@@ -56,6 +56,11 @@ constexpr std::uint64_t kValidationSeedBase = 2'000'000'000'000ULL;
 // about a minute plus one episode. A constant, not a config setting.
 constexpr double kCheckpointSeconds = 60.0;
 
+// The checkpoint in a run folder (agent/checkpoint.h), and what older
+// pathfollow versions wrote instead (refused with a message saying so).
+constexpr const char* kCheckpointFileName = "checkpoint.safetensors";
+constexpr const char* kOldCheckpointFileName = "checkpoint.bin";
+
 struct TrainSummary {
   int episodes_done = 0;   // in the whole run
   long total_steps = 0;
@@ -69,7 +74,7 @@ struct TrainSummary {
 
 struct TrainOptions {
   std::string run_dir;
-  bool resume = false;           // continue from run_dir/checkpoint.bin
+  bool resume = false;           // continue from run_dir/checkpoint.safetensors
   bool progress_line = true;     // live line on stderr
   int stop_after_episodes = -1;  // stop (with a checkpoint) after this many episodes of this process; tests
   const std::atomic<bool>* interrupt = nullptr;  // set by a signal handler: checkpoint and stop
@@ -93,19 +98,11 @@ const float* BootstrapObservation(const std::string& end_bootstrap, EndReason re
 // Reads the resolved config of an existing run (for --resume).
 Config LoadRunConfig(const std::string& run_dir);
 
-// Runs every check `train --resume RUN` makes on RUN/checkpoint.bin before
+// Runs every check `train --resume RUN` makes on its checkpoint before
 // it uses or writes anything (docs/reliability.md, "What a resume
 // verifies"), against `cfg` (the run's config) and RUN/config.toml, and
 // discards what it read. Writes nothing; throws pf::Error naming what is
 // wrong. The checkpoint fuzz harness (tests/fuzz) drives resumes through it.
 void VerifyCheckpoint(const Config& cfg, const std::string& run_dir);
-
-// The checkpoint's framing alone: the contents of the sections of a
-// well-framed checkpoint (magic, lengths and CRC-32s checked; throws
-// pf::Error "WHERE: ..." otherwise), and the inverse, which frames and
-// checksums contents. The fuzz harness mutates inside the sections with
-// these, so that its inputs reach the checks behind the CRCs.
-std::vector<std::string> CheckpointSections(const std::string& bytes, const std::string& where);
-std::string FrameCheckpoint(const std::vector<std::string>& sections);
 
 }  // namespace pf

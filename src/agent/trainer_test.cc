@@ -282,14 +282,14 @@ TEST(Trainer, CorruptCheckpointIsAClearError) {
   o.progress_line = false;
   o.stop_after_episodes = 1;
   Train(cfg, o);
-  const std::string ck = ReadFile(o.run_dir + "/checkpoint.bin");
-  WriteFileAtomic(o.run_dir + "/checkpoint.bin", ck.substr(0, ck.size() / 2));
+  const std::string ck = ReadFile(o.run_dir + "/checkpoint.safetensors");
+  WriteFileAtomic(o.run_dir + "/checkpoint.safetensors", ck.substr(0, ck.size() / 2));
   o.resume = true;
   try {
     Train(cfg, o);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint.bin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checkpoint.safetensors"), std::string::npos) << e.what();
   }
 }
 

@@ -41,12 +41,13 @@ int RunTrain(const TrainCommandOptions& o) {
       throw UsageError("train --resume: the run's own config.toml is used; --config and --set are not allowed");
     opts.run_dir = o.resume;
     opts.resume = true;
-    if (!FileExists(opts.run_dir + "/checkpoint.bin")) {
+    if (!FileExists(opts.run_dir + "/" + kCheckpointFileName) &&
+        !FileExists(opts.run_dir + "/" + kOldCheckpointFileName)) {
       // A run still before its first checkpoint: name the process training it.
       if (FileExists(opts.run_dir + "/.lock")) {
         const RunLock in_use(opts.run_dir);
       }
-      throw Error(opts.run_dir + ": no checkpoint.bin to resume from");
+      throw Error(opts.run_dir + ": no " + std::string(kCheckpointFileName) + " to resume from");
     }
     cfg = LoadRunConfig(opts.run_dir);
   } else {
@@ -96,7 +97,7 @@ Command AddTrainCommand(CLI::App& root) {
   CLI::App* app = root.add_subcommand("train", "train a DDPG agent (resumable; Ctrl-C saves a checkpoint)");
   CLI::Option* out =
       app->add_option("--out", o->out,
-                      "new run folder: config.toml, progress.csv, checkpoint.bin, policy.safetensors")
+                      "new run folder: config.toml, progress.csv, checkpoint.safetensors, policy.safetensors")
           ->type_name("RUN");
   app->add_option("--resume", o->resume,
                   "continue a stopped run from its checkpoint (its config is reused), instead of --out")

@@ -207,7 +207,7 @@ int RunSweepTask(const std::string& dir_in, const SweepPlan& plan, const SweepRu
   };
 
   std::vector<std::string> train = {exe, "train", "--quiet"};
-  if (FileExists(run_dir + "/checkpoint.bin")) {
+  if (FileExists(run_dir + "/" + kCheckpointFileName)) {
     train.insert(train.end(), {"--resume", run_dir});
   } else {
     train.insert(train.end(), {"--out", run_dir, "--config", SweepMetaDir(dir) + "/configs/" + run.name + ".toml"});

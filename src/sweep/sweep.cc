@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/trainer.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -507,7 +508,7 @@ RunStatus InspectRun(const std::string& dir, const SweepRun& run) {
     while (!s.failure.empty() && s.failure.back() == '\n') s.failure.pop_back();
   } else if (TaskHoldsRun(StateFile(dir, run, "lock"))) {
     s.state = RunState::kRunning;
-  } else if (FileExists(run_dir + "/checkpoint.bin")) {
+  } else if (FileExists(run_dir + "/" + kCheckpointFileName)) {
     s.state = RunState::kInterrupted;
   }
   return s;

@@ -148,7 +148,7 @@ TEST(Sigterm, TrainingCheckpointsAndTheResumedRunIsBitIdentical) {
   kill(pid, SIGTERM);
   EXPECT_EQ(Wait(pid), 130) << Slurp(d + "/cut.log");
   EXPECT_NE(Slurp(d + "/cut.log").find("checkpoint saved"), std::string::npos) << Slurp(d + "/cut.log");
-  EXPECT_TRUE(fs::exists(d + "/cut/checkpoint.bin"));
+  EXPECT_TRUE(fs::exists(d + "/cut/checkpoint.safetensors"));
   EXPECT_FALSE(fs::exists(d + "/cut/policy.safetensors"));  // not finished
   const int cut_at = Rows(d + "/cut/progress.csv");
   EXPECT_LT(cut_at, 80);

@@ -156,7 +156,7 @@ TEST(SweepPlanFiles, RunStateFromTheFolderAndTheMarkers) {
   const SweepRun& run = plan.runs[0];
   EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kNotStarted);
   fs::create_directories(d + "/out/default_s1");
-  Write(d + "/out/default_s1", "checkpoint.bin", "x");
+  Write(d + "/out/default_s1", "checkpoint.safetensors", "x");
   Write(d + "/out/default_s1", "progress.csv", "episode,x\n0,1\n1,2\n\n");
   EXPECT_EQ(InspectRun(d + "/out", run).state, RunState::kInterrupted);
   EXPECT_EQ(InspectRun(d + "/out", run).episodes_done, 2);

@@ -107,11 +107,11 @@ void TrainingSeeds(const std::string& out) {
   o.progress_line = false;
   o.stop_after_episodes = 2;
   Train(cfg, o);
-  Put(out, "checkpoint", "after_2_episodes.bin", ReadFile(run + "/checkpoint.bin"));
+  Put(out, "checkpoint", "after_2_episodes.safetensors", ReadFile(run + "/" + kCheckpointFileName));
   o.resume = true;
   o.stop_after_episodes = -1;
   Train(cfg, o);
-  Put(out, "checkpoint", "finished.bin", ReadFile(run + "/checkpoint.bin"));
+  Put(out, "checkpoint", "finished.safetensors", ReadFile(run + "/" + kCheckpointFileName));
   Put(out, "policy_file", "small_best.safetensors", ReadFile(run + "/policy_best.safetensors"));
   Put(out, "policy_file", "small_last.safetensors", ReadFile(run + "/policy_last.safetensors"));
   Put(out, "result_csv", "small_progress.csv", ReadFile(run + "/progress.csv"));

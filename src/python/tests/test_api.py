@@ -134,14 +134,14 @@ def test_evaluate_errors():
 def test_train_then_resume(tmp_path):
     run = tmp_path / "run"
     s = pathfollow.train(run, overrides=TINY_TRAIN, stop_after_episodes=2, quiet=True)
-    assert s["episodes_done"] == 2 and not s["finished"] and (run / "checkpoint.bin").exists()
+    assert s["episodes_done"] == 2 and not s["finished"] and (run / "checkpoint.safetensors").exists()
     with pytest.raises(pathfollow.Error, match="config and overrides are not allowed"):
         pathfollow.train(run, overrides=TINY_TRAIN, resume=True)
     s = pathfollow.train(run, resume=True, quiet=True)
     assert s["finished"] and s["episodes_done"] == 3
     assert os.path.exists(s["policy_file"])
     assert pathfollow.evaluate(pathfollow.load_policy(s["policy_file"]), tracks=1).tracks[0]["steps"] > 0
-    with pytest.raises(pathfollow.Error, match="no checkpoint.bin"):
+    with pytest.raises(pathfollow.Error, match="no checkpoint.safetensors"):
         pathfollow.train(tmp_path / "none", resume=True)
 
 
@@ -167,6 +167,6 @@ def test_ctrl_c_in_train_saves_a_checkpoint_and_raises_keyboard_interrupt(tmp_pa
     out, err = child.communicate(timeout=120)
     assert child.returncode == 3, (out, err)
     assert "checkpoint saved" in out
-    assert (run / "checkpoint.bin").exists()
+    assert (run / "checkpoint.safetensors").exists()
     s = pathfollow.train(run, resume=True, stop_after_episodes=1, quiet=True)
     assert s["episodes_done"] > 1
