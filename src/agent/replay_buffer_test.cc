@@ -144,7 +144,8 @@ TEST(ReplayBuffer, LoadRejectsMismatchAndGarbage) {
   // A NaN in a stored transition, and a done flag of 0.5.
   for (float bad : {std::nanf(""), 0.5f}) {
     std::string edited = saved;
-    const RawTensor* rows = ParseRawSafetensors(edited, "saved").Find("replay/transitions");
+    const RawTensorFile parsed = ParseRawSafetensors(edited, "saved");
+    const RawTensor* rows = parsed.Find("replay/transitions");
     ASSERT_NE(rows, nullptr);
     const std::size_t done_at = static_cast<std::size_t>(rows->bytes.data() - edited.data()) + 4 * (rb.row_size() - 1);
     std::memcpy(&edited[done_at], &bad, 4);
