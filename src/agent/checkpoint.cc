@@ -25,10 +25,8 @@ constexpr const char* kUnsealed = "00000000";
 // Where the checksum's digits lie in a checkpoint's bytes, found without
 // trusting anything else of the file; npos if there are none to be found.
 std::size_t ChecksumDigitsAt(std::string_view bytes) {
-  if (bytes.size() < 8) return std::string_view::npos;
-  std::uint64_t n = 0;
-  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
-  if (n > bytes.size() - 8) return std::string_view::npos;
+  const std::int64_t n = SafetensorsHeaderLength(bytes);
+  if (n < 0) return std::string_view::npos;
   const std::string_view header = bytes.substr(8, static_cast<std::size_t>(n));
   const std::size_t at = header.find(kChecksumKey);
   if (at == std::string_view::npos || header.find(kChecksumKey, at + 1) != std::string_view::npos)
@@ -61,8 +59,8 @@ bool HasPrefix(const std::string& name, const char* prefix) {
 
 // The single value of a one-element tensor of `f`.
 template <typename V>
-V Scalar(const RawTensorFile& f, const std::string& name, Dtype dtype, const std::string& where) {
-  return TensorValues<V>(ExpectTensor(f, name, dtype, 1, where))[0];
+V Scalar(const RawTensorFile& f, const std::string& name, const std::string& where) {
+  return ExpectValues<V>(f, name, 1, where)[0];
 }
 
 std::string Text(const RawTensorFile& f, const std::string& name, const std::string& where) {
@@ -74,7 +72,7 @@ std::string Text(const RawTensorFile& f, const std::string& name, const std::str
 }
 
 Rng::State GeneratorState(const RawTensorFile& f, const std::string& name, const std::string& where) {
-  const std::vector<std::uint64_t> v = TensorValues<std::uint64_t>(ExpectTensor(f, name, Dtype::kU64, 4, where));
+  const std::vector<std::uint64_t> v = ExpectValues<std::uint64_t>(f, name, 4, where);
   Rng::State s{v[0], v[1], v[2], v[3]};
   if (s[0] == 0 && s[1] == 0 && s[2] == 0 && s[3] == 0)
     throw Error(where + ": tensor '" + name + "': a random generator state is all zero");
@@ -82,20 +80,20 @@ Rng::State GeneratorState(const RawTensorFile& f, const std::string& name, const
 }
 
 void AddRunState(const TrainingState& st, double wall_total, SafetensorsBuilder* b) {
-  b->Values("run/next_episode", Dtype::kI64, std::vector<std::int64_t>{st.next_episode});
-  b->Values("run/total_steps", Dtype::kI64, std::vector<std::int64_t>{st.total_steps});
-  b->Values("run/wall_seconds", Dtype::kF64, std::vector<double>{wall_total});
-  b->Values("run/rng_explore", Dtype::kU64,
+  b->Values("run/next_episode", std::vector<std::int64_t>{st.next_episode});
+  b->Values("run/total_steps", std::vector<std::int64_t>{st.total_steps});
+  b->Values("run/wall_seconds", std::vector<double>{wall_total});
+  b->Values("run/rng_explore",
             std::vector<std::uint64_t>(st.rng_explore.state().begin(), st.rng_explore.state().end()));
-  b->Values("run/rng_replay", Dtype::kU64,
+  b->Values("run/rng_replay",
             std::vector<std::uint64_t>(st.rng_replay.state().begin(), st.rng_replay.state().end()));
   b->Bytes("run/progress_rows", st.progress_rows);
   b->Bytes("run/validation_rows", st.validation_rows);
-  b->Values("run/best_episode", Dtype::kI64, std::vector<std::int64_t>{st.best_episode});
-  b->Values("run/best_completed", Dtype::kI64, std::vector<std::int64_t>{st.best.completed});
-  b->Values("run/best_value", Dtype::kF64, std::vector<double>{st.best.value});
+  b->Values("run/best_episode", std::vector<std::int64_t>{st.best_episode});
+  b->Values("run/best_completed", std::vector<std::int64_t>{st.best.completed});
+  b->Values("run/best_value", std::vector<double>{st.best.value});
   b->Bytes("run/best_policy", st.best_policy);
-  b->Values("run/config_crc32", Dtype::kU32, std::vector<std::uint32_t>{st.config_crc});
+  b->Values("run/config_crc32", std::vector<std::uint32_t>{st.config_crc});
 }
 
 // Reads and range-checks the run's own state into `st` (all or nothing).
@@ -103,18 +101,18 @@ void LoadRunState(const RawTensorFile& f, const std::string& where, const TrainP
   const int total_episodes = tp.epochs * tp.episodes_per_epoch;
   auto fail = [&](const std::string& why) -> void { throw Error(where + ": " + why); };
   TrainingState s;
-  const auto ep = Scalar<std::int64_t>(f, "run/next_episode", Dtype::kI64, where);
-  const auto steps = Scalar<std::int64_t>(f, "run/total_steps", Dtype::kI64, where);
-  s.wall_before = Scalar<double>(f, "run/wall_seconds", Dtype::kF64, where);
+  const auto ep = Scalar<std::int64_t>(f, "run/next_episode", where);
+  const auto steps = Scalar<std::int64_t>(f, "run/total_steps", where);
+  s.wall_before = Scalar<double>(f, "run/wall_seconds", where);
   s.rng_explore.set_state(GeneratorState(f, "run/rng_explore", where));
   s.rng_replay.set_state(GeneratorState(f, "run/rng_replay", where));
   s.progress_rows = Text(f, "run/progress_rows", where);
   s.validation_rows = Text(f, "run/validation_rows", where);
-  const auto best_episode = Scalar<std::int64_t>(f, "run/best_episode", Dtype::kI64, where);
-  const auto best_completed = Scalar<std::int64_t>(f, "run/best_completed", Dtype::kI64, where);
-  s.best.value = Scalar<double>(f, "run/best_value", Dtype::kF64, where);
+  const auto best_episode = Scalar<std::int64_t>(f, "run/best_episode", where);
+  const auto best_completed = Scalar<std::int64_t>(f, "run/best_completed", where);
+  s.best.value = Scalar<double>(f, "run/best_value", where);
   s.best_policy = Text(f, "run/best_policy", where);
-  s.config_crc = Scalar<std::uint32_t>(f, "run/config_crc32", Dtype::kU32, where);
+  s.config_crc = Scalar<std::uint32_t>(f, "run/config_crc32", where);
 
   if (ep < 0 || ep > total_episodes)
     fail("next episode " + std::to_string(ep) + " lies outside the schedule of " + std::to_string(total_episodes) +

@@ -91,8 +91,7 @@ std::size_t TensorAt(const std::string& ck, const std::string& name) {
 // `ck` with `from` replaced by `to` in its JSON header (the header's length
 // field follows), checksummed again.
 std::string WithHeaderEdit(const std::string& ck, const std::string& from, const std::string& to) {
-  std::uint64_t n;
-  std::memcpy(&n, ck.data(), 8);
+  const auto n = static_cast<std::size_t>(SafetensorsHeaderLength(ck));
   std::string header = ck.substr(8, n);
   const std::size_t at = header.find(from);
   if (at == std::string::npos) throw Error("header lacks " + from);

@@ -12,9 +12,6 @@ namespace pf {
 
 namespace {
 
-template <typename T>
-constexpr Dtype kValueDtype = std::is_same_v<T, float> ? Dtype::kF32 : Dtype::kF64;
-
 // 2^50 updates lie centuries away; beyond, the count could overflow when incremented.
 constexpr std::int64_t kMaxSteps = std::int64_t{1} << 50;
 
@@ -24,10 +21,10 @@ bool IsSecondMoment(const std::string& name) { return name.find("/exp_avg_sq/") 
 
 template <typename T>
 void AddLearnerState(LearnerT<T>& learner, const std::string& prefix, SafetensorsBuilder* out) {
-  for (const nn::TensorView<T>& t : learner.StateTensors()) out->View(prefix + t.name, kValueDtype<T>, t.shape, t.data);
+  for (const nn::TensorView<T>& t : learner.StateTensors()) out->View(prefix + t.name, t.shape, t.data);
   for (const NamedAdam<T>& o : learner.Optimizers()) {
-    out->Values(prefix + o.name + "/step", Dtype::kI64, std::vector<std::int64_t>{o.adam->step_count()});
-    out->Values(prefix + o.name + "/lr", Dtype::kF64, std::vector<double>{o.adam->params().lr});
+    out->Values(prefix + o.name + "/step", std::vector<std::int64_t>{o.adam->step_count()});
+    out->Values(prefix + o.name + "/lr", std::vector<double>{o.adam->params().lr});
   }
 }
 
@@ -36,7 +33,7 @@ void LoadLearnerState(const RawTensorFile& f, const std::string& prefix, Learner
                       const std::string& where) {
   std::size_t expected = 0;  // tensors under prefix
   for (const nn::TensorView<T>& t : learner->StateTensors()) {
-    const RawTensor& raw = ExpectTensor(f, prefix + t.name, kValueDtype<T>, t.size, where);
+    const RawTensor& raw = ExpectTensor(f, prefix + t.name, DtypeOf<T>(), t.size, where);
     std::memcpy(t.data, raw.bytes.data(), raw.bytes.size());
     const bool second_moment = IsSecondMoment(t.name);
     for (std::size_t i = 0; i < t.size; ++i) {
@@ -47,8 +44,8 @@ void LoadLearnerState(const RawTensorFile& f, const std::string& prefix, Learner
   }
   for (const NamedAdam<T>& o : learner->Optimizers()) {
     const std::string name = prefix + o.name;
-    const auto steps = TensorValues<std::int64_t>(ExpectTensor(f, name + "/step", Dtype::kI64, 1, where))[0];
-    const auto lr = TensorValues<double>(ExpectTensor(f, name + "/lr", Dtype::kF64, 1, where))[0];
+    const auto steps = ExpectValues<std::int64_t>(f, name + "/step", 1, where)[0];
+    const auto lr = ExpectValues<double>(f, name + "/lr", 1, where)[0];
     if (steps < 0 || steps > kMaxSteps) throw Error(where + ": tensor '" + name + "/step' lies outside [0, 2^50]");
     if (!std::isfinite(lr) || lr <= 0) throw Error(where + ": tensor '" + name + "/lr' is not a learning rate > 0");
     o.adam->set_step_count(steps);

@@ -61,15 +61,15 @@ void ReplayBuffer::Sample(Rng& rng, int batch_size, ReplayBatch* batch) const {
 }
 
 void ReplayBuffer::AddTo(SafetensorsBuilder* out, const std::string& prefix) const {
-  out->View(prefix + "transitions", Dtype::kF32, {static_cast<std::int64_t>(size_), row_}, data_.data());
-  out->Values(prefix + "capacity", Dtype::kI64, std::vector<std::int64_t>{static_cast<std::int64_t>(capacity_)});
-  out->Values(prefix + "next", Dtype::kI64, std::vector<std::int64_t>{static_cast<std::int64_t>(next_)});
+  out->View(prefix + "transitions", {static_cast<std::int64_t>(size_), row_}, data_.data());
+  out->Values(prefix + "capacity", std::vector<std::int64_t>{static_cast<std::int64_t>(capacity_)});
+  out->Values(prefix + "next", std::vector<std::int64_t>{static_cast<std::int64_t>(next_)});
 }
 
 void ReplayBuffer::LoadFrom(const RawTensorFile& f, const std::string& prefix, const std::string& where) {
   Clear();
-  const auto capacity = TensorValues<std::int64_t>(ExpectTensor(f, prefix + "capacity", Dtype::kI64, 1, where))[0];
-  const auto next = TensorValues<std::int64_t>(ExpectTensor(f, prefix + "next", Dtype::kI64, 1, where))[0];
+  const auto capacity = ExpectValues<std::int64_t>(f, prefix + "capacity", 1, where)[0];
+  const auto next = ExpectValues<std::int64_t>(f, prefix + "next", 1, where)[0];
   if (capacity != static_cast<std::int64_t>(capacity_))
     throw Error(where + ": tensor '" + prefix + "capacity' is " + std::to_string(capacity) + "; this run's buffer has " +
                 std::to_string(capacity_));

@@ -253,6 +253,10 @@ void VerifyCheckpoint(const Config& cfg, const std::string& run_dir) {
   LoadCheckpoint(run_dir, tp, Crc32(ReadFile(run_dir + "/config.toml")), &st, learner.get(), &buffer);
 }
 
+bool HoldsCheckpoint(const std::string& run_dir) {
+  return FileExists(run_dir + "/" + kCheckpointFileName) || FileExists(run_dir + "/" + kOldCheckpointFileName);
+}
+
 Config LoadRunConfig(const std::string& run_dir) {
   const std::string file = run_dir + "/config.toml";
   if (!FileExists(file)) throw Error(run_dir + ": not a training run (no config.toml)");
@@ -311,8 +315,7 @@ class TrainingRun {
                      &buffer_);
       RemoveStaleTempFiles(opts_.run_dir);
     } else {
-      if (FileExists(opts_.run_dir + "/" + kCheckpointFileName) ||
-          FileExists(opts_.run_dir + "/" + kOldCheckpointFileName))
+      if (HoldsCheckpoint(opts_.run_dir))
         throw Error(opts_.run_dir + " already holds a run; use --resume to continue it or choose another --out");
       RemoveStaleTempFiles(opts_.run_dir);
       WriteFileAtomic(opts_.run_dir + "/config.toml", config_toml_);

@@ -61,6 +61,10 @@ constexpr double kCheckpointSeconds = 60.0;
 constexpr const char* kCheckpointFileName = "checkpoint.safetensors";
 constexpr const char* kOldCheckpointFileName = "checkpoint.bin";
 
+// Whether `run_dir` holds a checkpoint, of this or of an older pathfollow
+// (resuming the latter is refused with a message saying so).
+bool HoldsCheckpoint(const std::string& run_dir);
+
 struct TrainSummary {
   int episodes_done = 0;   // in the whole run
   long total_steps = 0;

@@ -41,8 +41,7 @@ int RunTrain(const TrainCommandOptions& o) {
       throw UsageError("train --resume: the run's own config.toml is used; --config and --set are not allowed");
     opts.run_dir = o.resume;
     opts.resume = true;
-    if (!FileExists(opts.run_dir + "/" + kCheckpointFileName) &&
-        !FileExists(opts.run_dir + "/" + kOldCheckpointFileName)) {
+    if (!HoldsCheckpoint(opts.run_dir)) {
       // A run still before its first checkpoint: name the process training it.
       if (FileExists(opts.run_dir + "/.lock")) {
         const RunLock in_use(opts.run_dir);

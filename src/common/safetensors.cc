@@ -40,6 +40,13 @@ std::string ShapeText(const std::vector<std::int64_t>& shape) {
 }  // namespace
 
 const char* DtypeName(Dtype d) { return Info(d).name; }
+
+std::int64_t SafetensorsHeaderLength(std::string_view bytes) {
+  if (bytes.size() < 8) return -1;
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  return n > bytes.size() - 8 ? -1 : static_cast<std::int64_t>(n);
+}
 int DtypeBytes(Dtype d) { return Info(d).bytes; }
 
 std::uint64_t RawTensor::count() const {
@@ -76,12 +83,6 @@ std::string EncodeRawSafetensors(const RawTensorFile& f) {
   return out;
 }
 
-void SafetensorsBuilder::View(std::string name, Dtype dtype, std::vector<std::int64_t> shape, const void* data) {
-  RawTensor t{std::move(name), dtype, std::move(shape), {}};
-  t.bytes = std::string_view(static_cast<const char*>(data), t.count() * static_cast<std::uint64_t>(DtypeBytes(dtype)));
-  file_.tensors.push_back(std::move(t));
-}
-
 void SafetensorsBuilder::Bytes(std::string name, std::string_view bytes) {
   owned_.emplace_back(bytes);
   file_.tensors.push_back({std::move(name), Dtype::kU8, {static_cast<std::int64_t>(bytes.size())}, owned_.back()});
@@ -105,9 +106,13 @@ RawTensorFile ParseRawSafetensors(std::string_view bytes, const std::string& fai
                                   const SafetensorsRules& rules) {
   auto fail = [&](const std::string& why) -> void { throw Error(fail_prefix + ": " + why); };
   if (bytes.size() < 8) fail("shorter than its 8-byte header length");
-  std::uint64_t n = 0;
-  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
-  if (n > bytes.size() - 8) fail("header length " + std::to_string(n) + " exceeds the file size");
+  const std::int64_t header_length = SafetensorsHeaderLength(bytes);
+  if (header_length < 0) {
+    std::uint64_t n = 0;
+    std::memcpy(&n, bytes.data(), 8);
+    fail("header length " + std::to_string(n) + " exceeds the file size");
+  }
+  const auto n = static_cast<std::uint64_t>(header_length);
   nlohmann::json header;
   try {
     header = ParseJsonStrict(bytes.substr(8, static_cast<std::size_t>(n)), "header");

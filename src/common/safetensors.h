@@ -37,6 +37,24 @@ enum class Dtype { kF64, kF32, kI64, kU64, kU32, kU8 };
 const char* DtypeName(Dtype d);  // "F64", "F32", ...
 int DtypeBytes(Dtype d);
 
+// The dtype that holds values of type V.
+template <typename V>
+constexpr Dtype DtypeOf() {
+  if constexpr (std::is_same_v<V, double>) return Dtype::kF64;
+  else if constexpr (std::is_same_v<V, float>) return Dtype::kF32;
+  else if constexpr (std::is_same_v<V, std::int64_t>) return Dtype::kI64;
+  else if constexpr (std::is_same_v<V, std::uint64_t>) return Dtype::kU64;
+  else if constexpr (std::is_same_v<V, std::uint32_t>) return Dtype::kU32;
+  else {
+    static_assert(std::is_same_v<V, std::uint8_t>, "no safetensors dtype holds this type");
+    return Dtype::kU8;
+  }
+}
+
+// The header length of the first 8 bytes of `bytes` (little-endian), or -1
+// if `bytes` is shorter than 8 or the length exceeds what follows them.
+std::int64_t SafetensorsHeaderLength(std::string_view bytes);
+
 // One tensor: `bytes` are its values in memory order (row-major).
 struct RawTensor {
   std::string name;
@@ -58,15 +76,18 @@ struct RawTensorFile {
 // outlive Encode), small values are copied and owned here.
 class SafetensorsBuilder {
  public:
-  void View(std::string name, Dtype dtype, std::vector<std::int64_t> shape, const void* data);
+  template <typename V>
+  void View(std::string name, std::vector<std::int64_t> shape, const V* data) {
+    RawTensor t{std::move(name), DtypeOf<V>(), std::move(shape), {}};
+    t.bytes = std::string_view(reinterpret_cast<const char*>(data), t.count() * sizeof(V));
+    file_.tensors.push_back(std::move(t));
+  }
   void Bytes(std::string name, std::string_view bytes);  // a U8 tensor of shape [bytes.size()], copied
   template <typename V>
-  void Values(std::string name, Dtype dtype, const std::vector<V>& values) {
-    static_assert(std::is_trivially_copyable_v<V>);
-    if (sizeof(V) != static_cast<std::size_t>(DtypeBytes(dtype)))
-      throw Error("safetensors: tensor " + name + ": the value type does not match its dtype");
+  void Values(std::string name, const std::vector<V>& values) {
     owned_.emplace_back(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(V));
-    file_.tensors.push_back({std::move(name), dtype, {static_cast<std::int64_t>(values.size())}, owned_.back()});
+    file_.tensors.push_back(
+        {std::move(name), DtypeOf<V>(), {static_cast<std::int64_t>(values.size())}, owned_.back()});
   }
   std::map<std::string, std::string>& metadata() { return file_.metadata; }
   std::string Encode() const;
@@ -103,10 +124,12 @@ namespace pf {
 const RawTensor& ExpectTensor(const RawTensorFile& f, const std::string& name, Dtype dtype, std::uint64_t count,
                               const std::string& where);
 
-// Its values, copied out (`count` of them, checked by ExpectTensor).
+// The values of tensor `name` (ExpectTensor with V's dtype), copied out.
 template <typename V>
-std::vector<V> TensorValues(const RawTensor& t) {
-  std::vector<V> out(t.bytes.size() / sizeof(V));
+std::vector<V> ExpectValues(const RawTensorFile& f, const std::string& name, std::uint64_t count,
+                            const std::string& where) {
+  const RawTensor& t = ExpectTensor(f, name, DtypeOf<V>(), count, where);
+  std::vector<V> out(static_cast<std::size_t>(count));
   if (!out.empty()) std::memcpy(out.data(), t.bytes.data(), out.size() * sizeof(V));
   return out;
 }

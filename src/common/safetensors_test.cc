@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -23,8 +24,7 @@ void ExpectRefused(const std::string& bytes, const std::string& needle, const Sa
 
 // `bytes` with its header replaced by `header` (the data kept).
 std::string WithHeader(const std::string& bytes, const std::string& header) {
-  std::uint64_t n = 0;
-  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  const auto n = static_cast<std::size_t>(SafetensorsHeaderLength(bytes));
   const std::uint64_t m = header.size();
   return std::string(reinterpret_cast<const char*>(&m), 8) + header + bytes.substr(8 + n);
 }
@@ -33,27 +33,29 @@ TEST(Safetensors, EveryDtypeRoundTripsWithItsShapeAndMetadata) {
   const std::vector<double> f64 = {1.5, -2.25};
   const std::vector<float> f32 = {1, 2, 3, 4, 5, 6};
   SafetensorsBuilder b;
-  b.View("a/f64", Dtype::kF64, {2}, f64.data());
-  b.View("a/f32", Dtype::kF32, {2, 3}, f32.data());
-  b.Values("i64", Dtype::kI64, std::vector<std::int64_t>{-7});
-  b.Values("u64", Dtype::kU64, std::vector<std::uint64_t>{~std::uint64_t{0}, 3});
-  b.Values("u32", Dtype::kU32, std::vector<std::uint32_t>{0xdeadbeef});
+  b.View("a/f64", {2}, f64.data());
+  b.View("a/f32", {2, 3}, f32.data());
+  b.Values("i64", std::vector<std::int64_t>{-7});
+  b.Values("u64", std::vector<std::uint64_t>{~std::uint64_t{0}, 3});
+  b.Values("u32", std::vector<std::uint32_t>{0xdeadbeef});
   b.Bytes("text", "row 1\nrow 2\n");
   b.Bytes("empty", "");
   b.metadata()["format"] = "test";
   const std::string bytes = b.Encode();
-  std::uint64_t header_length = 0;
-  for (int i = 0; i < 8; ++i) header_length |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
-  EXPECT_EQ((8 + header_length) % 8, 0u) << "the data starts 8-byte aligned";
+  EXPECT_EQ((8 + SafetensorsHeaderLength(bytes)) % 8, 0) << "the data starts 8-byte aligned";
   const RawTensorFile f = ParseRawSafetensors(bytes, "file", {true});
   ASSERT_EQ(f.tensors.size(), 7u);
   EXPECT_EQ(f.Find("a/f32")->shape, (std::vector<std::int64_t>{2, 3}));
   EXPECT_EQ(f.Find("a/f32")->bytes.data() - f.Find("a/f64")->bytes.data(), 16) << "in the order they were added";
-  EXPECT_EQ(TensorValues<double>(ExpectTensor(f, "a/f64", Dtype::kF64, 2, "file")), f64);
-  EXPECT_EQ(TensorValues<float>(ExpectTensor(f, "a/f32", Dtype::kF32, 6, "file")), f32);
-  EXPECT_EQ(TensorValues<std::int64_t>(ExpectTensor(f, "i64", Dtype::kI64, 1, "file"))[0], -7);
-  EXPECT_EQ(TensorValues<std::uint64_t>(ExpectTensor(f, "u64", Dtype::kU64, 2, "file"))[0], ~std::uint64_t{0});
-  EXPECT_EQ(TensorValues<std::uint32_t>(ExpectTensor(f, "u32", Dtype::kU32, 1, "file"))[0], 0xdeadbeefu);
+  EXPECT_EQ(ExpectValues<double>(f, "a/f64", 2, "file"), f64);
+  EXPECT_EQ(ExpectValues<float>(f, "a/f32", 6, "file"), f32);
+  EXPECT_EQ(ExpectValues<std::int64_t>(f, "i64", 1, "file")[0], -7);
+  EXPECT_EQ(ExpectValues<std::uint64_t>(f, "u64", 2, "file")[0], ~std::uint64_t{0});
+  EXPECT_EQ(ExpectValues<std::uint32_t>(f, "u32", 1, "file")[0], 0xdeadbeefu);
+  for (const auto& [name, dtype] : std::vector<std::pair<std::string, Dtype>>{
+           {"a/f64", Dtype::kF64}, {"a/f32", Dtype::kF32}, {"i64", Dtype::kI64}, {"u64", Dtype::kU64},
+           {"u32", Dtype::kU32}, {"text", Dtype::kU8}})
+    EXPECT_EQ(f.Find(name)->dtype, dtype) << name << ": the dtype follows the value type";
   EXPECT_EQ(std::string(f.Find("text")->bytes), "row 1\nrow 2\n");
   EXPECT_TRUE(f.Find("empty")->bytes.empty());
   EXPECT_EQ(f.metadata.at("format"), "test");
@@ -61,7 +63,7 @@ TEST(Safetensors, EveryDtypeRoundTripsWithItsShapeAndMetadata) {
 
 TEST(Safetensors, ExpectTensorNamesWhatIsMissingOrDifferent) {
   SafetensorsBuilder b;
-  b.Values("x", Dtype::kI64, std::vector<std::int64_t>{1, 2});
+  b.Values("x", std::vector<std::int64_t>{1, 2});
   const std::string bytes = b.Encode();
   const RawTensorFile f = ParseRawSafetensors(bytes, "file");
   EXPECT_THROW(ExpectTensor(f, "y", Dtype::kI64, 2, "file"), Error);
@@ -81,8 +83,8 @@ TEST(Safetensors, ExpectTensorNamesWhatIsMissingOrDifferent) {
 
 TEST(Safetensors, MalformedFilesAreRefusedNamingTheProblem) {
   SafetensorsBuilder b;
-  b.Values("x", Dtype::kF32, std::vector<float>{1, 2});
-  b.Values("y", Dtype::kF32, std::vector<float>{3});
+  b.Values("x", std::vector<float>{1, 2});
+  b.Values("y", std::vector<float>{3});
   const std::string good = b.Encode();
   ExpectRefused("1234", "shorter than its 8-byte header length");
   ExpectRefused(good.substr(0, 20), "exceeds the file size");

@@ -52,8 +52,7 @@ py::dict Train(const std::string& out, const std::string& config_file, const std
   if (resume) {
     if (!config_file.empty() || !overrides.empty())
       throw Error("train(resume=True): the run's own config.toml is used; config and overrides are not allowed");
-    if (!FileExists(out + "/" + kCheckpointFileName) && !FileExists(out + "/" + kOldCheckpointFileName))
-      throw Error(out + ": no " + std::string(kCheckpointFileName) + " to resume from");
+    if (!HoldsCheckpoint(out)) throw Error(out + ": no " + std::string(kCheckpointFileName) + " to resume from");
     cfg = LoadRunConfig(out);
   } else {
     cfg = ResolveFromPython(config_file, overrides);
