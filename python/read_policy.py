@@ -15,7 +15,9 @@ C++ PolicyController gives (the test suite checks this). A policy trained
 with an action history (settings "env": {"action_history": k}) also sees
 its own last k actions, clipped to [-1, 1], newest first; this script keeps
 that history itself, so the rows must be consecutive steps of one episode
-from its start (docs/environment.md has the layout).
+from its start (docs/environment.md has the layout). A policy trained with
+"env": {"lookahead_past_end": "extend"} expects observations built that way
+(an environment with env.lookahead_past_end = "extend").
 """
 import json
 import sys

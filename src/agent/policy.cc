@@ -26,7 +26,9 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
                       {"speed", s.scaling.speed},
                       {"v", s.scaling.v},
                       {"delta", s.scaling.delta}};
-  if (s.action_history > 0) j["env"] = {{"action_history", s.action_history}};
+  // Settings at the paper's values are not recorded: such files stay as before.
+  if (s.action_history > 0) j["env"]["action_history"] = s.action_history;
+  if (s.extend_lookahead) j["env"]["lookahead_past_end"] = "extend";
   j["vehicle"] = {{"dt", s.vehicle.dt},
                   {"wheelbase", s.vehicle.wheelbase},
                   {"max_steer_deg", s.vehicle.max_steer_deg},
@@ -88,7 +90,18 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
   // Policies without an action history do not record one.
   if (j.contains("env")) {
     if (!j["env"].is_object()) throw Error(at + ": 'env' is not an object");
-    s.action_history = static_cast<int>(JsonInt(j["env"], "action_history", 0, kMaxActionHistory, at, "env.action_history"));
+    const nlohmann::json& env = j["env"];
+    for (const auto& item : env.items())
+      if (item.key() != "action_history" && item.key() != "lookahead_past_end")
+        throw Error(at + ": unknown setting 'env." + item.key() + "'");
+    if (env.contains("action_history"))
+      s.action_history = static_cast<int>(JsonInt(env, "action_history", 0, kMaxActionHistory, at, "env.action_history"));
+    if (env.contains("lookahead_past_end")) {
+      const nlohmann::json& mode = env["lookahead_past_end"];
+      if (!mode.is_string() || (mode != "repeat" && mode != "extend"))
+        throw Error(at + ": 'env.lookahead_past_end' = " + mode.dump() + " must be \"repeat\" or \"extend\"");
+      s.extend_lookahead = mode == "extend";
+    }
   }
   const int expected = kObsSize + 2 * s.action_history;
   if (s.actor.obs_dim != expected)
@@ -179,15 +192,23 @@ Action PolicyController::ActOnObservation(const Observation& obs) {
 }
 
 Action PolicyController::Act(const ControlInput& in) {
-  if (!predictor_.active()) {
+  if (!predictor_.active() && !settings_.extend_lookahead) {
     acted_on_ = &in.observation;
     return ActOnObservation(in.observation);
   }
-  acted_on_ = &predicted_obs_;
+  if (!predictor_.active()) {
+    // The input's observation follows the environment's settings; this
+    // policy was trained on the extended look-ahead, so it builds its own.
+    acted_on_ = &own_obs_;
+    BuildObservation(in.path, in.projection, in.state, &own_obs_, true);
+    return ActOnObservation(own_obs_);
+  }
+  acted_on_ = &own_obs_;
   // The policy sees the car as it will be when this command reaches it.
   const VehicleState ahead = predictor_.Predict(in.state, in.vehicle);
-  BuildObservation(in.path, ProjectPredicted(in, ahead, predictor_.steps()), ahead, &predicted_obs_);
-  const Action a = ActOnObservation(predicted_obs_);
+  BuildObservation(in.path, ProjectPredicted(in, ahead, predictor_.steps()), ahead, &own_obs_,
+                   settings_.extend_lookahead);
+  const Action a = ActOnObservation(own_obs_);
   predictor_.Record({std::clamp(a[0], -1.0, 1.0), std::clamp(a[1], -1.0, 1.0)});
   return a;
 }

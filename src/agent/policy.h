@@ -26,6 +26,7 @@ struct PolicySettings {
   ObsScaling scaling;
   VehicleParams vehicle;  // the vehicle it was trained on
   int action_history = 0; // past actions in its input (env.action_history of its training)
+  bool extend_lookahead = false;  // env.lookahead_past_end = "extend" in its training
   // What it saw in training (agent/obs_stats.h; metadata "obs_stats"), if
   // the file records it.
   std::optional<ObsStats> obs_stats;
@@ -72,6 +73,7 @@ class PolicyController : public Controller {
   // The raw observation the last Act acted on: the input's, or with delay
   // compensation the one of the predicted state.
   const Observation& acted_on() const { return *acted_on_; }
+  const Observation* acted_on_observation() const override { return acted_on_; }
 
  private:
   PolicySettings settings_;
@@ -79,8 +81,8 @@ class PolicyController : public Controller {
   std::string file_;
   std::unique_ptr<nn::Policy> policy_;
   DelayPredictor predictor_;
-  Observation predicted_obs_{};
-  const Observation* acted_on_ = &predicted_obs_;
+  Observation own_obs_{};
+  const Observation* acted_on_ = &own_obs_;
   AgentObservation obs_{};
   ActionHistory history_{};
 };

@@ -16,6 +16,7 @@
 #include "agent/policy_file.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "env/env.h"
 
 namespace pf {
 namespace {
@@ -169,6 +170,62 @@ TEST(PolicyFileValidation, ObservationScalingsMustBePositiveFloats) {
   const std::string dt = "\"dt\":" + j["vehicle"]["dt"].dump();
   ExpectRefused(WithSettings(Replace(s, dt, "\"dt\":\"fast\"")), "'vehicle.dt'");
   ExpectRefused(WithSettings(Replace(s, dt, "\"dt\":1e999")), "not JSON");  // out of double range: not parsed
+}
+
+TEST(PolicyFileValidation, TheLookaheadModeIsRecordedAndChecked) {
+  NetworkShape shape;
+  shape.actor_hidden = shape.actor_head_hidden = shape.critic_hidden = 16;
+  DdpgLearner learner(LearnerParams{}, shape, 5);
+  PolicySettings s;
+  s.actor = shape.actor_settings();
+  s.extend_lookahead = true;
+  const TensorFile tf = ExportPolicy(learner.ActorTensors(), s, "# config\n");
+  EXPECT_NE(tf.metadata.at("settings").find("\"env\":{\"lookahead_past_end\":\"extend\"}"), std::string::npos)
+      << tf.metadata.at("settings");
+  EXPECT_TRUE(PolicySettingsFrom(tf, "f").extend_lookahead);
+  // The paper's layout is not recorded: such files are as before.
+  EXPECT_EQ(Good().settings.find("lookahead"), std::string::npos) << Good().settings;
+  EXPECT_FALSE(PolicySettingsFrom(DecodeSafetensors(Good().good, "good"), "good").extend_lookahead);
+  const std::string g = Good().settings;
+  const std::string vehicle = "\"vehicle\":";
+  ExpectRefused(WithSettings(Replace(g, vehicle, "\"env\":{\"lookahead_past_end\":\"mirror\"}," + vehicle)),
+                "'env.lookahead_past_end' = \"mirror\"");
+  ExpectRefused(WithSettings(Replace(g, vehicle, "\"env\":{\"lookahead\":1}," + vehicle)),
+                "unknown setting 'env.lookahead'");
+}
+
+TEST(PolicyController, AnExtendedLookaheadPolicyBuildsItsOwnObservation) {
+  NetworkShape shape;
+  shape.actor_hidden = shape.actor_head_hidden = shape.critic_hidden = 16;
+  DdpgLearner learner(LearnerParams{}, shape, 5);
+  PolicySettings s;
+  s.actor = shape.actor_settings();
+  s.extend_lookahead = true;
+  // A 10 m path: the look-ahead runs past its end from the start.
+  Path p;
+  for (int i = 0; i < 10; ++i) {
+    p.x.push_back(i);
+    p.y.push_back(0.5 * i);
+    p.v_ref.push_back(2.0);
+  }
+  p.ComputeArcLength();
+  EnvParams extend;
+  extend.lookahead_past_end = "extend";
+  PathFollowEnv repeating(VehicleParams{}, EnvParams{}, PathGenParams{});
+  PathFollowEnv extending(VehicleParams{}, extend, PathGenParams{});
+  repeating.Reset(p);
+  extending.Reset(p);
+  ASSERT_NE(repeating.observation(), extending.observation());
+  // Driven in an environment that repeats the last waypoint, the policy
+  // still acts on the extended observation it was trained on.
+  PolicyController policy(learner.ActorTensors(), s);
+  policy.Reset(repeating.control_input());
+  const Action a = policy.Act(repeating.control_input());
+  EXPECT_EQ(policy.acted_on(), extending.observation());
+  ASSERT_NE(policy.acted_on_observation(), nullptr);
+  PolicyController same(learner.ActorTensors(), s);
+  same.Reset(extending.control_input());
+  EXPECT_EQ(a, same.ActOnObservation(extending.observation()));
 }
 
 TEST(PolicyFileValidation, NonFiniteWeightsAreRefusedNamingTheTensor) {

@@ -301,6 +301,7 @@ class TrainingRun {
         checkpoint_clock_(opts.checkpoint_seconds) {
     policy_settings_.actor = shape_.actor_settings();
     policy_settings_.action_history = cfg.env.action_history;
+    policy_settings_.extend_lookahead = cfg.env.extend_lookahead();
     policy_settings_.scaling = scaling_;
     policy_settings_.vehicle = cfg.vehicle;
     st_.rng_explore.Seed(Rng::SplitMix64(seed_stream_));

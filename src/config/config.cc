@@ -73,6 +73,8 @@ std::vector<ConfigField> MakeFields() {
                "truncate after ceil(this * T_ref / dt) steps"),
       PF_FIELD("env", "action_history", env.action_history,
                "past actions appended to the agent's observation (0: the paper's 77 numbers)"),
+      PF_FIELD("env", "lookahead_past_end", env.lookahead_past_end,
+               "look-ahead waypoints past the path's end: \"repeat\" the last (the paper's) or \"extend\" it straight"),
 
       PF_FIELD("perturb", "action_delay", perturb.action_delay,
                "[s] dead time between a command and the actuators, a multiple of vehicle.dt"),

@@ -30,6 +30,11 @@ class Controller {
   // The normalised action [steer, accel] in [-1, 1]^2.
   virtual Action Act(const ControlInput& input) = 0;
 
+  // The observation the last Act acted on, for a controller that acts on
+  // one it builds itself (a policy with delay compensation or the extended
+  // look-ahead); nullptr: it used the input's (or none).
+  virtual const Observation* acted_on_observation() const { return nullptr; }
+
   // A supervising wrapper (control/shield.h) says who acted in the last Act
   // and why; a controller that drives alone returns nullptr.
   virtual const Supervision* supervision() const { return nullptr; }

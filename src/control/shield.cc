@@ -134,8 +134,12 @@ void ShieldController::Reset(const ControlInput& in) {
   assessment_ = ShieldAssessment{};
 }
 
-Action ShieldController::Act(const ControlInput& in) {
-  const Action proposed = primary_->Act(in);
+Action ShieldController::Act(const ControlInput& given) {
+  const Action proposed = primary_->Act(given);
+  // The distribution check asks about what the primary acted on.
+  const Observation* seen = primary_->acted_on_observation();
+  const ControlInput in = seen ? ControlInput{given.state, given.path, given.projection, given.vehicle, given.time, *seen}
+                               : given;
   const ShieldParams& p = monitor_.params();
   last_ = Supervision{};
   if (!fallback_driving_) {

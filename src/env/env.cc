@@ -41,6 +41,8 @@ std::string EnvParams::Validate() const {
   if (!(action_history >= 0 && action_history <= kMaxActionHistory))
     return "env.action_history = " + std::to_string(action_history) + ": must be in [0, " +
            std::to_string(kMaxActionHistory) + "]";
+  if (lookahead_past_end != "repeat" && lookahead_past_end != "extend")
+    return "env.lookahead_past_end = \"" + lookahead_past_end + "\": must be \"repeat\" or \"extend\"";
   return reward.Validate();
 }
 
@@ -207,6 +209,8 @@ void PathFollowEnv::Measure() {
   if (sensors_.noisy()) est_tracker_.Update(estimated_.x, estimated_.y);
 }
 
-void PathFollowEnv::ComputeObservation() { BuildObservation(path_, estimated_projection(), estimated_, &obs_); }
+void PathFollowEnv::ComputeObservation() {
+  BuildObservation(path_, estimated_projection(), estimated_, &obs_, params_.extend_lookahead());
+}
 
 }  // namespace pf

@@ -52,7 +52,14 @@ struct EnvParams {
   // numbers). A delayed or lagging car is not Markov in the 77 numbers: the
   // commands still on their way to the wheels matter.
   int action_history = 0;         // in [0, kMaxActionHistory]
+  // Look-ahead waypoints beyond the path's last one (docs/environment.md):
+  // "repeat" (the last waypoint, the paper's layout) or "extend" (a straight
+  // continuation of the last segment at the path's mean spacing, so that the
+  // observation near the end looks like a road going on).
+  std::string lookahead_past_end = "repeat";
   RewardParams reward;
+
+  bool extend_lookahead() const { return lookahead_past_end == "extend"; }
 
   std::string Validate() const;
 };
@@ -92,8 +99,9 @@ struct ControlInput {
 // The 77-number observation (docs/environment.md) of a state `est` whose
 // rear axle projects to `p` on `path`. The environment builds it from the
 // estimated state; a controller that predicts ahead builds it from its
-// prediction.
-void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* obs);
+// prediction. `extend_past_end`: env.lookahead_past_end = "extend".
+void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* obs,
+                      bool extend_past_end = false);
 
 class PathFollowEnv {
  public:

@@ -80,6 +80,42 @@ TEST(Env, ObservationIsInTheCarFrameAndPadsAtTheEnd) {
   EXPECT_DOUBLE_EQ(o[75], 1.0);
 }
 
+TEST(Env, ExtendedLookaheadContinuesTheLastSegmentAtTheMeanSpacing) {
+  EnvParams params;
+  params.lookahead_past_end = "extend";
+  PathFollowEnv env(VehicleParams{}, params, PathGenParams{});
+  // A path that turns left onto +y for its last segment, spaced 2 m apart
+  // (mean spacing of the 4 segments: 8 m / 4 = 2 m).
+  Path p;
+  p.x = {0, 2, 4, 6, 6};
+  p.y = {0, 0, 0, 0, 2};
+  p.v_ref = {3, 3, 3, 3, 5};
+  p.ComputeArcLength();
+  env.Reset(p);
+  const Observation& o = env.observation();
+  // Heading +x at the origin: waypoints 1..4 as they are, then (6, 2 + 2 m)
+  // for the 5th, (6, 2 + 4 m) for the 6th, ... with the last v_ref.
+  for (int k = 0; k < 25; ++k) {
+    const double fx = k < 3 ? 2.0 * (k + 1) : 6.0;
+    const double fy = k < 3 ? 0.0 : 2.0 + 2.0 * (k - 3);
+    EXPECT_NEAR(o[2 * k], fx, 1e-12) << k;
+    EXPECT_NEAR(o[2 * k + 1], fy, 1e-12) << k;
+    EXPECT_NEAR(o[50 + k], k < 3 ? 0.0 : -2.0, 1e-12) << k;
+  }
+  // The default repeats the last waypoint: the paper's layout.
+  PathFollowEnv repeat = MakeEnv();
+  repeat.Reset(p);
+  for (int k = 3; k < 25; ++k) EXPECT_NEAR(repeat.observation()[2 * k + 1], 2.0, 1e-12) << k;
+}
+
+TEST(Env, LookaheadPastEndIsRepeatOrExtend) {
+  EnvParams params;
+  params.lookahead_past_end = "mirror";
+  EXPECT_NE(params.Validate().find("env.lookahead_past_end = \"mirror\""), std::string::npos) << params.Validate();
+  params.lookahead_past_end = "extend";
+  EXPECT_EQ(params.Validate(), "");
+}
+
 TEST(Env, LateralOffsetIsPositiveToTheLeft) {
   PathFollowEnv env = MakeEnv();
   env.Reset(StraightPath(40, 5.0));

@@ -8,16 +8,30 @@
 
 namespace pf {
 
-void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* out) {
+void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* out,
+                      bool extend_past_end) {
   Observation& obs = *out;
   const std::size_t n = path.size();
   // First waypoint with arc length greater than s.
   std::size_t first = p.segment + 1;
   while (first < n && path.s[first] <= p.s) ++first;
   const double c = std::cos(est.theta), s = std::sin(est.theta);
+  // Beyond the last waypoint: either it again, or points along the last
+  // segment's direction spaced like the path's waypoints.
+  const std::size_t last = n - 1;
+  const double step = path.length() / static_cast<double>(last);
+  const double seg_len = path.s[last] - path.s[last - 1];
+  const double ux = (path.x[last] - path.x[last - 1]) / seg_len, uy = (path.y[last] - path.y[last - 1]) / seg_len;
   for (int k = 0; k < kLookaheadWaypoints; ++k) {
-    const std::size_t i = std::min(first + static_cast<std::size_t>(k), n - 1);
-    const double dx = path.x[i] - est.x, dy = path.y[i] - est.y;
+    const std::size_t j = first + static_cast<std::size_t>(k);
+    const std::size_t i = std::min(j, last);
+    double px = path.x[i], py = path.y[i];
+    if (extend_past_end && j > last) {
+      const double beyond = static_cast<double>(j - last) * step;
+      px += beyond * ux;
+      py += beyond * uy;
+    }
+    const double dx = px - est.x, dy = py - est.y;
     obs[2 * k] = c * dx + s * dy;       // forward
     obs[2 * k + 1] = -s * dx + c * dy;  // left
     obs[2 * kLookaheadWaypoints + k] = est.v - path.v_ref[i];

@@ -20,8 +20,11 @@ ObsStats ObsStatsFromRollouts(const Config& cfg, Controller& driver, int episode
     env.Reset(first_seed + static_cast<std::uint64_t>(k));
     driver.Reset(env.control_input());
     while (!env.done()) {
-      seen.push_back(env.observation());
-      env.Step(driver.Act(env.control_input()));
+      const Action a = driver.Act(env.control_input());
+      // A policy that builds its own observation (agent/policy.h) is measured on it.
+      const Observation* own = driver.acted_on_observation();
+      seen.push_back(own ? *own : env.observation());
+      env.Step(a);
     }
   }
   return ComputeObsStats(
