@@ -223,6 +223,8 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "terminal_weight", mpc.terminal_weight, "multiplies the state cost of the last step"),
       PF_FIELD("mpc", "delay_compensation", mpc.delay_compensation,
                "[s] nominal dead time: plan from the state predicted through the commands sent (0: off)"),
+      PF_FIELD("mpc", "plan_past_end", mpc.plan_past_end,
+               "[s] the plan ends this long after the car reaches the path's end (>= horizon x dt: never shrinks)"),
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
                "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
                "(0: off)"),

@@ -33,6 +33,8 @@ std::string MpcParams::Validate() const {
   if (!(w_cte > 0.0)) return bad("w_cte", w_cte, "must be > 0 (the cross-track error is what the MPC tracks)");
   if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
     return bad("delay_compensation", delay_compensation, "must be in [0, 1] s");
+  if (!(plan_past_end >= 0.0 && plan_past_end <= 20.0))
+    return bad("plan_past_end", plan_past_end, "must be in [0, 20] s");
   return {};
 }
 
@@ -254,14 +256,22 @@ void MpcSolver::Shift() {
 MpcControl MpcSolver::Solve(const Path& path, const VehicleParams& vp, const VehicleState& x0_state,
                             std::size_t segment_hint) {
   const auto t_start = std::chrono::steady_clock::now();
-  const int N = p_.horizon;
+  int N = p_.horizon;
+  {
+    // Measured from the start of the car's segment, so the plan reaches at
+    // least plan_past_end past the end; 0.5 m/s keeps a stopped car's count finite.
+    const double remaining = path.length() - path.s[std::min(segment_hint, path.size() - 1)];
+    const double steps = std::ceil((remaining / std::max(x0_state.v, 0.5) + p_.plan_past_end) / vp.dt);
+    if (steps < N) N = std::max(1, static_cast<int>(steps));
+  }
   const Limits lim{vp.dt, vp.wheelbase, vp.max_steer(), vp.max_steer_rate(), vp.max_accel};
   const Weights w{p_.w_cte, p_.w_speed, p_.w_heading, p_.w_steer_rate, p_.w_accel, p_.terminal_weight};
   const int max_iter = warm_ ? p_.max_iterations : p_.cold_iterations;
 
   // Initial guesses: the shifted previous plan (or zero controls), and the
   // guide rollout below.
-  if (!warm_ || static_cast<int>(u_.size()) != N) u_.assign(N, MpcControl{});
+  if (!warm_) u_.assign(N, MpcControl{});
+  else u_.resize(N, u_.empty() ? MpcControl{} : u_.back());
 
   Trajectory nom, cand;
   nom.x.resize(N + 1);

@@ -57,6 +57,14 @@ struct MpcParams {
   // [s] nominal actuator dead time: the plan starts from the state predicted
   // through the commands already sent (control/delay_predictor.h); 0: off.
   double delay_compensation = 0.0;  // in [0, 1]
+  // [s] how far the plan reaches past the time the car, at its current
+  // speed, gets to the path's end: near the end the horizon shrinks to that
+  // (at least one step). Beyond the end there is no road to track, and a
+  // plan that spends most of its horizon on the straight continuation of
+  // the last segment turns out of a tight last curve too early
+  // (docs/controllers.md). horizon x dt (3 s) or more: the full horizon
+  // always, as in earlier versions.
+  double plan_past_end = 0.0;  // in [0, 20]
 
   // Empty if valid, else "mpc.<key> = <value>: <why>".
   std::string Validate() const;

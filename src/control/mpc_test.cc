@@ -34,7 +34,9 @@ PlanCheck DriveAndCheckPlans(PathFollowEnv& env, MpcController& c, int max_steps
     // is about to reach. Check the shifted plan's remaining steps.
     const std::vector<MpcControl>& u = s.plan();
     const std::vector<VehicleState>& x = s.states();
-    EXPECT_EQ(static_cast<int>(u.size()), s.params().horizon);
+    // The full horizon, or less near the path's end (mpc.plan_past_end).
+    EXPECT_GE(u.size(), 1u);
+    EXPECT_LE(static_cast<int>(u.size()), s.params().horizon);
     for (std::size_t i = 0; i + 1 < x.size(); ++i) {
       EXPECT_LE(std::abs(u[i].steer_rate), vp.max_steer_rate() * (1 + 1e-12)) << k << "/" << i;
       EXPECT_LE(std::abs(u[i].accel), vp.max_accel) << k << "/" << i;
@@ -182,6 +184,41 @@ TEST(Mpc, SolveIsWarmStartedAndFast) {
   EXPECT_LT(secs[secs.size() / 2], 0.010);  // the real-time bound, with a wide margin here
 }
 
+TEST(Mpc, TheHorizonShrinksToTheTimeLeftToThePathsEnd) {
+  const Path path = testpaths::Straight(100, 10.0);
+  const VehicleParams vp;
+  VehicleState x0;
+  x0.v = 10.0;
+  // 15 m before the end at 10 m/s: 1.5 s, 15 steps of 0.1 s (rounded up).
+  x0.x = path.length() - 15.0;
+  const std::size_t segment = path.SegmentAt(x0.x);
+  MpcSolver shrinking(MpcParams{});
+  shrinking.Solve(path, vp, x0, segment);
+  EXPECT_NEAR(static_cast<double>(shrinking.plan().size()), 15.0, 1.0);
+  EXPECT_EQ(shrinking.states().size(), shrinking.plan().size() + 1);
+  MpcParams tail;
+  tail.plan_past_end = 0.5;
+  MpcSolver with_tail(tail);
+  with_tail.Solve(path, vp, x0, segment);
+  EXPECT_NEAR(static_cast<double>(with_tail.plan().size()), 20.0, 1.0);
+  // Far from the end, or with plan_past_end >= horizon x dt, the full horizon.
+  MpcParams full;
+  full.plan_past_end = 3.0;
+  MpcSolver never(full);
+  never.Solve(path, vp, x0, segment);
+  EXPECT_EQ(static_cast<int>(never.plan().size()), full.horizon);
+  x0.x = 10.0;
+  MpcSolver far(MpcParams{});
+  far.Solve(path, vp, x0, path.SegmentAt(x0.x));
+  EXPECT_EQ(static_cast<int>(far.plan().size()), MpcParams{}.horizon);
+  // At the very end the plan keeps one step.
+  x0.x = path.length() - 0.01;
+  x0.v = 0.0;
+  MpcSolver last(MpcParams{});
+  last.Solve(path, vp, x0, path.segments() - 1);
+  EXPECT_GE(last.plan().size(), 1u);
+}
+
 TEST(Mpc, ValidateNamesTheKey) {
   MpcParams p;
   EXPECT_EQ(p.Validate(), "");
@@ -197,6 +234,9 @@ TEST(Mpc, ValidateNamesTheKey) {
   p.max_iterations = 0;
   EXPECT_NE(p.Validate().find("mpc.max_iterations"), std::string::npos);
   EXPECT_THROW(MpcController{p}, Error);
+  p = MpcParams{};
+  p.plan_past_end = -0.1;
+  EXPECT_EQ(p.Validate(), "mpc.plan_past_end = -0.1: must be in [0, 20] s");
 }
 
 }  // namespace
