@@ -68,7 +68,8 @@ TEST_P(ShippedModel, ReproducesItsCommittedTestTrackResults) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ShippedModel,
-                         ::testing::Values(ShippedEval{"default", "eval"}, ShippedEval{"robust", "eval"},
+                         ::testing::Values(ShippedEval{"default", "eval"}, ShippedEval{"extended", "eval"},
+                                           ShippedEval{"robust", "eval"},
                                            ShippedEval{"robust", "eval_delay"},
                                            ShippedEval{"robust", "eval_realistic"}),
                          [](const auto& info) {
