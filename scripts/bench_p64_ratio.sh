@@ -56,4 +56,26 @@ one, two = med["BM_DdpgStep"], med["BM_DdpgStep_2cores"]
 print(f"P64 one thread: {one['real_time']:.4f} ms/step wall; two threads: {two['real_time']:.4f} ms/step wall")
 print(f"P64 speed-up of train.threads = 2 (wall, medians of 5): {one['real_time'] / two['real_time']:.2f}x")
 PY
+# The machine's own ceiling for any two-thread step: two independent
+# one-thread processes at once, their summed steps per second against one
+# process alone (docs/algorithms.md, "Two cores"). On a machine whose two
+# cores are really two, this is about 2.
+pair_a="$json.a" pair_b="$json.b"
+"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_format=json > "$json"
+"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_format=json > "$pair_a" &
+"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_format=json > "$pair_b"
+wait
+/usr/bin/python3 - "$json" "$pair_a" "$pair_b" <<'PY'
+import json, sys
+def median_ms(f):
+    runs = json.load(open(f))["benchmarks"]
+    return next(r for r in runs if r.get("aggregate_name") == "median")["real_time"]
+alone, a, b = (median_ms(f) for f in sys.argv[1:])
+print(f"P64 one process alone: {alone:.4f} ms/step; two at once: {a:.4f} and {b:.4f} ms/step wall")
+print(f"P64 throughput of two independent processes / one: {(1 / a + 1 / b) * alone:.2f}x")
+PY
+rm -f "$pair_a" "$pair_b"
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
