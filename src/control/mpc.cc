@@ -58,11 +58,17 @@ struct Limits {
 
 // Bounds of the control at state x: the rate limit, and the steering limit
 // expressed as a bound on the rate.
+constexpr double kMinPlanSpeed = 0.5;  // [m/s]
+
 void ControlBounds(const Limits& lim, const Vec5& x, Vec2* lo, Vec2* hi) {
   (*lo)[0] = std::max(-lim.max_rate, (-lim.max_steer - x[D]) / lim.dt);
   (*hi)[0] = std::min(lim.max_rate, (lim.max_steer - x[D]) / lim.dt);
   if ((*lo)[0] > (*hi)[0]) (*lo)[0] = (*hi)[0] = 0.5 * ((*lo)[0] + (*hi)[0]);
-  (*lo)[1] = -lim.max_accel;
+  // The environment ends an episode when the car stops (v <= 0): the plan
+  // never brakes below kMinPlanSpeed, so stopping (or reversing) is not a
+  // way out of a large error. A car already slower (a path with v_ref
+  // below it) may hold its speed, not brake.
+  (*lo)[1] = std::max(-lim.max_accel, std::min(0.0, (kMinPlanSpeed - x[V]) / lim.dt));
   (*hi)[1] = lim.max_accel;
 }
 

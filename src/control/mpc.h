@@ -6,7 +6,9 @@
 //   |r| <= max_steer_rate, |a| <= max_accel, and |delta| <= max_steer, the
 //   last as the state-dependent bound (-max_steer - delta)/dt <= r <=
 //   (max_steer - delta)/dt, so the model's clip never acts inside the plan
-//   and the plan is exactly what the car will do.
+//   and the plan is exactly what the car will do. The plan also never brakes
+//   below 0.5 m/s (a stopped car ends the episode, so stopping must not look
+//   like a way to keep the error small); a slower car may only hold or gain speed.
 // The first planned control is sent as delta_req = delta + r * dt and
 // a_req = a, which the model reproduces exactly (it is within the limits).
 //

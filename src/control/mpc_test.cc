@@ -219,6 +219,28 @@ TEST(Mpc, TheHorizonShrinksToTheTimeLeftToThePathsEnd) {
   EXPECT_GE(last.plan().size(), 1u);
 }
 
+TEST(Mpc, ThePlanNeverBrakesTheCarToAStop) {
+  // Across the path at walking pace, 1.5 m off it: braking to a standstill
+  // would keep the error from growing, but a stopped car ends the episode.
+  const Path path = testpaths::Straight(100, 3.0);
+  VehicleState x0;
+  x0.x = 20.0;
+  x0.y = 1.5;
+  x0.theta = M_PI / 2;
+  x0.v = 1.0;
+  MpcSolver solver(MpcParams{});
+  solver.Solve(path, VehicleParams{}, x0, path.SegmentAt(x0.x));
+  for (const VehicleState& x : solver.states()) EXPECT_GE(x.v, 0.5 - 1e-12);
+  // Slower than that already (a path with v_ref below 0.5 m/s): it may hold
+  // its speed but not brake.
+  const Path slow = testpaths::Straight(100, 0.2);
+  x0 = VehicleState{};
+  x0.v = 0.2;
+  MpcSolver crawl(MpcParams{});
+  crawl.Solve(slow, VehicleParams{}, x0, 0);
+  for (const MpcControl& u : crawl.plan()) EXPECT_GE(u.accel, 0.0);
+}
+
 TEST(Mpc, ValidateNamesTheKey) {
   MpcParams p;
   EXPECT_EQ(p.Validate(), "");
