@@ -52,7 +52,7 @@ TEST_P(FalsifiedTrack, ThePolicyAloneLeavesTheRoad) {
   EXPECT_EQ(EndReasonName(r.tracks.front().metrics.end_reason), std::string("cte_exceeded"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Default, FalsifiedTrack, ::testing::Values(1, 2, 3, 4, 5));
+INSTANTIATE_TEST_SUITE_P(Default, FalsifiedTrack, ::testing::Values(1, 2, 3, 4, 5, 63, 64));
 
 }  // namespace
 }  // namespace pf
