@@ -61,12 +61,13 @@ PY
 # process alone (docs/algorithms.md, "Two cores"). On a machine whose two
 # cores are really two, this is about 2.
 pair_a="$json.a" pair_b="$json.b"
-"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json > "$json"
-"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json > "$pair_a" &
-"$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json > "$pair_b"
+one_thread_step() {
+  "$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+    --benchmark_format=json > "$1"
+}
+one_thread_step "$json"
+one_thread_step "$pair_a" &
+one_thread_step "$pair_b"
 wait
 /usr/bin/python3 - "$json" "$pair_a" "$pair_b" <<'PY'
 import json, sys

@@ -172,14 +172,25 @@ TEST(PolicyFileValidation, ObservationScalingsMustBePositiveFloats) {
   ExpectRefused(WithSettings(Replace(s, dt, "\"dt\":1e999")), "not JSON");  // out of double range: not parsed
 }
 
+// A small actor trained with the extended look-ahead.
+struct ExtendedActor {
+  NetworkShape shape = [] {
+    NetworkShape n;
+    n.actor_hidden = n.actor_head_hidden = n.critic_hidden = 16;
+    return n;
+  }();
+  DdpgLearner learner{LearnerParams{}, shape, 5};
+  PolicySettings settings = [this] {
+    PolicySettings s;
+    s.actor = shape.actor_settings();
+    s.extend_lookahead = true;
+    return s;
+  }();
+};
+
 TEST(PolicyFileValidation, TheLookaheadModeIsRecordedAndChecked) {
-  NetworkShape shape;
-  shape.actor_hidden = shape.actor_head_hidden = shape.critic_hidden = 16;
-  DdpgLearner learner(LearnerParams{}, shape, 5);
-  PolicySettings s;
-  s.actor = shape.actor_settings();
-  s.extend_lookahead = true;
-  const TensorFile tf = ExportPolicy(learner.ActorTensors(), s, "# config\n");
+  const ExtendedActor actor;
+  const TensorFile tf = ExportPolicy(actor.learner.ActorTensors(), actor.settings, "# config\n");
   EXPECT_NE(tf.metadata.at("settings").find("\"env\":{\"lookahead_past_end\":\"extend\"}"), std::string::npos)
       << tf.metadata.at("settings");
   EXPECT_TRUE(PolicySettingsFrom(tf, "f").extend_lookahead);
@@ -195,12 +206,7 @@ TEST(PolicyFileValidation, TheLookaheadModeIsRecordedAndChecked) {
 }
 
 TEST(PolicyController, AnExtendedLookaheadPolicyBuildsItsOwnObservation) {
-  NetworkShape shape;
-  shape.actor_hidden = shape.actor_head_hidden = shape.critic_hidden = 16;
-  DdpgLearner learner(LearnerParams{}, shape, 5);
-  PolicySettings s;
-  s.actor = shape.actor_settings();
-  s.extend_lookahead = true;
+  const ExtendedActor actor;
   // A 10 m path: the look-ahead runs past its end from the start.
   Path p;
   for (int i = 0; i < 10; ++i) {
@@ -218,12 +224,12 @@ TEST(PolicyController, AnExtendedLookaheadPolicyBuildsItsOwnObservation) {
   ASSERT_NE(repeating.observation(), extending.observation());
   // Driven in an environment that repeats the last waypoint, the policy
   // still acts on the extended observation it was trained on.
-  PolicyController policy(learner.ActorTensors(), s);
+  PolicyController policy(actor.learner.ActorTensors(), actor.settings);
   policy.Reset(repeating.control_input());
   const Action a = policy.Act(repeating.control_input());
   EXPECT_EQ(policy.acted_on(), extending.observation());
   ASSERT_NE(policy.acted_on_observation(), nullptr);
-  PolicyController same(learner.ActorTensors(), s);
+  PolicyController same(actor.learner.ActorTensors(), actor.settings);
   same.Reset(extending.control_input());
   EXPECT_EQ(a, same.ActOnObservation(extending.observation()));
 }

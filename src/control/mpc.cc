@@ -56,10 +56,11 @@ struct Limits {
   double dt, L, max_steer, max_rate, max_accel;
 };
 
-// Bounds of the control at state x: the rate limit, and the steering limit
-// expressed as a bound on the rate.
+// The slowest speed a plan brakes to (ControlBounds).
 constexpr double kMinPlanSpeed = 0.5;  // [m/s]
 
+// Bounds of the control at state x: the rate limit, the steering limit
+// expressed as a bound on the rate, and the speed floor.
 void ControlBounds(const Limits& lim, const Vec5& x, Vec2* lo, Vec2* hi) {
   (*lo)[0] = std::max(-lim.max_rate, (-lim.max_steer - x[D]) / lim.dt);
   (*hi)[0] = std::min(lim.max_rate, (lim.max_steer - x[D]) / lim.dt);
@@ -265,9 +266,10 @@ MpcControl MpcSolver::Solve(const Path& path, const VehicleParams& vp, const Veh
   int N = p_.horizon;
   {
     // Measured from the start of the car's segment, so the plan reaches at
-    // least plan_past_end past the end; 0.5 m/s keeps a stopped car's count finite.
+    // least plan_past_end past the end; a car at rest is counted at the
+    // plan's speed floor, which keeps its count finite.
     const double remaining = path.length() - path.s[std::min(segment_hint, path.size() - 1)];
-    const double steps = std::ceil((remaining / std::max(x0_state.v, 0.5) + p_.plan_past_end) / vp.dt);
+    const double steps = std::ceil((remaining / std::max(x0_state.v, kMinPlanSpeed) + p_.plan_past_end) / vp.dt);
     if (steps < N) N = std::max(1, static_cast<int>(steps));
   }
   const Limits lim{vp.dt, vp.wheelbase, vp.max_steer(), vp.max_steer_rate(), vp.max_accel};

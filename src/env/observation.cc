@@ -17,11 +17,16 @@ void BuildObservation(const Path& path, const Projection& p, const VehicleState&
   while (first < n && path.s[first] <= p.s) ++first;
   const double c = std::cos(est.theta), s = std::sin(est.theta);
   // Beyond the last waypoint: either it again, or points along the last
-  // segment's direction spaced like the path's waypoints.
+  // segment's direction spaced like the path's waypoints (only worked out
+  // when the look-ahead reaches past the end).
   const std::size_t last = n - 1;
-  const double step = path.length() / static_cast<double>(last);
-  const double seg_len = path.s[last] - path.s[last - 1];
-  const double ux = (path.x[last] - path.x[last - 1]) / seg_len, uy = (path.y[last] - path.y[last - 1]) / seg_len;
+  double step = 0.0, ux = 0.0, uy = 0.0;
+  if (extend_past_end && first + kLookaheadWaypoints - 1 > last) {
+    step = path.length() / static_cast<double>(last);
+    const double seg_len = path.s[last] - path.s[last - 1];
+    ux = (path.x[last] - path.x[last - 1]) / seg_len;
+    uy = (path.y[last] - path.y[last - 1]) / seg_len;
+  }
   for (int k = 0; k < kLookaheadWaypoints; ++k) {
     const std::size_t j = first + static_cast<std::size_t>(k);
     const std::size_t i = std::min(j, last);
