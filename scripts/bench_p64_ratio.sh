@@ -80,3 +80,18 @@ print(f"P64 throughput of two independent processes / one: {(1 / a + 1 / b) * al
 PY
 rm -f "$pair_a" "$pair_b"
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
+# The cost of handing data between the cores: a chain of split dense layers
+# whose every stage reads what the other core has just written, against
+# the same chain reading a fixed input (bench/bench_two_cores.cc).
+"$BENCH" --benchmark_filter='^BM_HandOffChain' --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+  --benchmark_enable_random_interleaving=true --benchmark_format=json > "$json"
+/usr/bin/python3 - "$json" <<'PY'
+import json, sys
+runs = json.load(open(sys.argv[1]))["benchmarks"]
+med = {r["run_name"].split("/min_time")[0]: r["real_time"] for r in runs if r.get("aggregate_name") == "median"}
+for dep, what in ((0, "a fixed input (nothing moves between the cores)"), (1, "the other core's output (16 kB moves per stage)")):
+    one = med[f"BM_HandOffChain/dependent:{dep}/threads:1"]
+    two = med[f"BM_HandOffChain/dependent:{dep}/threads:2"]
+    print(f"split dense chain reading {what}: two threads {one / two:.2f}x one")
+PY
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
