@@ -141,18 +141,8 @@ int ShieldShortfall(const DomainResult& r, const std::string& shielded, const st
   return shortfall;
 }
 
-namespace {
-
-bool AnySupervised(const DomainResult& r) {
-  for (const DomainCell& c : r.cells)
-    if (TotalSupervision(c.result).active) return true;
-  return false;
-}
-
-}  // namespace
-
 std::string DomainCsv(const DomainResult& r) {
-  const bool supervised = AnySupervised(r);
+  const bool supervised = AnySupervised(r.cells, [](const DomainCell& c) -> const EvalResult& { return c.result; });
   std::string out = "controller,v_avg,steer_req_max_deg,axis,magnitude,tracks,completed,completion_pct,avg_cte,"
                     "avg_max_cte,worst_max_cte";
   out += supervised ? ",intervention_rate,handovers\n" : "\n";

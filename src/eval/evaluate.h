@@ -101,6 +101,16 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks);
 // intervention rate over all steps of an evaluation.
 SupervisionSummary TotalSupervision(const EvalResult& r);
 
+// Whether any of `items` was driven under a supervisor, `result_of(item)`
+// giving its EvalResult: a study's files get the supervision columns only
+// then (without one they are unchanged).
+template <typename Items, typename ResultOf>
+bool AnySupervised(const Items& items, ResultOf result_of) {
+  for (const auto& item : items)
+    if (TotalSupervision(result_of(item)).active) return true;
+  return false;
+}
+
 // Tracks that reached the path's end, and the largest per-track max cte [m].
 int CompletedTracks(const EvalResult& r);
 double WorstMaxCte(const EvalResult& r);

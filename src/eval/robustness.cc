@@ -191,20 +191,11 @@ RobustnessResult RunRobustness(const Config& base, const std::vector<Condition>&
   return r;
 }
 
-namespace {
-
-bool AnySupervised(const RobustnessResult& r) {
-  for (const RobustnessRow& row : r.rows)
-    if (TotalSupervision(row.result).active) return true;
-  return false;
-}
-
-}  // namespace
-
 std::string RobustnessCsv(const RobustnessResult& r) {
   // Shielded entrants add two columns (empty for the others); without one
   // the file is as before.
-  const bool supervised = AnySupervised(r);
+  const bool supervised =
+      AnySupervised(r.rows, [](const RobustnessRow& row) -> const EvalResult& { return row.result; });
   std::string out =
       "controller,condition,group,magnitude,tracks,completed,completion_pct,avg_cte,avg_max_cte,worst_max_cte,"
       "avg_abs_dv,avg_max_abs_dv,avg_reward";
