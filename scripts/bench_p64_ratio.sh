@@ -79,7 +79,6 @@ print(f"P64 one process alone: {alone:.4f} ms/step; two at once: {a:.4f} and {b:
 print(f"P64 throughput of two independent processes / one: {(1 / a + 1 / b) * alone:.2f}x")
 PY
 rm -f "$pair_a" "$pair_b"
-echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
 # The cost of handing data between the cores: a chain of split dense layers
 # whose every stage reads what the other core has just written, against
 # the same chain reading a fixed input (bench/bench_two_cores.cc).

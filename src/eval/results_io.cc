@@ -30,10 +30,7 @@ nlohmann::ordered_json MetricsJson(const TrackMetrics& m, bool with_seed) {
 // Whether any track of any result was driven under a supervisor: only then
 // do the files get the supervision columns (without one they are unchanged).
 bool AnySupervised(const std::vector<EvalResult>& results) {
-  for (const EvalResult& r : results)
-    for (const TrackResult& t : r.tracks)
-      if (t.supervision.active) return true;
-  return false;
+  return pf::AnySupervised(results, [](const EvalResult& r) -> const EvalResult& { return r; });
 }
 
 std::string TriggerNames(unsigned triggers) {
