@@ -48,7 +48,7 @@ std::string EnvParams::Validate() const {
 
 PathFollowEnv::PathFollowEnv(const VehicleParams& vehicle, const EnvParams& env, const PathGenParams& gen,
                              const PerturbParams& perturb)
-    : vehicle_(vehicle), params_(env), gen_(gen) {
+    : vehicle_(vehicle), params_(env), gen_(gen), path_(gen, vehicle, env.time_limit_factor) {
   for (const std::string& err : {vehicle.Validate(), env.Validate(), gen.Validate()})
     if (!err.empty()) throw Error(err);
   SetPerturb(perturb);
@@ -71,41 +71,29 @@ void PathFollowEnv::SetPerturb(const PerturbParams& perturb) {
 }
 
 void PathFollowEnv::Reset(std::uint64_t seed) {
-  path_ = GeneratePath(seed, gen_, vehicle_);
+  path_.Generate(seed);
   StartEpisode(seed);
 }
 
 void PathFollowEnv::Reset(const Path& path, std::uint64_t noise_seed) {
   const std::string err = path.Validate();
   if (!err.empty()) throw Error("path: " + err);
-  path_ = path;
+  path_.Assign(path);
   StartEpisode(noise_seed);
 }
 
-namespace {
-
-// An episode may last at most this many steps: far beyond any path the
-// generator or a user file gives at a sensible speed, and small enough that
-// the per-step logs stay in memory (docs/reliability.md).
-constexpr double kMaxEpisodeSteps = 10'000'000.0;
-
-}  // namespace
-
 void PathFollowEnv::StartEpisode(std::uint64_t noise_seed) {
-  tracker_.Reset(&path_);
-  est_tracker_.Reset(&path_);
+  path_.Provide(3);  // the trackers project onto the first segment
+  const Path& path = path_.partial();
+  tracker_.Reset(&path);
+  est_tracker_.Reset(&path);
   state_ = VehicleState{};
-  state_.x = path_.x[0];
-  state_.y = path_.y[0];
-  state_.theta = std::atan2(path_.y[1] - path_.y[0], path_.x[1] - path_.x[0]);
-  state_.v = path_.v_ref[0];
+  state_.x = path.x[0];
+  state_.y = path.y[0];
+  state_.theta = std::atan2(path.y[1] - path.y[0], path.x[1] - path.x[0]);
+  state_.v = path.v_ref[0];
   state_.delta = 0.0;
   steps_ = 0;
-  const double limit = std::ceil(params_.time_limit_factor * path_.ReferenceTime() / vehicle_.dt);
-  if (!(limit <= kMaxEpisodeSteps))
-    throw Error("path: driving it at v_ref takes " + std::to_string(path_.ReferenceTime()) +
-                " s, more than the episode limit of " + std::to_string(kMaxEpisodeSteps) + " steps allows");
-  time_limit_ = static_cast<int>(limit);
   done_ = false;
   last_action_ = {0.0, 0.0};
   applied_action_ = {0.0, 0.0};
@@ -117,7 +105,7 @@ void PathFollowEnv::StartEpisode(std::uint64_t noise_seed) {
                             : DynamicState{};
   sensors_.Reset(noise_seed);
   const Projection& p = tracker_.projection();
-  info_ = StepInfo{p.cte, p.v_ref, p.s, p.s / path_.length(), EndReason::kNone};
+  info_ = StepInfo{p.cte, p.v_ref, p.s, path.Progress(p), EndReason::kNone};
   Measure();
   ComputeObservation();
 }
@@ -154,7 +142,9 @@ StepResult PathFollowEnv::Step(const Action& action) {
   applied_action_ = dead_time_.Push(last_action_);
   AdvancePlant(applied_action_);
   ++steps_;
-  const Projection& p = tracker_.Update(state_.x, state_.y);
+  const PathTracker::Window window = tracker_.SearchWindow(state_.x, state_.y);
+  path_.ProvideSearchWindow(window);
+  const Projection& p = tracker_.Update(state_.x, state_.y, window);
 
   StepResult r;
   r.reward = Reward(params_.reward, p.cte, state_.delta, vehicle_.max_steer(), state_.v, p.v_ref, a1);
@@ -168,12 +158,12 @@ StepResult PathFollowEnv::Step(const Action& action) {
   } else if (p.at_end()) {
     reason = EndReason::kPathCompleted;
     r.truncated = true;
-  } else if (steps_ >= time_limit_) {
+  } else if (path_.TimeLimitReached(steps_)) {
     reason = EndReason::kTimeLimit;
     r.truncated = true;
   }
   done_ = r.done();
-  info_ = StepInfo{p.cte, p.v_ref, p.s, p.at_end() ? 1.0 : p.s / path_.length(), reason};
+  info_ = StepInfo{p.cte, p.v_ref, p.s, p.at_end() ? 1.0 : path_.partial().Progress(p), reason};
   r.info = info_;
   Measure();
   ComputeObservation();
@@ -206,11 +196,15 @@ void PathFollowEnv::AdvancePlant(const Action& applied) {
 
 void PathFollowEnv::Measure() {
   estimated_ = sensors_.Measure(state_);
-  if (sensors_.noisy()) est_tracker_.Update(estimated_.x, estimated_.y);
+  if (!sensors_.noisy()) return;
+  const PathTracker::Window window = est_tracker_.SearchWindow(estimated_.x, estimated_.y);
+  path_.ProvideSearchWindow(window);
+  est_tracker_.Update(estimated_.x, estimated_.y, window);
 }
 
 void PathFollowEnv::ComputeObservation() {
-  BuildObservation(path_, estimated_projection(), estimated_, &obs_, params_.extend_lookahead());
+  path_.ProvideLookahead(estimated_projection());
+  BuildObservation(path_.partial(), estimated_projection(), estimated_, &obs_, params_.extend_lookahead());
 }
 
 }  // namespace pf

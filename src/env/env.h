@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "env/episode_path.h"
 #include "sense/sensors.h"
 #include "sim/actuators.h"
 #include "sim/dynamic_bicycle.h"
@@ -102,6 +103,9 @@ struct ControlInput {
 // prediction. `extend_past_end`: env.lookahead_past_end = "extend".
 void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* obs,
                       bool extend_past_end = false);
+// The first waypoint with arc length greater than p.s: the observation's
+// look-ahead is it and the kLookaheadWaypoints - 1 after it.
+std::size_t FirstWaypointAhead(const Path& path, const Projection& p);
 
 class PathFollowEnv {
  public:
@@ -133,7 +137,8 @@ class PathFollowEnv {
   const DynamicState& dynamic_state() const { return dynamic_state_; }
   // What the sensors report.
   const VehicleState& estimated_state() const { return estimated_; }
-  const Path& path() const { return path_; }
+  // The episode's whole path (a generated one is finished first if needed).
+  const Path& path() const { return path_.Complete(); }
   // Projection of the true rear axle (cte, reward, progress).
   const Projection& projection() const { return tracker_.projection(); }
   // Projection of the estimated rear axle.
@@ -141,7 +146,7 @@ class PathFollowEnv {
     return sensors_.noisy() ? est_tracker_.projection() : tracker_.projection();
   }
   ControlInput control_input() const {
-    return ControlInput{estimated_, path_, estimated_projection(), vehicle_, time(), obs_};
+    return ControlInput{estimated_, path(), estimated_projection(), vehicle_, time(), obs_};
   }
   // The last env.action_history actions, newest first (2 numbers each).
   const ActionHistory& action_history() const { return history_; }
@@ -157,7 +162,7 @@ class PathFollowEnv {
   const EnvParams& env_params() const { return params_; }
   const PathGenParams& path_params() const { return gen_; }
   int steps() const { return steps_; }
-  int time_limit_steps() const { return time_limit_; }
+  int time_limit_steps() const { return path_.time_limit_steps(); }
   double time() const { return steps_ * vehicle_.dt; }
   bool done() const { return done_; }
   // The last clipped normalised action.
@@ -183,7 +188,9 @@ class PathFollowEnv {
   DeadTime dead_time_;
   ActuatorDynamics actuators_;
   Sensors sensors_;
-  Path path_;
+  // Produced as the episode needs it; finishing it on request changes
+  // nothing the episode computes, hence mutable.
+  mutable EpisodePath path_;
   PathTracker tracker_;
   PathTracker est_tracker_;
   VehicleState state_;
@@ -194,7 +201,6 @@ class PathFollowEnv {
   Action applied_action_{};
   ActionHistory history_{};
   int steps_ = 0;
-  int time_limit_ = 0;
   bool done_ = true;
 };
 

@@ -8,13 +8,17 @@
 
 namespace pf {
 
+std::size_t FirstWaypointAhead(const Path& path, const Projection& p) {
+  std::size_t first = p.segment + 1;
+  while (first < path.size() && path.s[first] <= p.s) ++first;
+  return first;
+}
+
 void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* out,
                       bool extend_past_end) {
   Observation& obs = *out;
   const std::size_t n = path.size();
-  // First waypoint with arc length greater than s.
-  std::size_t first = p.segment + 1;
-  while (first < n && path.s[first] <= p.s) ++first;
+  const std::size_t first = FirstWaypointAhead(path, p);
   const double c = std::cos(est.theta), s = std::sin(est.theta);
   // Beyond the last waypoint: either it again, or points along the last
   // segment's direction spaced like the path's waypoints (only worked out

@@ -42,10 +42,11 @@ class EpisodeSeeds {
 
 // Settings of a VectorEnv beyond its environments' config.
 struct VectorEnvOptions {
-  // 0: every episode drives a new generated path (any training seed).
+  // 0: every episode drives a new generated path (any training seed),
+  // generated as far as the episode needs it.
   // K > 0: episodes drive the paths of seeds 0 .. K-1 (drawn uniformly by
-  // each environment's stream), each generated once and kept, so a reset
-  // costs a copy instead of a generation (about 20 us, docs/python.md).
+  // each environment's stream), each generated whole once and kept, so a
+  // reset costs a copy instead of a generation (docs/python.md).
   std::uint64_t path_seeds = 0;  // in [0, 1000000]
 
   std::string Validate() const;

@@ -38,6 +38,16 @@ std::string PathGenParams::Validate() const {
 void Path::ComputeArcLength() {
   s.assign(x.size(), 0.0);
   for (std::size_t i = 1; i < x.size(); ++i) s[i] = s[i - 1] + std::hypot(x[i] - x[i - 1], y[i] - y[i - 1]);
+  resampled_spacing = resampled_length = 0.0;
+}
+
+double Path::Progress(const Projection& p) const {
+  if (resampled_spacing > 0.0) {
+    auto arc = [&](std::size_t k) { return std::min(static_cast<double>(k) * resampled_spacing, resampled_length); };
+    const double lo = arc(p.segment), hi = arc(p.segment + 1);
+    return (lo + p.t * (hi - lo)) / resampled_length;
+  }
+  return p.s / length();
 }
 
 std::size_t Path::SegmentAt(double at) const {
@@ -71,7 +81,7 @@ double Path::HeadingAt(double at) const {
 
 double Path::ReferenceTime() const {
   double t = 0.0;
-  for (std::size_t i = 0; i + 1 < size(); ++i) t += (s[i + 1] - s[i]) / (0.5 * (v_ref[i] + v_ref[i + 1]));
+  for (std::size_t i = 0; i + 1 < size(); ++i) t += SegmentTime(i);
   return t;
 }
 
@@ -95,56 +105,96 @@ std::string Path::Validate() const {
 }
 
 Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle) {
-  Rng rng(seed);
-  const double v_avg = rng.Uniform(params.v_avg_min, params.v_avg_max);
-  const double steer_max = params.steer_req_max_deg * kDegToRad;
-  VehicleState st;
-  st.v = v_avg;
-  Path dense;
-  dense.x.push_back(st.x);
-  dense.y.push_back(st.y);
-  dense.v_ref.push_back(st.v);
-  dense.s.push_back(0.0);
-  // A bound that no valid parameters reach: the speed never falls below
-  // v_avg - accel_req_max * dt, so the length grows every step.
-  const std::size_t max_steps = 100'000'000;
-  for (std::size_t k = 0; dense.s.back() < params.length; ++k) {
-    if (k >= max_steps) throw Error("path generation did not reach path.length");
-    const double delta_req = rng.Uniform(-steer_max, steer_max);
-    const double a_req = st.v > v_avg ? rng.Uniform(-params.accel_req_max, params.accel_req_max)
-                                      : rng.Uniform(0.0, params.accel_req_max);
-    st = StepVehicle(vehicle, st, delta_req, a_req);
-    const double ds = std::hypot(st.x - dense.x.back(), st.y - dense.y.back());
-    dense.x.push_back(st.x);
-    dense.y.push_back(st.y);
-    dense.v_ref.push_back(st.v);
-    dense.s.push_back(dense.s.back() + ds);
-  }
-  // Waypoints sit at arc lengths 0, spacing, ..., length of the driven
-  // (dense) trajectory; the last step's overshoot beyond `length` is dropped.
-  Path path = ResampleByArcLength(dense, params.waypoint_spacing, params.length);
+  PathGenerator generator(params, vehicle);
+  Path path;
+  generator.Start(seed, &path);
+  generator.ExtendTo(generator.final_size(), &path);
   CapSpeedByLateralAccel(params.max_lateral_accel, vehicle.max_accel, &path);
   return path;
 }
 
+PathGenerator::PathGenerator(const PathGenParams& params, const VehicleParams& vehicle)
+    : params_(params), vehicle_(vehicle) {}
+
+void PathGenerator::Start(std::uint64_t seed, Path* out) {
+  rng_.Seed(seed);
+  v_avg_ = rng_.Uniform(params_.v_avg_min, params_.v_avg_max);
+  state_ = VehicleState{};
+  state_.v = v_avg_;
+  steps_ = 0;
+  dense_.x.assign(1, state_.x);
+  dense_.y.assign(1, state_.y);
+  dense_.v_ref.assign(1, state_.v);
+  dense_.s.assign(1, 0.0);
+  // Waypoints sit at arc lengths 0, spacing, ..., length of the driven
+  // (dense) trajectory, which ends at or just beyond `length`; the last
+  // step's overshoot is dropped.
+  resampler_.Start(params_.waypoint_spacing, params_.length, out);
+}
+
+void PathGenerator::DriveTo(double arc) {
+  const double steer_max = params_.steer_req_max_deg * kDegToRad;
+  // A bound that no valid parameters reach: the speed never falls below
+  // v_avg - accel_req_max * dt, so the length grows every step.
+  const std::size_t max_steps = 100'000'000;
+  while (dense_.s.back() < params_.length && dense_.s.back() < arc) {
+    if (steps_++ >= max_steps) throw Error("path generation did not reach path.length");
+    const double delta_req = rng_.Uniform(-steer_max, steer_max);
+    const double a_req = state_.v > v_avg_ ? rng_.Uniform(-params_.accel_req_max, params_.accel_req_max)
+                                           : rng_.Uniform(0.0, params_.accel_req_max);
+    state_ = StepVehicle(vehicle_, state_, delta_req, a_req);
+    const double ds = std::hypot(state_.x - dense_.x.back(), state_.y - dense_.y.back());
+    dense_.x.push_back(state_.x);
+    dense_.y.push_back(state_.y);
+    dense_.v_ref.push_back(state_.v);
+    dense_.s.push_back(dense_.s.back() + ds);
+  }
+}
+
+void PathGenerator::ExtendTo(std::size_t size, Path* out) {
+  size = std::min(size, final_size());
+  if (out->size() >= size) return;
+  DriveTo(resampler_.ArcAt(size - 1));
+  resampler_.Emit(dense_, dense_.s.back() >= params_.length, out);
+}
+
+void ArcLengthResampler::Start(double spacing, double total, Path* out) {
+  spacing_ = spacing;
+  total_ = total;
+  final_size_ = static_cast<std::size_t>(std::floor(total / spacing + 1e-9)) + 1;
+  seg_ = 0;
+  for (std::vector<double>* v : {&out->x, &out->y, &out->v_ref, &out->s}) {
+    v->clear();
+    v->reserve(final_size_);
+  }
+  out->resampled_spacing = spacing;
+  out->resampled_length = total;
+}
+
+void ArcLengthResampler::Emit(const Path& dense, bool dense_complete, Path* out) {
+  if (dense.size() < 2) return;
+  while (out->size() < final_size_) {
+    const double at = ArcAt(out->size());
+    // Waypoint `at` is settled once the polyline reaches it: the segment
+    // search below then stops where it would in the finished polyline.
+    if (!dense_complete && dense.s.back() < at) return;
+    while (seg_ + 2 < dense.size() && dense.s[seg_ + 1] < at) ++seg_;
+    const double len = dense.s[seg_ + 1] - dense.s[seg_];
+    const double t = len > 0.0 ? std::clamp((at - dense.s[seg_]) / len, 0.0, 1.0) : 0.0;
+    const double px = dense.x[seg_] + t * (dense.x[seg_ + 1] - dense.x[seg_]);
+    const double py = dense.y[seg_] + t * (dense.y[seg_ + 1] - dense.y[seg_]);
+    out->s.push_back(out->x.empty() ? 0.0 : out->s.back() + std::hypot(px - out->x.back(), py - out->y.back()));
+    out->x.push_back(px);
+    out->y.push_back(py);
+    out->v_ref.push_back(dense.v_ref[seg_] + t * (dense.v_ref[seg_ + 1] - dense.v_ref[seg_]));
+  }
+}
+
 Path ResampleByArcLength(const Path& dense, double spacing, double max_length) {
   Path out;
-  const double total = std::min(dense.length(), max_length);
-  const std::size_t n = static_cast<std::size_t>(std::floor(total / spacing + 1e-9)) + 1;
-  out.x.reserve(n);
-  out.y.reserve(n);
-  out.v_ref.reserve(n);
-  std::size_t seg = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double at = std::min(static_cast<double>(k) * spacing, total);
-    while (seg + 2 < dense.size() && dense.s[seg + 1] < at) ++seg;
-    const double len = dense.s[seg + 1] - dense.s[seg];
-    const double t = len > 0.0 ? std::clamp((at - dense.s[seg]) / len, 0.0, 1.0) : 0.0;
-    out.x.push_back(dense.x[seg] + t * (dense.x[seg + 1] - dense.x[seg]));
-    out.y.push_back(dense.y[seg] + t * (dense.y[seg + 1] - dense.y[seg]));
-    out.v_ref.push_back(dense.v_ref[seg] + t * (dense.v_ref[seg + 1] - dense.v_ref[seg]));
-  }
-  out.ComputeArcLength();
+  ArcLengthResampler resampler;
+  resampler.Start(spacing, std::min(dense.length(), max_length), &out);
+  resampler.Emit(dense, true, &out);
   return out;
 }
 
@@ -266,27 +316,56 @@ std::string PathToCsv(const Path& path) {
 
 void SavePathCsv(const Path& path, const std::string& file) { WriteFileAtomic(file, PathToCsv(path)); }
 
-Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
+namespace {
+
+// The first half of a projection onto segment i: where along it, and the
+// offset of the point from there.
+struct SegmentOffset {
+  double t_line, t;  // unclamped and clamped position along the segment
+  double ox, oy;     // point minus its nearest point on the segment
+  double len2;       // squared segment length
+};
+
+SegmentOffset OffsetFromSegment(const Path& path, std::size_t i, double px, double py) {
   const double ax = path.x[i], ay = path.y[i];
   const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
-  const double len2 = dx * dx + dy * dy;
-  const double t_line = ((px - ax) * dx + (py - ay) * dy) / len2;
-  const double t = std::clamp(t_line, 0.0, 1.0);
+  SegmentOffset o;
+  o.len2 = dx * dx + dy * dy;
+  o.t_line = ((px - ax) * dx + (py - ay) * dy) / o.len2;
+  o.t = std::clamp(o.t_line, 0.0, 1.0);
+  o.ox = px - (ax + o.t * dx);
+  o.oy = py - (ay + o.t * dy);
+  return o;
+}
+
+bool PastTheEnd(const Path& path, std::size_t i, const SegmentOffset& o) {
+  return i + 2 == path.size() && o.t_line > 1.0;
+}
+
+Projection FinishProjection(const Path& path, std::size_t i, double px, double py, const SegmentOffset& o) {
   Projection p;
   p.segment = i;
-  p.t = t;
-  p.s = path.s[i] + t * (path.s[i + 1] - path.s[i]);
+  p.t = o.t;
+  p.s = path.s[i] + o.t * (path.s[i + 1] - path.s[i]);
   p.last_segment = i + 2 == path.size();
-  if (p.last_segment && t_line > 1.0) {
+  if (PastTheEnd(path, i, o)) {
     // Past the path's end (the step that reaches it overshoots by up to
     // v * dt): the error is measured across the last segment's direction,
     // so the overshoot along the path is not counted as cross-track error.
-    p.cte = std::abs((px - ax) * dy - (py - ay) * dx) / std::sqrt(len2);
+    const double ax = path.x[i], ay = path.y[i];
+    const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
+    p.cte = std::abs((px - ax) * dy - (py - ay) * dx) / std::sqrt(o.len2);
   } else {
-    p.cte = std::hypot(px - (ax + t * dx), py - (ay + t * dy));
+    p.cte = std::hypot(o.ox, o.oy);
   }
-  p.v_ref = path.v_ref[i] + t * (path.v_ref[i + 1] - path.v_ref[i]);
+  p.v_ref = path.v_ref[i] + o.t * (path.v_ref[i + 1] - path.v_ref[i]);
   return p;
+}
+
+}  // namespace
+
+Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
+  return FinishProjection(path, i, px, py, OffsetFromSegment(path, i, px, py));
 }
 
 void PathTracker::Reset(const Path* path) {
@@ -296,19 +375,38 @@ void PathTracker::Reset(const Path* path) {
   last_py_ = path->y[0];
 }
 
-const Projection& PathTracker::Update(double px, double py) {
+PathTracker::Window PathTracker::SearchWindow(double px, double py) const {
+  // How far the point moved, plus the previous error (the nearest point can
+  // run ahead of the car by about that much in a curve), plus slack.
+  const double moved = std::hypot(px - last_px_, py - last_py_);
+  return {proj_.segment, proj_.s + 2.0 * moved + proj_.cte + 2.0};
+}
+
+const Projection& PathTracker::Update(double px, double py) { return Update(px, py, SearchWindow(px, py)); }
+
+const Projection& PathTracker::Update(double px, double py, const Window& w) {
   const Path& p = *path_;
   const std::size_t nseg = p.segments();
-  // Window: how far the point moved, plus the previous error (the nearest
-  // point can run ahead of the car by about that much in a curve), plus slack.
-  const double moved = std::hypot(px - last_px_, py - last_py_);
-  const double window_end = proj_.s + 2.0 * moved + proj_.cte + 2.0;
-  const std::size_t first = proj_.segment;
-  Projection best = ProjectOnSegment(p, first, px, py);
-  for (std::size_t i = first + 1; i < nseg; ++i) {
-    if (i > first + 2 && p.s[i] > window_end) break;
-    const Projection cand = ProjectOnSegment(p, i, px, py);
-    if (cand.cte < best.cte) best = cand;
+  const SegmentOffset first = OffsetFromSegment(p, w.first, px, py);
+  Projection best = FinishProjection(p, w.first, px, py, first);
+  // Squared distance of `best` when it is hypot(ox, oy); infinity otherwise.
+  double best_d2 = PastTheEnd(p, w.first, first) ? INFINITY : first.ox * first.ox + first.oy * first.oy;
+  for (std::size_t i = w.first + 1; i < nseg; ++i) {
+    if (i > w.first + 2 && p.s[i] > w.s_end) break;
+    const SegmentOffset o = OffsetFromSegment(p, i, px, py);
+    const bool past_end = PastTheEnd(p, i, o);
+    const double d2 = o.ox * o.ox + o.oy * o.oy;
+    // A segment whose squared distance (rounded, relative error under
+    // 3e-16 while it is far from the subnormal range) exceeds the best
+    // one's by 1e-12 is farther by over 4e-13 relative, far more than
+    // hypot's error of 1 ulp: its hypot cannot be the smaller one, and
+    // skipping it chooses what projecting it would.
+    if (!past_end && best_d2 > 1e-200 && d2 > best_d2 * (1.0 + 1e-12)) continue;
+    const Projection cand = FinishProjection(p, i, px, py, o);
+    if (cand.cte < best.cte) {
+      best = cand;
+      best_d2 = past_end ? INFINITY : d2;
+    }
   }
   proj_ = best;
   last_px_ = px;

@@ -7,11 +7,13 @@
 // feasible for it; user paths come from CSV files of `x,y,v_ref` rows.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "common/rng.h"
 #include "sim/vehicle.h"
 
 namespace pf {
@@ -40,16 +42,28 @@ struct PathGenParams {
   std::string Validate() const;
 };
 
+struct Projection;
+
 struct Path {
   std::vector<double> x, y, v_ref;  // waypoints
   std::vector<double> s;            // cumulative arc length at each waypoint, s[0] = 0
+  // Set for a path resampled from a finer polyline (ResampleByArcLength, so
+  // every generated path): waypoint k lies at arc length
+  // min(k * resampled_spacing, resampled_length) of that polyline. Progress
+  // is counted along it, which is known before the path's last waypoint is
+  // (docs/environment.md, "Progress"). 0: not resampled, progress along s.
+  double resampled_spacing = 0.0;  // [m]
+  double resampled_length = 0.0;   // [m]
 
   std::size_t size() const { return x.size(); }
   std::size_t segments() const { return x.empty() ? 0 : x.size() - 1; }
   double length() const { return s.empty() ? 0.0 : s.back(); }
 
-  // Recomputes s from x, y. Call after editing the waypoints.
+  // Recomputes s from x, y (and forgets resampled_*). Call after editing the waypoints.
   void ComputeArcLength();
+
+  // Fraction of the path behind projection `p`, in [0, 1] (docs/environment.md).
+  double Progress(const Projection& p) const;
 
   // Reference speed interpolated linearly at arc length `at` (clamped).
   double VRefAt(double at) const;
@@ -60,9 +74,10 @@ struct Path {
   // Index of the segment that contains arc length `at` (clamped).
   std::size_t SegmentAt(double at) const;
 
-  // Time the reference takes to drive the path: sum of segment length over
-  // the mean of its two v_ref values.
+  // Time the reference takes to drive the path: the sum over segments, in
+  // order, of SegmentTime (segment length over the mean of its two v_ref).
   double ReferenceTime() const;
+  double SegmentTime(std::size_t i) const { return (s[i + 1] - s[i]) / (0.5 * (v_ref[i] + v_ref[i + 1])); }
 
   // Empty if usable, else what is wrong (fewer than 2 waypoints, non-finite
   // values, v_ref outside [kMinVRef, kMaxVRef], coordinates beyond
@@ -77,6 +92,57 @@ Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const Vehicle
 // arc length (0, spacing, 2 spacing, ..., up to min(length, max_length)),
 // interpolating position and v_ref linearly.
 Path ResampleByArcLength(const Path& dense, double spacing, double max_length = 1e300);
+
+// ResampleByArcLength as the dense polyline grows: Emit appends the
+// waypoints the polyline's points so far determine, the same waypoints, bit
+// for bit, as resampling the finished polyline.
+class ArcLengthResampler {
+ public:
+  // Starts `out` (cleared, its buffers kept) for waypoints every `spacing`
+  // metres up to `total` (at most the finished polyline's length).
+  void Start(double spacing, double total, Path* out);
+  // `dense`: the polyline's first points (all of them when `dense_complete`).
+  void Emit(const Path& dense, bool dense_complete, Path* out);
+  std::size_t final_size() const { return final_size_; }
+  // Arc length of the dense polyline at waypoint k.
+  double ArcAt(std::size_t k) const { return std::min(static_cast<double>(k) * spacing_, total_); }
+
+ private:
+  double spacing_ = 1.0, total_ = 0.0;
+  std::size_t final_size_ = 0;
+  std::size_t seg_ = 0;  // dense segment of the next waypoint
+};
+
+// GeneratePath a few waypoints at a time, for an environment that needs only
+// the part of the path ahead of the car: the waypoints, in order, are exactly
+// those of GeneratePath (which is built on this). Not for a speed cap
+// (params.max_lateral_accel > 0), whose backward pass needs the whole path.
+class PathGenerator {
+ public:
+  PathGenerator(const PathGenParams& params, const VehicleParams& vehicle);
+
+  // Starts the path of `seed` in *out (cleared; its buffers are reused).
+  void Start(std::uint64_t seed, Path* out);
+  // Appends waypoints until *out has `size` of them or is complete.
+  void ExtendTo(std::size_t size, Path* out);
+  // Waypoints of the finished path.
+  std::size_t final_size() const { return resampler_.final_size(); }
+  bool complete(const Path& out) const { return out.size() == final_size(); }
+
+ private:
+  // Drives the generating trajectory until its arc length reaches `arc` or
+  // the path's length.
+  void DriveTo(double arc);
+
+  PathGenParams params_;
+  VehicleParams vehicle_;
+  Rng rng_;
+  double v_avg_ = 0.0;
+  VehicleState state_;
+  std::size_t steps_ = 0;
+  Path dense_;  // the generating trajectory so far
+  ArcLengthResampler resampler_;
+};
 
 // CSV with header `x,y,v_ref`. Errors name the file and line.
 Path LoadPathCsv(const std::string& file);
@@ -111,6 +177,17 @@ class PathTracker {
   void Reset(const Path* path);
   // Projects (px, py), searching forward from the previous projection.
   const Projection& Update(double px, double py);
+  // The search window of Update(px, py): segments from the previous
+  // projection's (`first`) on, up to the first waypoint after first + 2
+  // whose arc length exceeds `s_end`. Update reads no waypoint beyond that
+  // one, which lets a path still being generated provide just enough.
+  struct Window {
+    std::size_t first = 0;
+    double s_end = 0.0;
+  };
+  Window SearchWindow(double px, double py) const;
+  // Update with the window SearchWindow(px, py) gave.
+  const Projection& Update(double px, double py, const Window& w);
   const Projection& projection() const { return proj_; }
 
   // Projection of a point onto one segment (also used by the brute-force test).

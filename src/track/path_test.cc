@@ -1,6 +1,7 @@
 #include "track/path.h"
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -138,6 +139,57 @@ TEST(PathTracker, MatchesBruteForceNearestPoint) {
     }
   }
   EXPECT_GT(compared, 5000);
+}
+
+// Update skips segments that are clearly farther than the best one so far
+// without projecting them; it must choose exactly what projecting every
+// segment of its window chooses, ties and near-ties included.
+TEST(PathTracker, SkippingFartherSegmentsChoosesWhatProjectingAllWould) {
+  const VehicleParams vp;
+  const PathGenParams gp;
+  Rng rng(17);
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  int ties = 0, steps = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Path p = GeneratePath(seed, gp, vp);
+    PathTracker tracker(&p);
+    double s_true = 0.0;
+    while (s_true < p.length()) {
+      s_true += rng.Uniform(0.0, 2.5);
+      double px, py;
+      const std::size_t k = std::min(p.SegmentAt(s_true) + 1, p.size() - 2);
+      if (rng.Uniform01() < 0.3) {
+        // On the bisector of the corner at waypoint k, equally far from
+        // both segments that meet there.
+        const double h0 = std::atan2(p.y[k] - p.y[k - 1], p.x[k] - p.x[k - 1]);
+        const double h1 = std::atan2(p.y[k + 1] - p.y[k], p.x[k + 1] - p.x[k]);
+        const double bisector = 0.5 * (h0 + h1) + 0.5 * M_PI, off = rng.Uniform(-0.5, 0.5);
+        px = p.x[k] + off * std::cos(bisector);
+        py = p.y[k] + off * std::sin(bisector);
+        ++ties;
+      } else if (rng.Uniform01() < 0.1) {
+        px = p.x[k];  // on a waypoint: zero distance
+        py = p.y[k];
+      } else {
+        p.PointAt(s_true, &px, &py);
+        px += rng.Uniform(-0.6, 0.6);
+        py += rng.Uniform(-0.6, 0.6);
+      }
+      const PathTracker::Window w = tracker.SearchWindow(px, py);
+      Projection best = PathTracker::ProjectOnSegment(p, w.first, px, py);
+      for (std::size_t i = w.first + 1; i + 1 < p.size(); ++i) {
+        if (i > w.first + 2 && p.s[i] > w.s_end) break;
+        const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
+        if (c.cte < best.cte) best = c;
+      }
+      const Projection& got = tracker.Update(px, py);
+      ASSERT_EQ(got.segment, best.segment) << "seed " << seed << ", step " << steps;
+      ASSERT_TRUE(same(got.cte, best.cte) && same(got.s, best.s) && same(got.t, best.t) &&
+                  same(got.v_ref, best.v_ref));
+      ++steps;
+    }
+  }
+  EXPECT_GT(ties, 1000);
 }
 
 // Waypoints (0,0), (1,0), (2,0) at 1 m/s.

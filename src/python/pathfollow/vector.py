@@ -27,9 +27,9 @@ class VectorEnv(BaseVectorEnv):
     it reports the new episode's first observation, reward 0, both flags False.
 
     path_seeds=K: episodes drive the paths of seeds 0 .. K-1 only, each
-    generated once and kept in memory (about 13 kB a path), which takes path
-    generation (about 20 us a reset) out of the loop; None: a new training
-    path every episode.
+    generated once and kept in memory (about 13 kB a path); None: a new
+    training path every episode, generated as far as the episode drives it
+    (docs/environment.md, "Reference paths").
     """
 
     def __init__(self, num_envs, config=None, overrides=None, path_seeds=None):
