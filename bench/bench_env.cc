@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "common/rng.h"
 #include "env/env.h"
 
 namespace {
@@ -76,5 +77,36 @@ void BM_PathGenerate(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(pf::GeneratePath(seed++, gp, vp));
 }
 BENCHMARK(BM_PathGenerate);
+
+// Short random-action episodes (about 20 steps, as a learner's first ones)
+// on new generated paths: Reset(seed) produces the path as the episode
+// needs it (docs/environment.md, "Reference paths"); the _WholePath
+// baseline generates each path whole first and hands it over with
+// Reset(path), which also validates it (a few per cent of its time).
+void ShortEpisodes(benchmark::State& state, bool whole_path) {
+  const pf::VehicleParams vp;
+  const pf::PathGenParams gp;
+  pf::PathFollowEnv env(vp, pf::EnvParams{}, gp);
+  pf::Rng actions(1);
+  std::uint64_t seed = 0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    if (whole_path)
+      env.Reset(pf::GeneratePath(seed, gp, vp), seed);
+    else
+      env.Reset(seed);
+    ++seed;
+    while (!env.done()) {
+      env.Step({actions.Uniform(-1.0, 1.0), actions.Uniform(-1.0, 1.0)});
+      ++steps;
+    }
+  }
+  state.SetItemsProcessed(steps);
+  state.counters["steps_per_episode"] = static_cast<double>(steps) / static_cast<double>(seed);
+}
+void BM_ShortEpisodes(benchmark::State& state) { ShortEpisodes(state, false); }
+void BM_ShortEpisodes_WholePath(benchmark::State& state) { ShortEpisodes(state, true); }
+BENCHMARK(BM_ShortEpisodes)->MinTime(1.0);
+BENCHMARK(BM_ShortEpisodes_WholePath)->MinTime(1.0);
 
 }  // namespace
