@@ -104,40 +104,48 @@ TEST(PathGeneration, FirstStepsFollowTheModel) {
   }
 }
 
-TEST(PathTracker, MatchesBruteForceNearestPoint) {
-  const VehicleParams vp;
-  const PathGenParams gp;
-  Rng rng(99);
-  int compared = 0;
+// Walks a point forward along the paths of seeds 0..19 in random steps of
+// up to 2.5 m of arc length, calling visit(path, tracker, s) at each; the
+// visitor places the point and updates the tracker.
+template <typename Visit>
+void WalkGeneratedPaths(Rng* rng, const Visit& visit) {
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    const Path p = GeneratePath(seed, gp, vp);
+    const Path p = GeneratePath(seed, PathGenParams{}, VehicleParams{});
     PathTracker tracker(&p);
     double s_true = 0.0;
     while (s_true < p.length()) {
-      // A point that moves forward along the path with a lateral offset, like a car.
-      s_true += rng.Uniform(0.0, 2.5);
-      double px, py;
-      p.PointAt(s_true, &px, &py);
-      const double h = p.HeadingAt(s_true);
-      const double off = rng.Uniform(-0.6, 0.6);
-      px += -std::sin(h) * off;
-      py += std::cos(h) * off;
-      const Projection& got = tracker.Update(px, py);
-      Projection best;
-      best.cte = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i + 1 < p.size(); ++i) {
-        const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
-        if (c.cte < best.cte) best = c;
-      }
-      // Where the path comes back near itself the global nearest point can
-      // be elsewhere; the forward search must then not jump there.
-      if (std::abs(best.s - s_true) > 5.0) continue;
-      ++compared;
-      ASSERT_NEAR(got.cte, best.cte, 1e-9) << "seed " << seed << " s " << s_true;
-      ASSERT_NEAR(got.s, best.s, 1e-6);
-      ASSERT_NEAR(got.v_ref, p.VRefAt(got.s), 1e-9);
+      s_true += rng->Uniform(0.0, 2.5);
+      visit(p, tracker, s_true);
     }
   }
+}
+
+TEST(PathTracker, MatchesBruteForceNearestPoint) {
+  Rng rng(99);
+  int compared = 0;
+  WalkGeneratedPaths(&rng, [&](const Path& p, PathTracker& tracker, double s_true) {
+    // A point with a lateral offset, like a car.
+    double px, py;
+    p.PointAt(s_true, &px, &py);
+    const double h = p.HeadingAt(s_true);
+    const double off = rng.Uniform(-0.6, 0.6);
+    px += -std::sin(h) * off;
+    py += std::cos(h) * off;
+    const Projection& got = tracker.Update(px, py);
+    Projection best;
+    best.cte = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
+      if (c.cte < best.cte) best = c;
+    }
+    // Where the path comes back near itself the global nearest point can
+    // be elsewhere; the forward search must then not jump there.
+    if (std::abs(best.s - s_true) > 5.0) return;
+    ++compared;
+    ASSERT_NEAR(got.cte, best.cte, 1e-9) << "s " << s_true;
+    ASSERT_NEAR(got.s, best.s, 1e-6);
+    ASSERT_NEAR(got.v_ref, p.VRefAt(got.s), 1e-9);
+  });
   EXPECT_GT(compared, 5000);
 }
 
@@ -145,50 +153,41 @@ TEST(PathTracker, MatchesBruteForceNearestPoint) {
 // without projecting them; it must choose exactly what projecting every
 // segment of its window chooses, ties and near-ties included.
 TEST(PathTracker, SkippingFartherSegmentsChoosesWhatProjectingAllWould) {
-  const VehicleParams vp;
-  const PathGenParams gp;
   Rng rng(17);
   auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   int ties = 0, steps = 0;
-  for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    const Path p = GeneratePath(seed, gp, vp);
-    PathTracker tracker(&p);
-    double s_true = 0.0;
-    while (s_true < p.length()) {
-      s_true += rng.Uniform(0.0, 2.5);
-      double px, py;
-      const std::size_t k = std::min(p.SegmentAt(s_true) + 1, p.size() - 2);
-      if (rng.Uniform01() < 0.3) {
-        // On the bisector of the corner at waypoint k, equally far from
-        // both segments that meet there.
-        const double h0 = std::atan2(p.y[k] - p.y[k - 1], p.x[k] - p.x[k - 1]);
-        const double h1 = std::atan2(p.y[k + 1] - p.y[k], p.x[k + 1] - p.x[k]);
-        const double bisector = 0.5 * (h0 + h1) + 0.5 * M_PI, off = rng.Uniform(-0.5, 0.5);
-        px = p.x[k] + off * std::cos(bisector);
-        py = p.y[k] + off * std::sin(bisector);
-        ++ties;
-      } else if (rng.Uniform01() < 0.1) {
-        px = p.x[k];  // on a waypoint: zero distance
-        py = p.y[k];
-      } else {
-        p.PointAt(s_true, &px, &py);
-        px += rng.Uniform(-0.6, 0.6);
-        py += rng.Uniform(-0.6, 0.6);
-      }
-      const PathTracker::Window w = tracker.SearchWindow(px, py);
-      Projection best = PathTracker::ProjectOnSegment(p, w.first, px, py);
-      for (std::size_t i = w.first + 1; i + 1 < p.size(); ++i) {
-        if (i > w.first + 2 && p.s[i] > w.s_end) break;
-        const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
-        if (c.cte < best.cte) best = c;
-      }
-      const Projection& got = tracker.Update(px, py);
-      ASSERT_EQ(got.segment, best.segment) << "seed " << seed << ", step " << steps;
-      ASSERT_TRUE(same(got.cte, best.cte) && same(got.s, best.s) && same(got.t, best.t) &&
-                  same(got.v_ref, best.v_ref));
-      ++steps;
+  WalkGeneratedPaths(&rng, [&](const Path& p, PathTracker& tracker, double s_true) {
+    double px, py;
+    const std::size_t k = std::min(p.SegmentAt(s_true) + 1, p.size() - 2);
+    if (rng.Uniform01() < 0.3) {
+      // On the bisector of the corner at waypoint k, equally far from both
+      // segments that meet there.
+      const double h0 = std::atan2(p.y[k] - p.y[k - 1], p.x[k] - p.x[k - 1]);
+      const double h1 = std::atan2(p.y[k + 1] - p.y[k], p.x[k + 1] - p.x[k]);
+      const double bisector = 0.5 * (h0 + h1) + 0.5 * M_PI, off = rng.Uniform(-0.5, 0.5);
+      px = p.x[k] + off * std::cos(bisector);
+      py = p.y[k] + off * std::sin(bisector);
+      ++ties;
+    } else if (rng.Uniform01() < 0.1) {
+      px = p.x[k];  // on a waypoint: zero distance
+      py = p.y[k];
+    } else {
+      p.PointAt(s_true, &px, &py);
+      px += rng.Uniform(-0.6, 0.6);
+      py += rng.Uniform(-0.6, 0.6);
     }
-  }
+    const PathTracker::Window w = tracker.SearchWindow(px, py);
+    Projection best = PathTracker::ProjectOnSegment(p, w.first, px, py);
+    for (std::size_t i = w.first + 1; i + 1 < p.size(); ++i) {
+      if (i > w.first + 2 && p.s[i] > w.s_end) break;
+      const Projection c = PathTracker::ProjectOnSegment(p, i, px, py);
+      if (c.cte < best.cte) best = c;
+    }
+    const Projection& got = tracker.Update(px, py);
+    ASSERT_EQ(got.segment, best.segment) << "step " << steps;
+    ASSERT_TRUE(same(got.cte, best.cte) && same(got.s, best.s) && same(got.t, best.t) && same(got.v_ref, best.v_ref));
+    ++steps;
+  });
   EXPECT_GT(ties, 1000);
 }
 
