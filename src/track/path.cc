@@ -316,56 +316,27 @@ std::string PathToCsv(const Path& path) {
 
 void SavePathCsv(const Path& path, const std::string& file) { WriteFileAtomic(file, PathToCsv(path)); }
 
-namespace {
-
-// The first half of a projection onto segment i: where along it, and the
-// offset of the point from there.
-struct SegmentOffset {
-  double t_line, t;  // unclamped and clamped position along the segment
-  double ox, oy;     // point minus its nearest point on the segment
-  double len2;       // squared segment length
-};
-
-SegmentOffset OffsetFromSegment(const Path& path, std::size_t i, double px, double py) {
+Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
   const double ax = path.x[i], ay = path.y[i];
   const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
-  SegmentOffset o;
-  o.len2 = dx * dx + dy * dy;
-  o.t_line = ((px - ax) * dx + (py - ay) * dy) / o.len2;
-  o.t = std::clamp(o.t_line, 0.0, 1.0);
-  o.ox = px - (ax + o.t * dx);
-  o.oy = py - (ay + o.t * dy);
-  return o;
-}
-
-bool PastTheEnd(const Path& path, std::size_t i, const SegmentOffset& o) {
-  return i + 2 == path.size() && o.t_line > 1.0;
-}
-
-Projection FinishProjection(const Path& path, std::size_t i, double px, double py, const SegmentOffset& o) {
+  const double len2 = dx * dx + dy * dy;
+  const double t_line = ((px - ax) * dx + (py - ay) * dy) / len2;
+  const double t = std::clamp(t_line, 0.0, 1.0);
   Projection p;
   p.segment = i;
-  p.t = o.t;
-  p.s = path.s[i] + o.t * (path.s[i + 1] - path.s[i]);
+  p.t = t;
+  p.s = path.s[i] + t * (path.s[i + 1] - path.s[i]);
   p.last_segment = i + 2 == path.size();
-  if (PastTheEnd(path, i, o)) {
+  if (p.last_segment && t_line > 1.0) {
     // Past the path's end (the step that reaches it overshoots by up to
     // v * dt): the error is measured across the last segment's direction,
     // so the overshoot along the path is not counted as cross-track error.
-    const double ax = path.x[i], ay = path.y[i];
-    const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
-    p.cte = std::abs((px - ax) * dy - (py - ay) * dx) / std::sqrt(o.len2);
+    p.cte = std::abs((px - ax) * dy - (py - ay) * dx) / std::sqrt(len2);
   } else {
-    p.cte = std::hypot(o.ox, o.oy);
+    p.cte = std::hypot(px - (ax + t * dx), py - (ay + t * dy));
   }
-  p.v_ref = path.v_ref[i] + o.t * (path.v_ref[i + 1] - path.v_ref[i]);
+  p.v_ref = path.v_ref[i] + t * (path.v_ref[i + 1] - path.v_ref[i]);
   return p;
-}
-
-}  // namespace
-
-Projection PathTracker::ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
-  return FinishProjection(path, i, px, py, OffsetFromSegment(path, i, px, py));
 }
 
 void PathTracker::Reset(const Path* path) {
@@ -384,28 +355,50 @@ PathTracker::Window PathTracker::SearchWindow(double px, double py) const {
 
 const Projection& PathTracker::Update(double px, double py) { return Update(px, py, SearchWindow(px, py)); }
 
+namespace {
+
+// A cheap distance from (px, py) to segment i, for Update to rule segments
+// out without ProjectOnSegment (whose arithmetic stays exactly as it is).
+struct DistanceBound {
+  bool known;    // false past the path's end, where cte is measured otherwise
+  double d2;     // squared distance
+  double error;  // bound on |sqrt(d2) - ProjectOnSegment's cte| [m]
+};
+
+DistanceBound SegmentDistanceBound(const Path& path, std::size_t i, double px, double py) {
+  const double ax = path.x[i], ay = path.y[i];
+  const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
+  const double t_line = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy);
+  if (i + 2 == path.size() && t_line > 1.0) return {false, 0.0, 0.0};
+  const double t = std::clamp(t_line, 0.0, 1.0);
+  const double ox = px - (ax + t * dx), oy = py - (ay + t * dy);
+  // The offsets are differences of coordinates: computed in another order
+  // (or with fused multiply-adds where the other is not) they differ by a
+  // few ulps of the coordinates, far below 1e-13 of them; hypot adds 1 ulp.
+  const double scale = 1.0 + std::abs(px) + std::abs(py) + std::abs(ax) + std::abs(ay) + std::abs(dx) + std::abs(dy);
+  return {true, ox * ox + oy * oy, 1e-13 * scale};
+}
+
+}  // namespace
+
 const Projection& PathTracker::Update(double px, double py, const Window& w) {
   const Path& p = *path_;
   const std::size_t nseg = p.segments();
-  const SegmentOffset first = OffsetFromSegment(p, w.first, px, py);
-  Projection best = FinishProjection(p, w.first, px, py, first);
-  // Squared distance of `best` when it is hypot(ox, oy); infinity otherwise.
-  double best_d2 = PastTheEnd(p, w.first, first) ? INFINITY : first.ox * first.ox + first.oy * first.oy;
+  Projection best = ProjectOnSegment(p, w.first, px, py);
+  const DistanceBound first = SegmentDistanceBound(p, w.first, px, py);
+  double reach = first.known ? std::sqrt(first.d2) + first.error : INFINITY;  // best.cte is at most this
   for (std::size_t i = w.first + 1; i < nseg; ++i) {
     if (i > w.first + 2 && p.s[i] > w.s_end) break;
-    const SegmentOffset o = OffsetFromSegment(p, i, px, py);
-    const bool past_end = PastTheEnd(p, i, o);
-    const double d2 = o.ox * o.ox + o.oy * o.oy;
-    // A segment whose squared distance (rounded, relative error under
-    // 3e-16 while it is far from the subnormal range) exceeds the best
-    // one's by 1e-12 is farther by over 4e-13 relative, far more than
-    // hypot's error of 1 ulp: its hypot cannot be the smaller one, and
-    // skipping it chooses what projecting it would.
-    if (!past_end && best_d2 > 1e-200 && d2 > best_d2 * (1.0 + 1e-12)) continue;
-    const Projection cand = FinishProjection(p, i, px, py, o);
+    // A segment farther than `reach` by more than its own error bound
+    // cannot have the smaller cte: skipping it chooses what projecting it
+    // would, without its hypot.
+    const DistanceBound b = SegmentDistanceBound(p, i, px, py);
+    const double clear = reach + b.error;
+    if (b.known && b.d2 > clear * clear * (1.0 + 1e-12)) continue;
+    const Projection cand = ProjectOnSegment(p, i, px, py);
     if (cand.cte < best.cte) {
       best = cand;
-      best_d2 = past_end ? INFINITY : d2;
+      reach = b.known ? std::sqrt(b.d2) + b.error : INFINITY;
     }
   }
   proj_ = best;

@@ -108,12 +108,12 @@ TEST(PathGeneration, FirstStepsFollowTheModel) {
 // up to 2.5 m of arc length, calling visit(path, tracker, s) at each; the
 // visitor places the point and updates the tracker.
 template <typename Visit>
-void WalkGeneratedPaths(Rng* rng, const Visit& visit) {
+void WalkGeneratedPaths(Rng* rng, const Visit& visit, double beyond_end = 0.0) {
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
     const Path p = GeneratePath(seed, PathGenParams{}, VehicleParams{});
     PathTracker tracker(&p);
     double s_true = 0.0;
-    while (s_true < p.length()) {
+    while (s_true < p.length() + beyond_end) {
       s_true += rng->Uniform(0.0, 2.5);
       visit(p, tracker, s_true);
     }
@@ -155,7 +155,7 @@ TEST(PathTracker, MatchesBruteForceNearestPoint) {
 TEST(PathTracker, SkippingFartherSegmentsChoosesWhatProjectingAllWould) {
   Rng rng(17);
   auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
-  int ties = 0, steps = 0;
+  int ties = 0, steps = 0, past_end = 0;
   WalkGeneratedPaths(&rng, [&](const Path& p, PathTracker& tracker, double s_true) {
     double px, py;
     const std::size_t k = std::min(p.SegmentAt(s_true) + 1, p.size() - 2);
@@ -172,9 +172,13 @@ TEST(PathTracker, SkippingFartherSegmentsChoosesWhatProjectingAllWould) {
       px = p.x[k];  // on a waypoint: zero distance
       py = p.y[k];
     } else {
+      // Near the path, and up to 5 m past its end (where cte is measured
+      // across the last segment's direction).
       p.PointAt(s_true, &px, &py);
-      px += rng.Uniform(-0.6, 0.6);
-      py += rng.Uniform(-0.6, 0.6);
+      const double past = std::max(0.0, s_true - p.length()), h = p.HeadingAt(p.length());
+      px += past * std::cos(h) + rng.Uniform(-0.6, 0.6);
+      py += past * std::sin(h) + rng.Uniform(-0.6, 0.6);
+      past_end += past > 0.0;
     }
     const PathTracker::Window w = tracker.SearchWindow(px, py);
     Projection best = PathTracker::ProjectOnSegment(p, w.first, px, py);
@@ -187,8 +191,9 @@ TEST(PathTracker, SkippingFartherSegmentsChoosesWhatProjectingAllWould) {
     ASSERT_EQ(got.segment, best.segment) << "step " << steps;
     ASSERT_TRUE(same(got.cte, best.cte) && same(got.s, best.s) && same(got.t, best.t) && same(got.v_ref, best.v_ref));
     ++steps;
-  });
+  }, /*beyond_end=*/5.0);
   EXPECT_GT(ties, 1000);
+  EXPECT_GT(past_end, 20);
 }
 
 // Waypoints (0,0), (1,0), (2,0) at 1 m/s.
