@@ -14,7 +14,7 @@ namespace {
 
 // Waypoints generated at a time beyond what a reader asked for: fewer calls,
 // and about one step of the generating trajectory each.
-constexpr std::size_t kChunk = 8;
+constexpr std::size_t kChunk = 4;
 
 // Whether every generated path's time limit is certainly below
 // kMaxEpisodeSteps, so that producing it on demand cannot defer Reset's error
@@ -104,8 +104,11 @@ void EpisodePath::ProvideSearchWindow(const PathTracker::Window& w) {
 }
 
 void EpisodePath::ProvideLookahead(const Projection& p) {
-  while (generating_ && FirstWaypointAhead(path_, p) + kLookaheadWaypoints > path_.size())
-    Extend(path_.size() + kChunk);
+  // FirstWaypointAhead on the partial path is the finished path's unless it
+  // ran off the partial end; either way the look-ahead needs this many.
+  std::size_t needed;
+  while (generating_ && (needed = FirstWaypointAhead(path_, p) + kLookaheadWaypoints) > path_.size())
+    Extend(needed);
 }
 
 bool EpisodePath::TimeLimitReached(int steps) {

@@ -355,51 +355,24 @@ PathTracker::Window PathTracker::SearchWindow(double px, double py) const {
 
 const Projection& PathTracker::Update(double px, double py) { return Update(px, py, SearchWindow(px, py)); }
 
-namespace {
-
-// A cheap distance from (px, py) to segment i, for Update to rule segments
-// out without ProjectOnSegment (whose arithmetic stays exactly as it is).
-struct DistanceBound {
-  bool known;    // false past the path's end, where cte is measured otherwise
-  double d2;     // squared distance
-  double error;  // bound on |sqrt(d2) - ProjectOnSegment's cte| [m]
-};
-
-DistanceBound SegmentDistanceBound(const Path& path, std::size_t i, double px, double py) {
-  const double ax = path.x[i], ay = path.y[i];
-  const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
-  const double t_line = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy);
-  if (i + 2 == path.size() && t_line > 1.0) return {false, 0.0, 0.0};
-  const double t = std::clamp(t_line, 0.0, 1.0);
-  const double ox = px - (ax + t * dx), oy = py - (ay + t * dy);
-  // The offsets are differences of coordinates: computed in another order
-  // (or with fused multiply-adds where the other is not) they differ by a
-  // few ulps of the coordinates, far below 1e-13 of them; hypot adds 1 ulp.
-  const double scale = 1.0 + std::abs(px) + std::abs(py) + std::abs(ax) + std::abs(ay) + std::abs(dx) + std::abs(dy);
-  return {true, ox * ox + oy * oy, 1e-13 * scale};
-}
-
-}  // namespace
-
 const Projection& PathTracker::Update(double px, double py, const Window& w) {
   const Path& p = *path_;
   const std::size_t nseg = p.segments();
   Projection best = ProjectOnSegment(p, w.first, px, py);
-  const DistanceBound first = SegmentDistanceBound(p, w.first, px, py);
-  double reach = first.known ? std::sqrt(first.d2) + first.error : INFINITY;  // best.cte is at most this
   for (std::size_t i = w.first + 1; i < nseg; ++i) {
     if (i > w.first + 2 && p.s[i] > w.s_end) break;
-    // A segment farther than `reach` by more than its own error bound
-    // cannot have the smaller cte: skipping it chooses what projecting it
-    // would, without its hypot.
-    const DistanceBound b = SegmentDistanceBound(p, i, px, py);
-    const double clear = reach + b.error;
-    if (b.known && b.d2 > clear * clear * (1.0 + 1e-12)) continue;
+    // Segment i lies within half its length of its midpoint, so a point
+    // farther from the midpoint than best.cte + half the length + a margin
+    // is farther from the segment than from the best one: its cte cannot be
+    // the smaller one, and skipping it chooses what projecting it would
+    // (ProjectOnSegment's arithmetic is left as it is, to the last bit).
+    // The margin covers the rounding of these few operations on coordinates
+    // up to kMaxCoordinate, and the cte's own error.
+    const double mx = 0.5 * (p.x[i] + p.x[i + 1]) - px, my = 0.5 * (p.y[i] + p.y[i + 1]) - py;
+    const double clear = best.cte + 0.5 * (p.s[i + 1] - p.s[i]) + 1e-9 * (1.0 + std::abs(px) + std::abs(py));
+    if (i + 2 < p.size() && mx * mx + my * my > clear * clear) continue;
     const Projection cand = ProjectOnSegment(p, i, px, py);
-    if (cand.cte < best.cte) {
-      best = cand;
-      reach = b.known ? std::sqrt(b.d2) + b.error : INFINITY;
-    }
+    if (cand.cte < best.cte) best = cand;
   }
   proj_ = best;
   last_px_ = px;

@@ -70,10 +70,13 @@ class VectorEnv(BaseVectorEnv):
         return out[0], out[1], out[2], out[3], self._infos(out)
 
     def _infos(self, out):
+        # The masks are rows of one new array: separate, writable, and
+        # allocated at once (a per-step cost of 256 environments).
+        masks = np.ones((len(_INFO_KEYS), self.num_envs), dtype=bool)
         infos = {}
-        for key, value in zip(_INFO_KEYS, out[4:]):
+        for key, value, mask in zip(_INFO_KEYS, out[4:], masks):
             infos[key] = value
-            infos["_" + key] = np.ones(self.num_envs, dtype=bool)
+            infos["_" + key] = mask
         return infos
 
     def close_extras(self, **kwargs):
