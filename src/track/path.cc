@@ -361,15 +361,18 @@ const Projection& PathTracker::Update(double px, double py, const Window& w) {
   Projection best = ProjectOnSegment(p, w.first, px, py);
   for (std::size_t i = w.first + 1; i < nseg; ++i) {
     if (i > w.first + 2 && p.s[i] > w.s_end) break;
-    // Segment i lies within half its length of its midpoint, so a point
-    // farther from the midpoint than best.cte + half the length + a margin
-    // is farther from the segment than from the best one: its cte cannot be
-    // the smaller one, and skipping it chooses what projecting it would
-    // (ProjectOnSegment's arithmetic is left as it is, to the last bit).
-    // The margin covers the rounding of these few operations on coordinates
-    // up to kMaxCoordinate, and the cte's own error.
-    const double mx = 0.5 * (p.x[i] + p.x[i + 1]) - px, my = 0.5 * (p.y[i] + p.y[i + 1]) - py;
-    const double clear = best.cte + 0.5 * (p.s[i + 1] - p.s[i]) + 1e-9 * (1.0 + std::abs(px) + std::abs(py));
+    // Segment i lies within half its length of its midpoint (at most half
+    // |dx| + |dy|), so a point farther from the midpoint than best.cte +
+    // that + a margin is farther from the segment than from the best one:
+    // its cte cannot be the smaller one, and skipping it chooses what
+    // projecting it would (ProjectOnSegment's arithmetic is left as it is,
+    // to the last bit). The margin covers the rounding of these few
+    // operations on coordinates up to kMaxCoordinate, and the cte's own
+    // error. The last segment, where cte is measured otherwise past the
+    // end, is always projected.
+    const double dx = p.x[i + 1] - p.x[i], dy = p.y[i + 1] - p.y[i];
+    const double mx = p.x[i] + 0.5 * dx - px, my = p.y[i] + 0.5 * dy - py;
+    const double clear = best.cte + 0.5 * (std::abs(dx) + std::abs(dy)) + 1e-9 * (1.0 + std::abs(px) + std::abs(py));
     if (i + 2 < p.size() && mx * mx + my * my > clear * clear) continue;
     const Projection cand = ProjectOnSegment(p, i, px, py);
     if (cand.cte < best.cte) best = cand;
