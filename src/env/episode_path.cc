@@ -6,7 +6,6 @@
 
 #include "common/error.h"
 #include "env/env.h"
-#include "track/speed_profile.h"
 
 namespace pf {
 
@@ -30,36 +29,28 @@ bool TimeLimitCertainlyBounded(const PathGenParams& gen, const VehicleParams& ve
 
 EpisodePath::EpisodePath(const PathGenParams& gen, const VehicleParams& vehicle, double time_limit_factor)
     : generator_(gen, vehicle),
-      max_lateral_accel_(gen.max_lateral_accel),
-      max_accel_(vehicle.max_accel),
       dt_(vehicle.dt),
       time_limit_factor_(time_limit_factor),
       on_demand_(gen.max_lateral_accel == 0.0 && TimeLimitCertainlyBounded(gen, vehicle, time_limit_factor)) {}
 
 void EpisodePath::Generate(std::uint64_t seed) {
-  generator_.Start(seed, &path_);
   reference_time_ = 0.0;
   timed_segments_ = 0;
-  generating_ = true;
   if (on_demand_) {
+    generator_.Start(seed, &path_);
+    generating_ = true;
     Extend(kChunk);
     return;
   }
-  // GeneratePath's steps, into buffers this episode reuses.
-  generator_.ExtendTo(generator_.final_size(), &path_);
-  CapSpeedByLateralAccel(max_lateral_accel_, max_accel_, &path_);
-  generating_ = false;
-  AccumulateReferenceTime();
-  SetTimeLimit();
+  generator_.Generate(seed, &path_);
+  Finish();
 }
 
 void EpisodePath::Assign(const Path& path) {
   path_ = path;
-  generating_ = false;
   reference_time_ = 0.0;
   timed_segments_ = 0;
-  AccumulateReferenceTime();
-  SetTimeLimit();
+  Finish();
 }
 
 const Path& EpisodePath::Complete() {
@@ -69,11 +60,20 @@ const Path& EpisodePath::Complete() {
 
 void EpisodePath::Extend(std::size_t size) {
   generator_.ExtendTo(std::max(size, path_.size() + kChunk), &path_);
+  if (generator_.complete(path_))
+    Finish();
+  else
+    AccumulateReferenceTime();
+}
+
+void EpisodePath::Finish() {
+  generating_ = false;
   AccumulateReferenceTime();
-  if (generator_.complete(path_)) {
-    generating_ = false;
-    SetTimeLimit();
-  }
+  const double limit = TimeLimitOf(reference_time_);
+  if (!(limit <= kMaxEpisodeSteps))
+    throw Error("path: driving it at v_ref takes " + std::to_string(reference_time_) +
+                " s, more than the episode limit of " + std::to_string(kMaxEpisodeSteps) + " steps allows");
+  time_limit_ = static_cast<int>(limit);
 }
 
 void EpisodePath::AccumulateReferenceTime() {
@@ -82,14 +82,6 @@ void EpisodePath::AccumulateReferenceTime() {
 
 double EpisodePath::TimeLimitOf(double reference_time) const {
   return std::ceil(time_limit_factor_ * reference_time / dt_);
-}
-
-void EpisodePath::SetTimeLimit() {
-  const double limit = TimeLimitOf(reference_time_);
-  if (!(limit <= kMaxEpisodeSteps))
-    throw Error("path: driving it at v_ref takes " + std::to_string(reference_time_) +
-                " s, more than the episode limit of " + std::to_string(kMaxEpisodeSteps) + " steps allows");
-  time_limit_ = static_cast<int>(limit);
 }
 
 void EpisodePath::Provide(std::size_t size) {

@@ -54,13 +54,12 @@ class EpisodePath {
 
  private:
   void Extend(std::size_t size);
+  // The path is complete: its reference time and time limit.
+  void Finish();
   void AccumulateReferenceTime();
   double TimeLimitOf(double reference_time) const;
-  void SetTimeLimit();
 
   PathGenerator generator_;
-  double max_lateral_accel_;  // path.max_lateral_accel: 0, or a speed cap applied to the whole path
-  double max_accel_;          // vehicle.max_accel, the cap's braking
   double dt_;
   double time_limit_factor_;
   bool on_demand_;  // generated paths are produced as needed

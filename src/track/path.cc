@@ -105,16 +105,19 @@ std::string Path::Validate() const {
 }
 
 Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle) {
-  PathGenerator generator(params, vehicle);
   Path path;
-  generator.Start(seed, &path);
-  generator.ExtendTo(generator.final_size(), &path);
-  CapSpeedByLateralAccel(params.max_lateral_accel, vehicle.max_accel, &path);
+  PathGenerator(params, vehicle).Generate(seed, &path);
   return path;
 }
 
 PathGenerator::PathGenerator(const PathGenParams& params, const VehicleParams& vehicle)
     : params_(params), vehicle_(vehicle) {}
+
+void PathGenerator::Generate(std::uint64_t seed, Path* out) {
+  Start(seed, out);
+  ExtendTo(final_size(), out);
+  CapSpeedByLateralAccel(params_.max_lateral_accel, vehicle_.max_accel, out);
+}
 
 void PathGenerator::Start(std::uint64_t seed, Path* out) {
   rng_.Seed(seed);
@@ -188,14 +191,6 @@ void ArcLengthResampler::Emit(const Path& dense, bool dense_complete, Path* out)
     out->y.push_back(py);
     out->v_ref.push_back(dense.v_ref[seg_] + t * (dense.v_ref[seg_ + 1] - dense.v_ref[seg_]));
   }
-}
-
-Path ResampleByArcLength(const Path& dense, double spacing, double max_length) {
-  Path out;
-  ArcLengthResampler resampler;
-  resampler.Start(spacing, std::min(dense.length(), max_length), &out);
-  resampler.Emit(dense, true, &out);
-  return out;
 }
 
 namespace {

@@ -47,7 +47,7 @@ struct Projection;
 struct Path {
   std::vector<double> x, y, v_ref;  // waypoints
   std::vector<double> s;            // cumulative arc length at each waypoint, s[0] = 0
-  // Set for a path resampled from a finer polyline (ResampleByArcLength, so
+  // Set for a path resampled from a finer polyline (ArcLengthResampler, so
   // every generated path): waypoint k lies at arc length
   // min(k * resampled_spacing, resampled_length) of that polyline. Progress
   // is counted along it, which is known before the path's last waypoint is
@@ -88,14 +88,11 @@ struct Path {
 // Generates the path of `seed`: a pure function of (seed, params, vehicle).
 Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle);
 
-// Resamples a densely sampled polyline to waypoints every `spacing` metres of
-// arc length (0, spacing, 2 spacing, ..., up to min(length, max_length)),
-// interpolating position and v_ref linearly.
-Path ResampleByArcLength(const Path& dense, double spacing, double max_length = 1e300);
-
-// ResampleByArcLength as the dense polyline grows: Emit appends the
-// waypoints the polyline's points so far determine, the same waypoints, bit
-// for bit, as resampling the finished polyline.
+// Resamples a densely sampled polyline, as it grows, to waypoints every
+// `spacing` metres of arc length (0, spacing, 2 spacing, ..., up to a total),
+// interpolating position and v_ref linearly: Emit appends the waypoints the
+// polyline's points so far determine, the same waypoints, bit for bit, as
+// resampling the finished polyline.
 class ArcLengthResampler {
  public:
   // Starts `out` (cleared, its buffers kept) for waypoints every `spacing`
@@ -113,17 +110,21 @@ class ArcLengthResampler {
   std::size_t seg_ = 0;  // dense segment of the next waypoint
 };
 
-// GeneratePath a few waypoints at a time, for an environment that needs only
-// the part of the path ahead of the car: the waypoints, in order, are exactly
-// those of GeneratePath (which is built on this). Not for a speed cap
-// (params.max_lateral_accel > 0), whose backward pass needs the whole path.
+// GeneratePath into reused buffers, whole or a few waypoints at a time (for
+// an environment that needs only the part of the path ahead of the car): the
+// waypoints, in order, are exactly those of GeneratePath (which is built on
+// this).
 class PathGenerator {
  public:
   PathGenerator(const PathGenParams& params, const VehicleParams& vehicle);
 
+  // The whole path of `seed` in *out, speed cap included.
+  void Generate(std::uint64_t seed, Path* out);
   // Starts the path of `seed` in *out (cleared; its buffers are reused).
   void Start(std::uint64_t seed, Path* out);
-  // Appends waypoints until *out has `size` of them or is complete.
+  // Appends waypoints until *out has `size` of them or is complete. Without
+  // the speed cap (params.max_lateral_accel > 0), whose backward pass needs
+  // the whole path: Generate applies it.
   void ExtendTo(std::size_t size, Path* out);
   // Waypoints of the finished path.
   std::size_t final_size() const { return resampler_.final_size(); }
