@@ -11,7 +11,31 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)   # the core is also linked into the Python module
 
-option(PATHFOLLOW_NATIVE "Optimise for this machine's CPU (-march=native); OFF for a portable build (README)" ON)
+# The instruction set the code is compiled for. Eigen picks its kernels (and
+# so the order of a sum) at compile time from it, and the compiler fuses
+# multiply-adds where the ISA has FMA: the ISA level, not the CPU a binary
+# runs on, decides the bits a build computes. x86-64-v3 (AVX2 + FMA, every
+# x86-64 CPU since about 2015) is the default: every machine that runs it
+# computes the same numbers, the shipped ones (docs/arithmetic.md).
+set(PATHFOLLOW_ISA "x86-64-v3" CACHE STRING
+    "Instruction set: x86-64-v3 (default; the shipped results' arithmetic), x86-64-v2, x86-64 (any x86-64 CPU), x86-64-v4, native (this CPU's: fastest, other numbers), or none (the compiler's default)")
+set_property(CACHE PATHFOLLOW_ISA PROPERTY STRINGS x86-64-v3 x86-64-v2 x86-64 x86-64-v4 native none)
+option(PATHFOLLOW_NATIVE "Shorthand for PATHFOLLOW_ISA=native (-march=native): the fastest code for this CPU, whose numbers differ from the shipped ones" OFF)
+if(PATHFOLLOW_NATIVE)
+  set(PATHFOLLOW_ISA native CACHE STRING "" FORCE)
+endif()
+if(NOT PATHFOLLOW_ISA MATCHES "^(x86-64(-v[234])?|native|none)$")
+  message(FATAL_ERROR "PATHFOLLOW_ISA=${PATHFOLLOW_ISA}: expected x86-64-v3, x86-64-v2, x86-64, x86-64-v4, native or none")
+endif()
+if(PATHFOLLOW_ISA MATCHES "^x86-64" AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  message(STATUS "pathfollow: ${CMAKE_SYSTEM_PROCESSOR} is not x86-64: PATHFOLLOW_ISA=none (the compiler's default)")
+  set(PATHFOLLOW_ISA none CACHE STRING "" FORCE)
+endif()
+if(PATHFOLLOW_ISA STREQUAL "none")
+  set(PF_MARCH_FLAGS "")
+else()
+  set(PF_MARCH_FLAGS -march=${PATHFOLLOW_ISA})
+endif()
 option(PATHFOLLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATHFOLLOW_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(PATHFOLLOW_BUILD_PYTHON "Build the Python module (needs pybind11-dev)" ON)
@@ -29,9 +53,7 @@ endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()
-if(PATHFOLLOW_NATIVE)
-  add_compile_options(-march=native)
-endif()
+add_compile_options(${PF_MARCH_FLAGS})
 if(PATHFOLLOW_SANITIZE)
   # Every error aborts (no recovery), so ctest fails on the first finding.
   set(PF_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
@@ -114,14 +136,18 @@ if(PATHFOLLOW_SANITIZE)
   target_link_options(pathfollow_policy INTERFACE ${PF_SANITIZE_FLAGS})
 endif()
 target_compile_definitions(pathfollow_policy PUBLIC EIGEN_NO_DEBUG)
-if(PATHFOLLOW_NATIVE)
+if(PF_MARCH_FLAGS)
   # Eigen's vector width and alignment follow -march: code built against the
   # installed headers must use the same flag as the library.
-  target_compile_options(pathfollow_policy INTERFACE $<INSTALL_INTERFACE:-march=native>)
+  target_compile_options(pathfollow_policy INTERFACE $<INSTALL_INTERFACE:${PF_MARCH_FLAGS}>)
 endif()
 set_target_properties(pathfollow_policy PROPERTIES EXPORT_NAME policy)
 
 add_library(pathfollow_core STATIC ${PF_LIB_SOURCES})
+# The ISA the build was configured for, as the build reports it
+# (pathfollow --version, results.json's "arithmetic").
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/common/arithmetic.cc PROPERTIES
+                            COMPILE_DEFINITIONS "PATHFOLLOW_ISA_NAME=\"${PATHFOLLOW_ISA}\"")
 target_include_directories(pathfollow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
                            $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pathfollow_core PUBLIC pathfollow_policy Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -135,6 +161,19 @@ add_executable(pathfollow ${PF_CLI_SOURCES})
 # their warnings (if any) do not mix with ours.
 target_link_libraries(pathfollow PRIVATE pathfollow_core CLI11::CLI11)
 target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
+# The arithmetic the shipped results were written with (their results.json),
+# for `pathfollow --version`.
+set(PF_SHIPPED_RESULTS ${CMAKE_SOURCE_DIR}/models/default/eval/results.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PF_SHIPPED_RESULTS})
+file(READ ${PF_SHIPPED_RESULTS} PF_SHIPPED_JSON)
+string(JSON PF_SHIPPED_FINGERPRINT ERROR_VARIABLE PF_JSON_ERROR GET "${PF_SHIPPED_JSON}" arithmetic fingerprint)
+string(JSON PF_SHIPPED_ISA ERROR_VARIABLE PF_JSON_ERROR GET "${PF_SHIPPED_JSON}" arithmetic isa)
+if(PF_JSON_ERROR)
+  set(PF_SHIPPED_FINGERPRINT "")
+  set(PF_SHIPPED_ISA "")
+endif()
+target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_SHIPPED_FINGERPRINT="${PF_SHIPPED_FINGERPRINT}"
+                           PATHFOLLOW_SHIPPED_ISA="${PF_SHIPPED_ISA}")
 
 # Tuning tool of the classical controllers (docs/controllers.md); run it
 # through scripts/tune_controllers.sh.
@@ -158,17 +197,30 @@ if(PATHFOLLOW_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_executable(pathfollow_tests ${PF_TEST_SOURCES})
   target_link_libraries(pathfollow_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
+  target_include_directories(pathfollow_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(pathfollow_tests PRIVATE
       PATHFOLLOW_CLI="$<TARGET_FILE:pathfollow>" PATHFOLLOW_VERSION="${PROJECT_VERSION}")
-  # The shipped models' results were written by this build configuration;
-  # only it reproduces them to the last digit (README, "byte-identical").
-  if(CMAKE_BUILD_TYPE STREQUAL "Release" AND PATHFOLLOW_NATIVE AND NOT PATHFOLLOW_SANITIZE)
-    target_compile_definitions(pathfollow_tests PRIVATE PATHFOLLOW_REFERENCE_BUILD=1)
-  endif()
   add_dependencies(pathfollow_tests pathfollow)
   include(GoogleTest)
   gtest_discover_tests(pathfollow_tests DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # The tests whose numbers depend on the build's arithmetic (the shipped
+  # models' results, the falsified tracks) in a binary of their own, so that
+  # a tree built for another ISA level needs only the library and it.
+  file(GLOB PF_GOLDEN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/golden/*.cc)
+  add_executable(pathfollow_golden_tests ${PF_GOLDEN_TEST_SOURCES})
+  target_link_libraries(pathfollow_golden_tests PRIVATE pathfollow_core GTest::gtest GTest::gtest_main)
+  target_include_directories(pathfollow_golden_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  gtest_discover_tests(pathfollow_golden_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  # The same tests in trees built for the other ISA levels a user may build
+  # (x86-64-v2, and native: this CPU's own), each of which must pass
+  # (tests/isa/check_isa_levels.sh; docs/arithmetic.md).
+  option(PATHFOLLOW_TEST_ISA_LEVELS "Test the golden results in trees built for x86-64-v2 and native too" ON)
+  if(PATHFOLLOW_TEST_ISA_LEVELS AND PATHFOLLOW_ISA STREQUAL "x86-64-v3" AND NOT PATHFOLLOW_SANITIZE)
+    add_test(NAME IsaLevels COMMAND ${CMAKE_SOURCE_DIR}/tests/isa/check_isa_levels.sh ${CMAKE_BINARY_DIR}
+                                    ${CMAKE_SOURCE_DIR})
+    set_tests_properties(IsaLevels PROPERTIES TIMEOUT 2400)
+  endif()
   # Every class of bad input and misuse of docs/reliability.md, through the
   # binary: one-line errors, non-zero exits, run folders left as they were.
   add_test(NAME probe_hardening COMMAND ${CMAKE_SOURCE_DIR}/scripts/probe_hardening.sh $<TARGET_FILE:pathfollow>)

@@ -22,6 +22,7 @@
 #include "agent/learner.h"
 #include "agent/replay_buffer.h"
 #include "common/rng.h"
+#include "support/golden.h"
 
 namespace pf::testing {
 
@@ -141,18 +142,15 @@ inline Records RunReferenceScript(const std::string& script, const std::string& 
 }
 
 // The agreement with PyTorch, relative (max |diff| / max |ref| per tensor).
-// 1e-10 in the build configuration of the shipped results; other builds (the
-// sanitizer build: no -march=native, other inlining) round differently, and a
-// few gradients are sums that cancel to a small value (SAC's accel.out.bias:
-// 2.4e-10 under ASan/UBSan against 7.5e-12 in Release), so there 1e-9.
-#ifdef PATHFOLLOW_REFERENCE_BUILD
-inline constexpr double kReferenceTolerance = 1e-10;
-#else
-inline constexpr double kReferenceTolerance = 1e-9;
-#endif
+// 1e-10 in a build with the shipped results' arithmetic (the default build);
+// other builds (the sanitizer build, another ISA level, other inlining)
+// round differently, and a few gradients are sums that cancel to a small
+// value (SAC's accel.out.bias: 2.4e-10 under ASan/UBSan against 7.5e-12 in
+// Release), so there 1e-9.
+inline double ReferenceTolerance() { return test::ShippedArithmetic().exact ? 1e-10 : 1e-9; }
 
 // Every state tensor of `learner` against "<pre><name>" of the reference, to
-// kReferenceTolerance, and the stats; also that the reference holds nothing
+// ReferenceTolerance(), and the stats; also that the reference holds nothing
 // else (beside `extra_scalars` scalars). Prints the worst difference.
 inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, const std::string& pre,
                                int extra_scalars = 0) {
@@ -170,7 +168,7 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
     }
     const double rel = max_diff / std::max(max_ref, 1e-300);
     if (rel > worst) worst = rel, worst_name = t.name;
-    EXPECT_LE(rel, kReferenceTolerance) << pre << t.name << ": max |diff| " << max_diff << " (max |ref| " << max_ref << ")";
+    EXPECT_LE(rel, ReferenceTolerance()) << pre << t.name << ": max |diff| " << max_diff << " (max |ref| " << max_ref << ")";
     ++compared;
   }
   EXPECT_EQ(compared + 3 + extra_scalars, static_cast<int>(std::count_if(ref.begin(), ref.end(), [&](const auto& r) {
@@ -178,9 +176,9 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
             })));
   auto stat = [&](const char* name) { return ref.at(pre + name).data[0]; };
   const LearnerStats& st = learner.stats();
-  EXPECT_NEAR(st.critic_loss, stat("critic_loss"), kReferenceTolerance * std::abs(stat("critic_loss")));
-  EXPECT_NEAR(st.actor_loss, stat("actor_loss"), kReferenceTolerance * std::max(1.0, std::abs(stat("actor_loss"))));
-  EXPECT_NEAR(st.mean_q, stat("mean_q"), kReferenceTolerance * std::max(1.0, std::abs(stat("mean_q"))));
+  EXPECT_NEAR(st.critic_loss, stat("critic_loss"), ReferenceTolerance() * std::abs(stat("critic_loss")));
+  EXPECT_NEAR(st.actor_loss, stat("actor_loss"), ReferenceTolerance() * std::max(1.0, std::abs(stat("actor_loss"))));
+  EXPECT_NEAR(st.mean_q, stat("mean_q"), ReferenceTolerance() * std::max(1.0, std::abs(stat("mean_q"))));
   std::cout << pre << ": " << compared << " tensors match PyTorch, worst relative difference " << worst << " ("
             << worst_name << ")\n";
 }

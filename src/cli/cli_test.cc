@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/arithmetic.h"
 #include "common/shell_test_support.h"
 
 namespace {
@@ -48,10 +49,14 @@ TEST(Cli, HelpForEverySubcommand) {
   }
 }
 
-TEST(Cli, VersionIsTheProjectVersion) {
+TEST(Cli, VersionIsTheProjectVersionAndTheBuildsArithmetic) {
   const CliRun r = Cli("--version");
   EXPECT_EQ(r.status, 0);
-  EXPECT_EQ(r.out, std::string("pathfollow ") + PATHFOLLOW_VERSION + "\n");
+  const pf::BuildArithmetic& a = pf::ThisBuildArithmetic();
+  EXPECT_EQ(r.out.rfind(std::string("pathfollow ") + PATHFOLLOW_VERSION + "\narithmetic: " + a.isa, 0), 0u) << r.out;
+  EXPECT_NE(r.out.find(a.compiler + ", Eigen " + a.eigen + ", fingerprint " + a.fingerprint + "\n"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("\nshipped results"), std::string::npos) << r.out;
 }
 
 TEST(Cli, PathWithoutSubcommandIsAUsageError) {
@@ -226,6 +231,49 @@ TEST(Cli, ResultsRecordWhatWasEvaluated) {
   EXPECT_EQ(comparison[0]["provenance"]["controller"], "pure_pursuit");
   EXPECT_EQ(comparison[1]["provenance"]["policy"]["sha256"], Sha256Of(policy));
   EXPECT_EQ(comparison[1]["provenance"]["config_sha256"], Sha256Of(out2 + "/config.toml"));
+}
+
+// results.json and each comparison entry record the arithmetic of the build
+// that wrote them (docs/arithmetic.md), the same the binary reports.
+TEST(Cli, ResultsRecordTheBuildsArithmetic) {
+  const std::string out = Tmp("arith_eval"), out2 = Tmp("arith_compare");
+  ASSERT_EQ(Cli("eval --controller stanley --tracks 1 --quiet --out " + out).status, 0);
+  const pf::BuildArithmetic& here = pf::ThisBuildArithmetic();
+  const auto a = nlohmann::json::parse(Slurp(out + "/results.json"))["arithmetic"];
+  EXPECT_EQ(a["isa"], here.isa);
+  EXPECT_EQ(a["compiler"], here.compiler);
+  EXPECT_EQ(a["eigen"], here.eigen);
+  EXPECT_EQ(a["simd"], here.simd);
+  EXPECT_EQ(a["fingerprint"], here.fingerprint);
+  EXPECT_EQ(a["fingerprint"].get<std::string>().size(), 16u);
+  ASSERT_EQ(Cli("compare --controllers stanley --tracks 1 --out " + out2).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(out2 + "/comparison.json"))[0]["arithmetic"]["fingerprint"],
+            here.fingerprint);
+}
+
+// A policy whose eval/results.json was written with other arithmetic: eval
+// says in one line that its numbers will not be the committed ones.
+TEST(Cli, EvalOfAPolicyNotesResultsWrittenWithOtherArithmetic) {
+  const std::string dir = Tmp("arith_model"), out = Tmp("arith_model_eval");
+  ASSERT_EQ(Shell("mkdir -p " + dir + "/eval && cp " + std::string(PATHFOLLOW_SOURCE_DIR) +
+                  "/models/default/policy.safetensors " + dir + "/").status,
+            0);
+  {
+    std::ofstream f(dir + "/eval/results.json");
+    f << R"({"controller": "ddpg", "arithmetic": {"isa": "x86-64-v4", "compiler": "GCC 99", "eigen": "9.9.9",
+            "simd": "AVX512", "fingerprint": "0123456789abcdef"}, "tracks": []})";
+  }
+  CliRun r = Cli("eval --policy " + dir + "/policy.safetensors --tracks 1 --quiet --out " + out);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("was written by a build with other arithmetic (x86-64-v4, fingerprint 0123456789abcdef"),
+            std::string::npos)
+      << r.out;
+  // The same arithmetic as this build's: nothing to say.
+  std::ofstream(dir + "/eval/results.json") << R"({"arithmetic": {"isa": "x", "fingerprint": ")"
+                                            << pf::ThisBuildArithmetic().fingerprint << R"("}})";
+  r = Cli("eval --policy " + dir + "/policy.safetensors --tracks 1 --quiet --force --out " + out);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out.find("other arithmetic"), std::string::npos) << r.out;
 }
 
 // robustness.json names its inputs too: each policy and the conditions file

@@ -5,9 +5,12 @@
 #include <memory>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "agent/policy.h"
 #include "cli/options.h"
 #include "cli/sweep_command.h"
+#include "common/arithmetic.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -63,9 +66,38 @@ Provenance EvaluationProvenance(const Config& cfg, const std::string& controller
   return p;
 }
 
+std::string ShippedResultsLine() {
+  const std::string shipped = PATHFOLLOW_SHIPPED_FINGERPRINT;
+  if (shipped.empty()) return "shipped results: their arithmetic is not recorded";
+  if (shipped == ThisBuildArithmetic().fingerprint)
+    return "shipped results (models/*/eval): this build reproduces them to the last bit";
+  return "shipped results (models/*/eval): written with " PATHFOLLOW_SHIPPED_ISA " (fingerprint " + shipped +
+         "); this build computes other bits, so its numbers differ from them (docs/arithmetic.md)";
+}
+
+void NoteIfResultsNotReproduced(const std::string& policy_file) {
+  const std::string results = (std::filesystem::path(policy_file).parent_path() / "eval" / "results.json").string();
+  if (!FileExists(results)) return;
+  std::string recorded, isa;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(results));
+    if (!j.contains("arithmetic")) return;
+    recorded = j.at("arithmetic").at("fingerprint").get<std::string>();
+    isa = j.at("arithmetic").at("isa").get<std::string>();
+  } catch (const std::exception&) {
+    return;  // not a results file of this project's: nothing to compare with
+  }
+  if (recorded == ThisBuildArithmetic().fingerprint) return;
+  std::fprintf(stderr,
+               "pathfollow: note: %s was written by a build with other arithmetic (%s, fingerprint %s; this "
+               "build: %s), so the numbers differ from it (docs/arithmetic.md)\n",
+               results.c_str(), isa.c_str(), recorded.c_str(), ArithmeticLine(ThisBuildArithmetic()).c_str());
+}
+
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg) {
   if (policy_file.empty()) return MakeController(name, cfg);
+  NoteIfResultsNotReproduced(policy_file);
   auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
   const VehicleParams& pv = policy->settings().vehicle;
   if (pv.dt != cfg.vehicle.dt || pv.max_steer_deg != cfg.vehicle.max_steer_deg ||

@@ -50,7 +50,18 @@ const std::string& RecordedCommandLine();
 Provenance EvaluationProvenance(const Config& cfg, const std::string& controller_name,
                                 const std::string& policy_file, const std::string& path_file);
 
-// A classical controller by name, or (if policy_file is given) the learned policy.
+// One line for --version: whether this build reproduces the shipped
+// results (models/*/eval/results.json) to the last bit, from their recorded
+// arithmetic fingerprint.
+std::string ShippedResultsLine();
+
+// Prints one line on stderr if the results.json of the eval/ folder beside
+// `policy_file` (a shipped model's or a run's) was written by a build with
+// another arithmetic fingerprint than this one's.
+void NoteIfResultsNotReproduced(const std::string& policy_file);
+
+// A classical controller by name, or (if policy_file is given) the learned
+// policy (noting, as above, whether its committed results are reproduced).
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,
                                                    const Config& cfg);
 

@@ -18,6 +18,7 @@
 #include "cli/obs_stats_command.h"
 #include "cli/robustness_command.h"
 #include "cli/sweep_command.h"
+#include "common/arithmetic.h"
 #include "common/error.h"
 #include "common/one_line.h"
 
@@ -158,7 +159,12 @@ int ParseAndRun(int argc, char** argv) {
   auto formatter = std::make_shared<HelpFormatter>();
   formatter->label("Usage", "usage");
   root.formatter(formatter);  // subcommands added below inherit it
-  root.set_version_flag("--version", "pathfollow " PATHFOLLOW_VERSION, "print the version and exit");
+  // The version, and the arithmetic that decides this build's numbers
+  // (common/arithmetic.h): whether it reproduces the shipped results.
+  const std::string version = "pathfollow " PATHFOLLOW_VERSION "\narithmetic: " +
+                              pf::ArithmeticLine(pf::ThisBuildArithmetic()) + "\n" +
+                              pf::cli::ShippedResultsLine();
+  root.set_version_flag("--version", version, "print the version and the build's arithmetic, and exit");
   root.require_subcommand(1);
   const std::vector<pf::cli::Command> commands = {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
@@ -198,6 +204,12 @@ int CheckStdoutWritten(int status) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before anything that may use the instructions this build was compiled
+  // for: a one-line error instead of an illegal-instruction crash.
+  if (const std::string cpu = pf::CpuSupportError(); !cpu.empty()) {
+    std::fprintf(stderr, "pathfollow: %s\n", cpu.c_str());
+    return 1;
+  }
   int status;
   try {
     status = ParseAndRun(argc, argv);

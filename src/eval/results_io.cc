@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/arithmetic.h"
 #include "common/io.h"
 
 namespace pf {
@@ -66,6 +67,7 @@ std::string ResultsJson(const EvalResult& r) {
   nlohmann::ordered_json j;
   j["controller"] = r.controller;
   if (!r.provenance.empty()) j["provenance"] = nlohmann::ordered_json::parse(ProvenanceJson(r.provenance));
+  j["arithmetic"] = nlohmann::ordered_json::parse(ArithmeticJson(ThisBuildArithmetic()));
   j["tracks"] = nlohmann::ordered_json::array();
   for (const TrackResult& t : r.tracks) {
     nlohmann::ordered_json m = MetricsJson(t.metrics, true);
@@ -202,6 +204,7 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
     e["act_ms_median"] = r.act_seconds_median * 1e3;
     e["act_ms_max"] = r.act_seconds_max * 1e3;
     if (!r.provenance.empty()) e["provenance"] = nlohmann::ordered_json::parse(ProvenanceJson(r.provenance));
+    e["arithmetic"] = nlohmann::ordered_json::parse(ArithmeticJson(ThisBuildArithmetic()));
     if (const SupervisionSummary sv = TotalSupervision(r); sv.active) e["shield"] = SupervisionJson(sv);
     j.push_back(e);
   }

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/policy.h"
+#include "common/arithmetic.h"
 #include "common/error.h"
 #include "config/toml_file.h"
 #include "common/io.h"
@@ -222,6 +223,7 @@ std::string RobustnessJson(const RobustnessResult& r) {
   j["tracks"] = r.tracks.tracks;
   j["first_seed"] = r.tracks.first_seed;
   if (!r.provenance_json.empty()) j["provenance"] = nlohmann::ordered_json::parse(r.provenance_json);
+  j["arithmetic"] = nlohmann::ordered_json::parse(ArithmeticJson(ThisBuildArithmetic()));
   j["controllers"] = r.entrants;
   nlohmann::ordered_json conds = nlohmann::ordered_json::array();
   for (const Condition& c : r.conditions)

@@ -1,16 +1,30 @@
 // pathfollow._core: see bindings.h.
 #include "bindings.h"
 
+#include "common/arithmetic.h"
 #include "common/error.h"
 #include "env/env.h"
 
 PYBIND11_MODULE(_core, m) {
   namespace py = pybind11;
   m.doc() = "pathfollow's C++ core (use the pathfollow package, docs/python.md)";
+  // A module compiled for an ISA this CPU lacks: an ImportError with one
+  // line, before anything runs the missing instructions.
+  if (const std::string cpu = pf::CpuSupportError(); !cpu.empty()) throw py::import_error(cpu);
   // Every pf::Error (bad config, path, policy file, action) arrives as
   // pathfollow.Error with the same one-line message the CLI prints.
   py::register_exception<pf::Error>(m, "Error", PyExc_ValueError);
   m.attr("__version__") = PATHFOLLOW_VERSION;
+  {
+    const pf::BuildArithmetic& a = pf::ThisBuildArithmetic();
+    py::dict arithmetic;
+    arithmetic["isa"] = a.isa;
+    arithmetic["compiler"] = a.compiler;
+    arithmetic["eigen"] = a.eigen;
+    arithmetic["simd"] = a.simd;
+    arithmetic["fingerprint"] = a.fingerprint;
+    m.attr("ARITHMETIC") = arithmetic;  // the build's arithmetic (docs/arithmetic.md)
+  }
   m.attr("OBS_SIZE") = pf::kObsSize;
   m.attr("ACTION_SIZE") = pf::kActionSize;
   m.attr("LOOKAHEAD_WAYPOINTS") = pf::kLookaheadWaypoints;

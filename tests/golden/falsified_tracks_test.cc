@@ -8,15 +8,10 @@
 #include "config/config.h"
 #include "control/shield.h"
 #include "eval/evaluate.h"
+#include "support/golden.h"
 
 namespace pf {
 namespace {
-
-#ifdef PATHFOLLOW_REFERENCE_BUILD
-constexpr bool kReferenceBuild = true;
-#else
-constexpr bool kReferenceBuild = false;
-#endif
 
 const std::string kPolicy = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/policy.safetensors";
 
@@ -37,14 +32,19 @@ TEST_P(FalsifiedTrack, TheShieldedPolicyCompletesIt) {
   EXPECT_EQ(EndReasonName(t.metrics.end_reason), std::string("path_completed"))
       << "at " << t.metrics.completion_pct << " % of the path";
   EXPECT_LT(t.metrics.max_cte, cfg.env.cte_terminate);
-  EXPECT_GE(t.supervision.handovers, 1);  // the policy alone would not have made it
+  // The policy alone would not have made it, in the arithmetic the tracks
+  // were found with; in another, it may survive a track by a hair and
+  // the shield need not step in.
+  if (test::ShippedArithmetic().exact) {
+    EXPECT_GE(t.supervision.handovers, 1);
+  }
 }
 
 TEST_P(FalsifiedTrack, ThePolicyAloneLeavesTheRoad) {
-  // Only the reference build reproduces the policy's closed loop exactly
-  // (eval/shipped_model_test.cc explains); elsewhere a track may be
-  // survived by a hair.
-  if (!kReferenceBuild) GTEST_SKIP() << "not the reference build";
+  // Only a build with the shipped results' arithmetic reproduces the
+  // policy's closed loop exactly (support/golden.h); elsewhere a track may
+  // be survived by a hair.
+  if (!test::ShippedArithmetic().exact) GTEST_SKIP() << "other arithmetic than the shipped results' (see the note)";
   const Config cfg;
   PathFollowEnv env = MakeEnv(cfg);
   PolicyController policy(kPolicy, cfg.policy);
@@ -52,7 +52,7 @@ TEST_P(FalsifiedTrack, ThePolicyAloneLeavesTheRoad) {
   EXPECT_EQ(EndReasonName(r.tracks.front().metrics.end_reason), std::string("cte_exceeded"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Default, FalsifiedTrack, ::testing::Values(1, 2, 3, 4, 5, 63, 64));
+INSTANTIATE_TEST_SUITE_P(Default, FalsifiedTrack, ::testing::Values(1, 2, 3, 4, 5, 40, 41));
 
 }  // namespace
 }  // namespace pf
