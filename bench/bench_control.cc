@@ -19,17 +19,23 @@
 
 namespace {
 
-std::vector<pf::Path> TrainingPaths() {
+std::vector<pf::Path> TrainingPaths(const pf::PathGenParams& gen, const pf::VehicleParams& vp) {
   std::vector<pf::Path> paths;
-  for (std::uint64_t seed = 0; seed < 16; ++seed)
-    paths.push_back(pf::GeneratePath(seed, pf::PathGenParams{}, pf::VehicleParams{}));
+  for (std::uint64_t seed = 0; seed < 16; ++seed) paths.push_back(pf::GeneratePath(seed, gen, vp));
   return paths;
 }
 
-void DriveTimed(benchmark::State& state, pf::Controller& c, bool first_step_only) {
+// The car, its paths and its actuators (the defaults: the paper's world).
+struct World {
+  pf::VehicleParams vehicle;
+  pf::PathGenParams gen;
+  pf::PerturbParams perturb;
+};
+
+void DriveTimed(benchmark::State& state, pf::Controller& c, bool first_step_only, const World& w = World{}) {
   using Clock = std::chrono::steady_clock;
-  static const std::vector<pf::Path> paths = TrainingPaths();
-  pf::PathFollowEnv env(pf::VehicleParams{}, pf::EnvParams{}, pf::PathGenParams{});
+  const std::vector<pf::Path> paths = TrainingPaths(w.gen, w.vehicle);
+  pf::PathFollowEnv env(w.vehicle, pf::EnvParams{}, w.gen, w.perturb);
   std::size_t path = 0;
   env.Reset(paths[path]);
   c.Reset(env.control_input());
@@ -59,6 +65,37 @@ void BM_MpcStep(benchmark::State& state) {
   DriveTimed(state, c, false);
 }
 BENCHMARK(BM_MpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+// The same under the "autoware" actuator (0.2 s dead time, 0.27 s steering
+// lag, 0.1 s acceleration lag), the MPC told it: the kinematic lag model
+// (7 states) behind the dead-time predictor.
+void BM_MpcStep_Lag(benchmark::State& state) {
+  World w;
+  w.perturb.action_delay = 0.2;
+  w.perturb.steer_lag = 0.27;
+  w.perturb.accel_lag = 0.1;
+  pf::MpcParams p;
+  p.delay_compensation = 0.2;
+  p.steer_lag = 0.27;
+  p.accel_lag = 0.1;
+  pf::MpcController c(p);
+  DriveTimed(state, c, false, w);
+}
+BENCHMARK(BM_MpcStep_Lag)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+// The dynamic car on friction-limited paths (mu = 1, at most half the
+// grip), the MPC planning on the dynamic model (9 states, Jacobians by
+// forward differences of the simulator's step).
+void BM_MpcStep_Dynamic(benchmark::State& state) {
+  World w;
+  w.vehicle.model = "dynamic";
+  w.gen.max_lateral_accel = 0.5 * 9.81;
+  pf::MpcParams p;
+  p.model = "dynamic";
+  pf::MpcController c(p);
+  DriveTimed(state, c, false, w);
+}
+BENCHMARK(BM_MpcStep_Dynamic)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 // Only the cold first solve of an episode (no previous plan).
 void BM_MpcColdSolve(benchmark::State& state) {

@@ -1,5 +1,5 @@
 // The per-call latencies a manual-time benchmark collected, as the counters
-// median_<unit> and max_<unit> beside Google Benchmark's mean (a control step
+// median_<unit>, p99_<unit> and max_<unit> beside Google Benchmark's mean (a control step
 // must meet its deadline every step, so the tail matters, not only the mean).
 #pragma once
 
@@ -17,6 +17,9 @@ inline void ReportLatencyCounters(benchmark::State& state, std::vector<double>& 
                                   const std::string& unit) {
   if (times.empty()) return;
   const double max = *std::max_element(times.begin(), times.end());
+  const std::size_t p99 = std::min(times.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(times.size())));
+  std::nth_element(times.begin(), times.begin() + static_cast<long>(p99), times.end());
+  state.counters["p99_" + unit] = per_second * times[p99];
   std::nth_element(times.begin(), times.begin() + static_cast<long>(times.size() / 2), times.end());
   state.counters["median_" + unit] = per_second * times[times.size() / 2];
   state.counters["max_" + unit] = per_second * max;

@@ -31,8 +31,9 @@ scale = {"ms": 1.0, "us": 1e-3, "ns": 1e-6}[med["time_unit"]]
 print(med["real_time"] * scale, med["cpu_time"] * scale)
 PY
   )
-  # The PyTorch run only: without the OpenBLAS overrides of this environment.
-  torch_out=$(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /usr/bin/python3 "$ROOT/scripts/bench_pytorch_p64.py" \
+  # The PyTorch run only: without the OpenBLAS overrides of this environment,
+  # and one thread in OpenBLAS too (torch.set_num_threads does not limit it).
+  torch_out=$(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OPENBLAS_NUM_THREADS=1 /usr/bin/python3 "$ROOT/scripts/bench_pytorch_p64.py" \
     --algorithm "$algo")
   echo "$torch_out"
   torch_wall=$(awk -v k="pytorch_${key}_ms_per_step" '$1 == k {print $2}' <<<"$torch_out")

@@ -271,7 +271,7 @@ TEST(Cli, EvalOfAPolicyNotesResultsWrittenWithOtherArithmetic) {
   // The same arithmetic as this build's: nothing to say.
   std::ofstream(dir + "/eval/results.json") << R"({"arithmetic": {"isa": "x", "fingerprint": ")"
                                             << pf::ThisBuildArithmetic().fingerprint << R"("}})";
-  r = Cli("eval --policy " + dir + "/policy.safetensors --tracks 1 --quiet --force --out " + out);
+  r = Cli("eval --policy " + dir + "/policy.safetensors --tracks 1 --quiet --out " + out);
   EXPECT_EQ(r.status, 0);
   EXPECT_EQ(r.out.find("other arithmetic"), std::string::npos) << r.out;
 }

@@ -225,6 +225,18 @@ std::vector<ConfigField> MakeFields() {
                "[s] nominal dead time: plan from the state predicted through the commands sent (0: off)"),
       PF_FIELD("mpc", "plan_past_end", mpc.plan_past_end,
                "[s] the plan ends this long after the car reaches the path's end (>= horizon x dt: never shrinks)"),
+      PF_FIELD("mpc", "model", mpc.model,
+               "prediction model: \"kinematic\" (the bicycle; behind lags if steer_lag or accel_lag > 0) or "
+               "\"dynamic\" (the tire model of vehicle.model = \"dynamic\", nominal parameters)"),
+      PF_FIELD("mpc", "steer_lag", mpc.steer_lag,
+               "[s] nominal first-order lag of the steering angle behind its command, a state of the prediction "
+               "(0: not modelled)"),
+      PF_FIELD("mpc", "accel_lag", mpc.accel_lag,
+               "[s] nominal first-order lag of the acceleration behind its command (0: not modelled)"),
+      PF_FIELD("mpc", "friction", mpc.friction, "nominal road friction coefficient of the dynamic model"),
+      PF_FIELD("mpc", "estimate_gain", mpc.estimate_gain,
+               "gain of the observer that pulls the model's prediction of the pose and speed towards the "
+               "estimate (1: the estimate as it is)"),
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
                "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
                "(0: off)"),

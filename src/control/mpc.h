@@ -23,22 +23,37 @@
 // time-indexed point but the nearest point of the path, so a car that runs
 // ahead of or behind a time schedule is not pulled sideways.
 //
-// Solver: iLQR (Gauss-Newton DDP) with box-constrained controls in the
-// manner of control-limited DDP (Tassa, Mansard, Todorov 2014): every
-// backward step solves the 2-D box QP of the control update exactly (by its
-// active sets) and leaves the clamped directions out of the feedback gain;
-// the forward pass clamps to the bounds at the new state; Levenberg-Marquardt
-// regularisation and a backtracking line search. Each control step is
-// warm-started from the previous plan shifted by one step.
+// The prediction model (control/mpc_model.h, one file each) is chosen by
+// mpc.model and the actuator the MPC is told about:
+//   "kinematic", no lags (the default): the exact vehicle above
+//     (control/mpc_kinematic.h);
+//   "kinematic" with mpc.steer_lag or mpc.accel_lag > 0: the same car behind
+//     first-order lags of the steering angle and of the acceleration, with
+//     the commanded angle and the lagged acceleration as states, in the
+//     environment's actuator chain (control/mpc_kinematic_lag.h);
+//   "dynamic": the single-track tire model of vehicle.model = "dynamic"
+//     with the nominal parameters and mpc.friction, behind the same lags
+//     (control/mpc_dynamic.h).
+// What no sensor measures (the commanded angle, the lagged acceleration,
+// the lateral velocity and yaw rate) the controller tracks by stepping its
+// model through the commands it sent. With mpc.delay_compensation the plan
+// starts from the state predicted through the commands already sent and not
+// yet applied, through the lag states too (a Smith predictor in state form,
+// as Autoware's input-delay compensation).
+//
+// Solver: iLQR with box-constrained controls (control/ilqr.h), in named
+// steps over the model; every control step is warm-started from the
+// previous plan shifted by one step.
 #pragma once
 
-#include <array>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "control/controller.h"
-#include "control/delay_predictor.h"
+#include "control/ilqr.h"
+#include "control/mpc_kinematic.h"
 
 namespace pf {
 
@@ -67,6 +82,20 @@ struct MpcParams {
   // (docs/controllers.md). horizon x dt (3 s) or more: the full horizon
   // always, as in earlier versions.
   double plan_past_end = 0.0;  // in [0, 20]
+  // The prediction model: "kinematic" (instant actuators unless lags are
+  // given) or "dynamic" (the single-track tire model, nominal parameters).
+  std::string model = "kinematic";
+  // [s] nominal first-order time constants of the steering angle and of the
+  // acceleration behind their commands (docs/robustness.md); 0: not modelled.
+  double steer_lag = 0.0;  // in [0, 2]
+  double accel_lag = 0.0;  // in [0, 2]
+  // Nominal road friction coefficient of the dynamic model.
+  double friction = 1.0;  // in (0, 2]
+  // Gain of a constant-gain observer on the estimated pose and speed: each
+  // step the state planned from is the model's prediction of it moved by
+  // this share of the way to the estimate (1: the estimate as it is, the
+  // default; smaller values smooth sensor noise and lag behind model error).
+  double estimate_gain = 1.0;  // in (0, 1]
 
   // Empty if valid, else "mpc.<key> = <value>: <why>".
   std::string Validate() const;
@@ -77,45 +106,43 @@ struct MpcControl {
   double accel = 0.0;       // [m/s^2]
 };
 
-struct MpcStats {
-  int iterations = 0;       // iLQR iterations of the last solve
-  double cost = 0.0;        // cost of the returned plan
-  double initial_cost = 0.0;  // cost of the warm start
-  double solve_seconds = 0.0;
-};
-
-// The optimiser, independent of the environment (tests and benchmarks use it
-// directly). Keeps its plan between calls for the warm start.
+// The kinematic solver as the tests use it: IlqrSolver on the kinematic
+// model, in the units of VehicleState.
 class MpcSolver {
  public:
   explicit MpcSolver(const MpcParams& p);  // throws pf::Error if invalid
 
-  // Forgets the plan: the next Solve starts cold (zero controls) and runs
-  // cold_iterations.
-  void Reset();
+  void Reset() { solver_.Reset(); }
+  // Plans from state x0 on `path`; returns the first control of the plan.
+  MpcControl Solve(const Path& path, const VehicleParams& vp, const VehicleState& x0, std::size_t segment_hint);
+  void Shift() { solver_.Shift(); }
 
-  // Plans from state x0 on `path`; `segment_hint` is a path segment at or
-  // behind the rear axle's projection (e.g. the env's projection.segment).
-  // Returns the first control of the plan. After the call, plan() holds
-  // horizon controls and states() horizon + 1 states (states()[0] = x0).
-  MpcControl Solve(const Path& path, const VehicleParams& vp, const VehicleState& x0,
-                   std::size_t segment_hint);
-
-  // Drops the first control of the plan (it has been applied) so that the
-  // next Solve starts from the rest, shifted by one step.
-  void Shift();
-
-  const std::vector<MpcControl>& plan() const { return u_; }
-  const std::vector<VehicleState>& states() const { return x_; }
-  const MpcStats& stats() const { return stats_; }
+  std::vector<MpcControl> plan() const;     // allocates: for tests
+  std::vector<VehicleState> states() const;  // allocates: for tests
+  const MpcStats& stats() const { return solver_.stats(); }
   const MpcParams& params() const { return p_; }
 
  private:
   MpcParams p_;
-  std::vector<MpcControl> u_;
-  std::vector<VehicleState> x_;
-  bool warm_ = false;
-  MpcStats stats_;
+  IlqrSolver<KinematicModel> solver_;
+};
+
+// The prediction model's planner behind the controller: the model, its
+// solver, the tracked actuator state and the commands not yet applied.
+class MpcPlanner {
+ public:
+  virtual ~MpcPlanner() = default;
+  virtual void Reset(const ControlInput& input) = 0;
+  virtual Action Act(const ControlInput& input) = 0;
+  virtual const MpcStats& stats() const = 0;
+  // The state the model predicts the car reaches after the last Act's
+  // command (tests compare it with the environment's next state).
+  virtual VehicleState predicted_next() const = 0;
+  // The plan's controls and the states it predicts (the first state is
+  // where the shifted plan starts); allocates: for tests.
+  virtual std::vector<MpcControl> planned_controls() const = 0;
+  virtual std::vector<VehicleState> planned_states() const = 0;
+  virtual int state_size() const = 0;
 };
 
 class MpcController : public Controller {
@@ -125,11 +152,17 @@ class MpcController : public Controller {
   void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
 
-  const MpcSolver& solver() const { return solver_; }
+  const MpcStats& stats() const { return planner_->stats(); }
+  const MpcParams& params() const { return p_; }
+  const MpcPlanner& planner() const { return *planner_; }
 
  private:
-  MpcSolver solver_;
-  DelayPredictor predictor_;
+  MpcParams p_;
+  std::unique_ptr<MpcPlanner> planner_;  // made at Reset, for the nominal vehicle given there
+  VehicleParams planner_vehicle_;
 };
+
+// The solver's settings from the MPC's.
+IlqrSettings IlqrSettingsOf(const MpcParams& p);
 
 }  // namespace pf

@@ -13,9 +13,11 @@ double WrapAngle(double a) {
 
 namespace {
 
-// Projection onto segment i; t is clamped to [0, 1] except on the first
-// segment (t may go below 0) and the last (t may exceed 1).
-LocalProjection ProjectOnSegment(const Path& path, std::size_t i, double px, double py) {
+// Projection onto segment i, its position only (segment, t, s, the
+// projected point, the tangent and the signed lateral offset); t is clamped
+// to [0, 1] except on the first segment (t may go below 0) and the last (t
+// may exceed 1).
+LocalProjection ProjectOnSegmentPosition(const Path& path, std::size_t i, double px, double py) {
   const double ax = path.x[i], ay = path.y[i];
   const double dx = path.x[i + 1] - ax, dy = path.y[i + 1] - ay;
   const double len = path.s[i + 1] - path.s[i];
@@ -37,8 +39,20 @@ LocalProjection ProjectOnSegment(const Path& path, std::size_t i, double px, dou
   const double cross = p.tx * ey - p.ty * ex;
   const double dist = std::hypot(ex, ey);
   p.lateral = cross >= 0.0 ? dist : -dist;
+  return p;
+}
+
+// The rest of the projection on its segment: the heading (blended with the
+// neighbour on the side of the segment the point is on), the curvature and
+// the reference speed with its slope.
+void CompleteProjection(const Path& path, LocalProjection* pp) {
+  LocalProjection& p = *pp;
+  const std::size_t i = p.segment;
+  const double t = p.t;
+  const double dx = path.x[i + 1] - path.x[i], dy = path.y[i + 1] - path.y[i];
+  const double len = path.s[i + 1] - path.s[i];
+  const double inv_len = 1.0 / len;
   p.heading = std::atan2(dy, dx);
-  // Blend with the neighbour on the side of the segment the point is on.
   const bool before = t < 0.5;
   const std::size_t j = before ? i - 1 : i + 1;  // neighbour segment
   if ((before && i > 0) || (!before && i + 2 < path.size())) {
@@ -54,7 +68,6 @@ LocalProjection ProjectOnSegment(const Path& path, std::size_t i, double px, dou
   const double tc = std::clamp(t, 0.0, 1.0);
   p.v_ref = path.v_ref[i] + tc * (path.v_ref[i + 1] - path.v_ref[i]);
   p.dvref_ds = (t > 0.0 && t < 1.0) ? (path.v_ref[i + 1] - path.v_ref[i]) * inv_len : 0.0;
-  return p;
 }
 
 }  // namespace
@@ -63,17 +76,19 @@ LocalProjection ProjectLocal(const Path& path, double px, double py, std::size_t
                              double s_max) {
   const std::size_t nseg = path.segments();
   const std::size_t first = std::min(first_segment, nseg - 1);
-  LocalProjection best = ProjectOnSegment(path, first, px, py);
+  // The nearest segment by position; the heading and speed only for it.
+  LocalProjection best = ProjectOnSegmentPosition(path, first, px, py);
   double best_d = std::abs(best.lateral);
   for (std::size_t i = first + 1; i < nseg; ++i) {
     if (i > first + 2 && path.s[i] > s_max) break;
-    const LocalProjection c = ProjectOnSegment(path, i, px, py);
+    const LocalProjection c = ProjectOnSegmentPosition(path, i, px, py);
     const double d = std::abs(c.lateral);
     if (d < best_d) {
       best = c;
       best_d = d;
     }
   }
+  CompleteProjection(path, &best);
   return best;
 }
 

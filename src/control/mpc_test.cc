@@ -29,14 +29,13 @@ PlanCheck DriveAndCheckPlans(PathFollowEnv& env, MpcController& c, int max_steps
     const Action a = c.Act(env.control_input());
     EXPECT_LE(std::abs(a[0]), 1.0);
     EXPECT_LE(std::abs(a[1]), 1.0);
-    const MpcSolver& s = c.solver();
-    // After Act the plan has been shifted; states()[0] is the state the env
-    // is about to reach. Check the shifted plan's remaining steps.
-    const std::vector<MpcControl>& u = s.plan();
-    const std::vector<VehicleState>& x = s.states();
+    // After Act the plan has been shifted; its first state is the state the
+    // env is about to reach. Check the shifted plan's remaining steps.
+    const std::vector<MpcControl> u = c.planner().planned_controls();
+    const std::vector<VehicleState> x = c.planner().planned_states();
     // The full horizon, or less near the path's end (mpc.plan_past_end).
     EXPECT_GE(u.size(), 1u);
-    EXPECT_LE(static_cast<int>(u.size()), s.params().horizon);
+    EXPECT_LE(static_cast<int>(u.size()), c.params().horizon);
     for (std::size_t i = 0; i + 1 < x.size(); ++i) {
       EXPECT_LE(std::abs(u[i].steer_rate), vp.max_steer_rate() * (1 + 1e-12)) << k << "/" << i;
       EXPECT_LE(std::abs(u[i].accel), vp.max_accel) << k << "/" << i;
@@ -175,10 +174,10 @@ TEST(Mpc, SolveIsWarmStartedAndFast) {
     env.Step(c.Act(env.control_input()));
     if (k > 0) {
       // The shifted plan is already nearly optimal.
-      EXPECT_LE(c.solver().stats().cost, c.solver().stats().initial_cost + 1e-12);
-      EXPECT_LE(c.solver().stats().iterations, MpcParams{}.max_iterations);
+      EXPECT_LE(c.stats().cost, c.stats().initial_cost + 1e-12);
+      EXPECT_LE(c.stats().iterations, MpcParams{}.max_iterations);
     }
-    secs.push_back(c.solver().stats().solve_seconds);
+    secs.push_back(c.stats().solve_seconds);
   }
   std::nth_element(secs.begin(), secs.begin() + secs.size() / 2, secs.end());
   EXPECT_LT(secs[secs.size() / 2], 0.010);  // the real-time bound, with a wide margin here

@@ -131,6 +131,21 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
                        *delay_setting(k) = c.perturb.action_delay;
                        return make(k);
                      }});
+    // The MPC told the condition's whole actuator: its dead time and lags
+    // (and, on the dynamic car, planning on the dynamic model with the
+    // road's friction), as a production MPC is told its car's.
+    if (e.name == "mpc")
+      out.push_back({"mpc+model", [make = e.make](const Config& c) {
+                       Config k = c;
+                       k.mpc.delay_compensation = c.perturb.action_delay;
+                       k.mpc.steer_lag = c.perturb.steer_lag;
+                       k.mpc.accel_lag = c.perturb.accel_lag;
+                       if (c.vehicle.model == "dynamic") {
+                         k.mpc.model = "dynamic";
+                         k.mpc.friction = c.perturb.friction;
+                       }
+                       return make(k);
+                     }});
   }
   std::map<std::string, int> seen;
   for (const std::string& file : policy_files) {
@@ -264,7 +279,8 @@ std::string RobustnessMarkdown(const RobustnessResult& r) {
   const std::size_t n = r.entrants.size();
   std::string out = "Tracks completed and average cte [m] on " + std::to_string(r.tracks.tracks) +
                     " test tracks (seeds " + std::to_string(r.tracks.first_seed) + " ...); " +
-                    "\"+dc\": dead-time compensation with the condition's nominal delay.\n\n| Condition |";
+                    "\"+dc\": dead-time compensation with the condition's nominal delay; \"+model\": the MPC told the "
+                    "condition's dead time and lags (on the dynamic car: the dynamic model).\n\n| Condition |";
   for (const std::string& e : r.entrants) out += " " + e + " |";
   out += "\n|:---|";
   for (std::size_t i = 0; i < n; ++i) out += "---:|";
@@ -337,7 +353,8 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
     for (std::size_t ei = 0; ei < n; ++ei) {
       Series sc{r.entrants[ei], {}, {}, kPalette[ei % 10]};
       Series se{r.entrants[ei], {}, {}, kPalette[ei % 10]};
-      sc.dashed = se.dashed = r.entrants[ei].find("+dc") != std::string::npos;
+      sc.dashed = se.dashed =
+          r.entrants[ei].find("+dc") != std::string::npos || r.entrants[ei].find("+model") != std::string::npos;
       auto add = [&](std::size_t ci, double x) {
         const EvalResult& e = r.rows[ci * n + ei].result;
         sc.x.push_back(x);

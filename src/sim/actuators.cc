@@ -24,13 +24,7 @@ Command DeadTime::Push(const Command& computed) {
   return out;
 }
 
-namespace {
-
-// The per-step factor of a first-order lag with time constant tau, exact for
-// a command held over the step: y += (u - y) * (1 - exp(-dt / tau)).
 double LagAlpha(double dt, double tau) { return tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0; }
-
-}  // namespace
 
 void ActuatorDynamics::Configure(const VehicleParams& vehicle, const PerturbParams& p) {
   vehicle_ = vehicle;

@@ -14,6 +14,11 @@
 
 namespace pf {
 
+// The per-step factor of a first-order lag with time constant tau [s], exact
+// for a command held over the step: y += (u - y) * (1 - exp(-dt / tau)); 1
+// for tau = 0 (no lag). The MPC's lag model uses the same.
+double LagAlpha(double dt, double tau);
+
 // A normalised command [steer, accel] in [-1, 1]^2.
 using Command = std::array<double, 2>;
 

@@ -1,0 +1,125 @@
+// The MPC's kinematic bicycle behind first-order actuator lags: the chain of
+// the environment's actuators (sim/actuators.h, docs/robustness.md) with the
+// nominal time constants the MPC is told (mpc.steer_lag, mpc.accel_lag).
+// State x = (x, y, theta, v, delta, c, a): the pose and speed of the rear
+// axle, the steering angle delta, the commanded steering angle c (after the
+// rate and angle limits) and the lagged acceleration a. One step of dt,
+// with the control u = (r, a_cmd):
+//   c'     = c + r dt                       (|r| <= max rate, |c'| <= max steer: Bounds)
+//   delta' = delta + (c' - delta) alpha_s   alpha = 1 - exp(-dt / tau), 1 without lag
+//   a'     = a + (a_cmd - a) alpha_a        (|a_cmd| <= max accel)
+//   pose   explicit Euler with delta (the angle at the start of the step)
+//   v'     = v + a' dt                      (the acceleration of the step is the lagged one after its update)
+// which is the environment's step when the lags and limits are the true ones
+// (to rounding: the environment limits the rate of c to the requested angle).
+// Neither c nor a is measured: the controller tracks them by stepping this
+// model through the commands it sent (FromEstimate takes them from there).
+// Autoware's mpc_lateral_controller plans on the same kind of model
+// (vehicle_model_type "kinematics": the steering angle as a state with a
+// first-order lag, steer_tau).
+#pragma once
+
+#include <cmath>
+
+#include "control/mpc_model.h"
+#include "sim/actuators.h"
+
+namespace pf {
+
+class KinematicLagModel {
+ public:
+  static constexpr int kStates = 7;
+  using State = Eigen::Matrix<double, kStates, 1>;
+  enum { X = 0, Y = 1, TH = 2, V = 3, D = 4, C = 5, A = 6 };
+  static constexpr int kSteerCommand = C;  // the angle the steering rate acts on
+
+  // steer_lag, accel_lag [s]: the nominal time constants (0: no lag).
+  KinematicLagModel(const VehicleParams& vp, double steer_lag, double accel_lag)
+      : lim_(MpcLimits::Of(vp)),
+        alpha_s_(LagAlpha(vp.dt, steer_lag)),
+        alpha_a_(LagAlpha(vp.dt, accel_lag)) {}
+
+  const MpcLimits& limits() const { return lim_; }
+
+  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const {
+    SteerRateBounds(lim_, x[C], &(*lo)[0], &(*hi)[0]);
+    AccelBounds(lim_, x[V], x[A], alpha_a_, &(*lo)[1], &(*hi)[1]);
+  }
+
+  State Step(const State& x, const MpcVec2& u) const {
+    State n;
+    const double c = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
+    const double a_cmd = std::clamp(u[1], -lim_.max_accel, lim_.max_accel);
+    const double a = x[A] + (a_cmd - x[A]) * alpha_a_;
+    n[X] = x[X] + x[V] * std::cos(x[TH]) * lim_.dt;
+    n[Y] = x[Y] + x[V] * std::sin(x[TH]) * lim_.dt;
+    n[TH] = x[TH] + x[V] * std::tan(x[D]) / lim_.L * lim_.dt;
+    n[V] = x[V] + a * lim_.dt;
+    n[D] = x[D] + (c - x[D]) * alpha_s_;
+    n[C] = c;
+    n[A] = a;
+    return n;
+  }
+
+  void Linearise(const State& x, const MpcVec2& /*u*/, MpcJacobians<kStates>* j) const {
+    const double co = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D]);
+    auto& A_ = j->A;
+    auto& B_ = j->B;
+    A_.setZero();
+    A_(X, X) = A_(Y, Y) = A_(TH, TH) = A_(V, V) = 1.0;
+    A_(X, TH) = -x[V] * s * lim_.dt;
+    A_(X, V) = co * lim_.dt;
+    A_(Y, TH) = x[V] * co * lim_.dt;
+    A_(Y, V) = s * lim_.dt;
+    A_(TH, V) = t / lim_.L * lim_.dt;
+    A_(TH, D) = x[V] * (1.0 + t * t) / lim_.L * lim_.dt;
+    // a' = (1 - alpha_a) a + alpha_a a_cmd; v' = v + a' dt.
+    A_(A, A) = 1.0 - alpha_a_;
+    A_(V, A) = (1.0 - alpha_a_) * lim_.dt;
+    // c' = c + r dt; delta' = (1 - alpha_s) delta + alpha_s c'.
+    A_(C, C) = 1.0;
+    A_(D, D) = 1.0 - alpha_s_;
+    A_(D, C) = alpha_s_;
+    B_.setZero();
+    B_(C, 0) = lim_.dt;
+    B_(D, 0) = alpha_s_ * lim_.dt;
+    B_(A, 1) = alpha_a_;
+    B_(V, 1) = alpha_a_ * lim_.dt;
+  }
+
+  // The environment's actuator: the rate of the command to the requested
+  // angle, clamped to the rate limit.
+  MpcVec2 ControlOf(const State& x, const Action& command) const {
+    const double rate = std::clamp((command[0] * lim_.max_steer - x[C]) / lim_.dt, -lim_.max_rate, lim_.max_rate);
+    return MpcVec2(rate, std::clamp(command[1] * lim_.max_accel, -lim_.max_accel, lim_.max_accel));
+  }
+  Action CommandOf(const State& x, const MpcVec2& u) const {
+    const double c_req = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
+    return Action{std::clamp(c_req / lim_.max_steer, -1.0, 1.0), std::clamp(u[1] / lim_.max_accel, -1.0, 1.0)};
+  }
+  State Apply(const State& x, const Action& command) const { return Step(x, ControlOf(x, command)); }
+
+  State FromEstimate(const VehicleState& est, const State& tracked) const {
+    State x = tracked;
+    x[X] = est.x;
+    x[Y] = est.y;
+    x[TH] = est.theta;
+    x[V] = est.v;
+    x[D] = est.delta;
+    return x;
+  }
+  // The environment's actuators start with the command at the initial
+  // steering angle and no acceleration.
+  State Initial(const VehicleState& est) const {
+    State x;
+    x << est.x, est.y, est.theta, est.v, est.delta, est.delta, 0.0;
+    return x;
+  }
+  VehicleState Vehicle(const State& x) const { return VehicleState{x[X], x[Y], x[TH], x[V], x[D]}; }
+
+ private:
+  MpcLimits lim_;
+  double alpha_s_, alpha_a_;
+};
+
+}  // namespace pf
