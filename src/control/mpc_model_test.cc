@@ -103,6 +103,46 @@ TEST_P(TrueModel, CompletesTestTracksWhenToldTheTruth) {
 INSTANTIATE_TEST_SUITE_P(Mpc, TrueModel, ::testing::ValuesIn(kWorlds),
                          [](const auto& info) { return std::string(info.param.name); });
 
+// The goals of the actuator-aware MPC on two test tracks each (the full
+// grids are in docs/controllers.md and docs/robustness.md): told the dead
+// time and lags of "realistic" (not its noise and longer wheelbase), and on
+// the wet dynamic road planning on the dynamic model.
+TEST(MpcModel, CompletesRealisticWhenToldItsActuator) {
+  Config cfg;
+  for (const char* o : {"perturb.action_delay=0.1", "perturb.pose_noise=0.1", "perturb.heading_noise=0.01",
+                        "perturb.steer_lag=0.1", "perturb.wheelbase_scale=1.1", "mpc.delay_compensation=0.1",
+                        "mpc.steer_lag=0.1", "eval.tracks=2"})
+    ApplyOverride(o, &cfg);
+  ASSERT_EQ(cfg.Validate(), "");
+  PathFollowEnv env = MakeEnv(cfg);
+  MpcController mpc(cfg.mpc);
+  const EvalResult r = EvaluateOnSeeds(mpc, env, cfg.eval, false);
+  EXPECT_EQ(CompletedTracks(r), 2);
+  EXPECT_LT(r.average.avg_cte, 0.25);
+  // Without the lag in its model the same MPC drives farther from the path
+  // (on the 10 test tracks it leaves the road on 2).
+  cfg.mpc.steer_lag = 0.0;
+  MpcController blind(cfg.mpc);
+  EXPECT_GT(EvaluateOnSeeds(blind, env, cfg.eval, false).average.avg_cte, 1.3 * r.average.avg_cte);
+}
+
+TEST(MpcModel, TheDynamicModelDrivesTheWetRoad) {
+  Config cfg;
+  for (const char* o : {"vehicle.model=dynamic", "perturb.friction=0.6", "path.max_lateral_accel=2.943",
+                        "mpc.model=dynamic", "mpc.friction=0.6", "eval.tracks=3"})
+    ApplyOverride(o, &cfg);
+  ASSERT_EQ(cfg.Validate(), "");
+  PathFollowEnv env = MakeEnv(cfg);
+  MpcController mpc(cfg.mpc);
+  const EvalResult r = EvaluateOnSeeds(mpc, env, cfg.eval, false);
+  EXPECT_EQ(CompletedTracks(r), 3);
+  EXPECT_LT(r.average.avg_cte, 0.05);
+  // The kinematic model fails some of them (docs/robustness.md: 3/10).
+  cfg.mpc.model = "kinematic";
+  MpcController kinematic(cfg.mpc);
+  EXPECT_LT(CompletedTracks(EvaluateOnSeeds(kinematic, env, cfg.eval, false)), 3);
+}
+
 // The analytic Jacobians against central differences of Step, at random
 // states and controls within the bounds.
 template <class Model>
