@@ -28,28 +28,23 @@ class DynamicModel {
   static constexpr int kSteerCommand = C;  // the angle the steering rate acts on
 
   DynamicModel(const VehicleParams& vp, double steer_lag, double accel_lag, double friction)
-      : lim_(MpcLimits::Of(vp)),
+      : act_(vp, LagAlpha(vp.dt, steer_lag), LagAlpha(vp.dt, accel_lag)),
+        lim_(act_.limits()),
         params_(vp.dynamic),
-        mu_(friction),
-        alpha_s_(LagAlpha(vp.dt, steer_lag)),
-        alpha_a_(LagAlpha(vp.dt, accel_lag)) {}
+        mu_(friction) {}
 
   const MpcLimits& limits() const { return lim_; }
 
-  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const {
-    SteerRateBounds(lim_, x[C], &(*lo)[0], &(*hi)[0]);
-    AccelBounds(lim_, x[V], x[A], alpha_a_, &(*lo)[1], &(*hi)[1]);
-  }
+  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const { act_.Bounds(x, lo, hi); }
 
   State Step(const State& x, const MpcVec2& u) const {
-    const double c = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
-    const double a_cmd = std::clamp(u[1], -lim_.max_accel, lim_.max_accel);
-    const double a = x[A] + (a_cmd - x[A]) * alpha_a_;
+    double c, a;
+    act_.Step(x, u, &c, &a);
     VehicleState s{x[X], x[Y], x[TH], x[V], x[D]};
     DynamicState d{x[VLAT], x[R]};
     StepDynamicBicycle(params_, lim_.L, mu_, lim_.dt, x[D], a, &s, &d);
     State n;
-    n << s.x, s.y, s.theta, s.v, x[D] + (c - x[D]) * alpha_s_, c, a, d.v_lat, d.yaw_rate;
+    n << s.x, s.y, s.theta, s.v, act_.LaggedSteer(x[D], c), c, a, d.v_lat, d.yaw_rate;
     return n;
   }
 
@@ -71,25 +66,11 @@ class DynamicModel {
     }
   }
 
-  MpcVec2 ControlOf(const State& x, const Action& command) const {
-    const double rate = std::clamp((command[0] * lim_.max_steer - x[C]) / lim_.dt, -lim_.max_rate, lim_.max_rate);
-    return MpcVec2(rate, std::clamp(command[1] * lim_.max_accel, -lim_.max_accel, lim_.max_accel));
-  }
-  Action CommandOf(const State& x, const MpcVec2& u) const {
-    const double c_req = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
-    return Action{std::clamp(c_req / lim_.max_steer, -1.0, 1.0), std::clamp(u[1] / lim_.max_accel, -1.0, 1.0)};
-  }
+  MpcVec2 ControlOf(const State& x, const Action& command) const { return act_.ControlOf(x, command); }
+  Action CommandOf(const State& x, const MpcVec2& u) const { return act_.CommandOf(x, u); }
   State Apply(const State& x, const Action& command) const { return Step(x, ControlOf(x, command)); }
 
-  State FromEstimate(const VehicleState& est, const State& tracked) const {
-    State x = tracked;
-    x[X] = est.x;
-    x[Y] = est.y;
-    x[TH] = est.theta;
-    x[V] = est.v;
-    x[D] = est.delta;
-    return x;
-  }
+  State FromEstimate(const VehicleState& est, const State& tracked) const { return WithEstimate(est, tracked); }
   // As the environment starts a dynamic car: the actuators at the initial
   // angle, no acceleration, the kinematic model's lateral velocity and yaw rate.
   State Initial(const VehicleState& est) const {
@@ -101,10 +82,10 @@ class DynamicModel {
   VehicleState Vehicle(const State& x) const { return VehicleState{x[X], x[Y], x[TH], x[V], x[D]}; }
 
  private:
+  LaggedActuator<C, A> act_;
   MpcLimits lim_;
   DynamicVehicleParams params_;
   double mu_;
-  double alpha_s_, alpha_a_;
 };
 
 }  // namespace pf

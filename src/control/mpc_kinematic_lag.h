@@ -35,27 +35,21 @@ class KinematicLagModel {
 
   // steer_lag, accel_lag [s]: the nominal time constants (0: no lag).
   KinematicLagModel(const VehicleParams& vp, double steer_lag, double accel_lag)
-      : lim_(MpcLimits::Of(vp)),
-        alpha_s_(LagAlpha(vp.dt, steer_lag)),
-        alpha_a_(LagAlpha(vp.dt, accel_lag)) {}
+      : act_(vp, LagAlpha(vp.dt, steer_lag), LagAlpha(vp.dt, accel_lag)), lim_(act_.limits()) {}
 
   const MpcLimits& limits() const { return lim_; }
 
-  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const {
-    SteerRateBounds(lim_, x[C], &(*lo)[0], &(*hi)[0]);
-    AccelBounds(lim_, x[V], x[A], alpha_a_, &(*lo)[1], &(*hi)[1]);
-  }
+  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const { act_.Bounds(x, lo, hi); }
 
   State Step(const State& x, const MpcVec2& u) const {
+    double c, a;
+    act_.Step(x, u, &c, &a);
     State n;
-    const double c = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
-    const double a_cmd = std::clamp(u[1], -lim_.max_accel, lim_.max_accel);
-    const double a = x[A] + (a_cmd - x[A]) * alpha_a_;
     n[X] = x[X] + x[V] * std::cos(x[TH]) * lim_.dt;
     n[Y] = x[Y] + x[V] * std::sin(x[TH]) * lim_.dt;
     n[TH] = x[TH] + x[V] * std::tan(x[D]) / lim_.L * lim_.dt;
     n[V] = x[V] + a * lim_.dt;
-    n[D] = x[D] + (c - x[D]) * alpha_s_;
+    n[D] = act_.LaggedSteer(x[D], c);
     n[C] = c;
     n[A] = a;
     return n;
@@ -63,6 +57,7 @@ class KinematicLagModel {
 
   void Linearise(const State& x, const MpcVec2& /*u*/, MpcJacobians<kStates>* j) const {
     const double co = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D]);
+    const double alpha_s = act_.steer_alpha(), alpha_a = act_.accel_alpha();
     auto& A_ = j->A;
     auto& B_ = j->B;
     A_.setZero();
@@ -74,40 +69,24 @@ class KinematicLagModel {
     A_(TH, V) = t / lim_.L * lim_.dt;
     A_(TH, D) = x[V] * (1.0 + t * t) / lim_.L * lim_.dt;
     // a' = (1 - alpha_a) a + alpha_a a_cmd; v' = v + a' dt.
-    A_(A, A) = 1.0 - alpha_a_;
-    A_(V, A) = (1.0 - alpha_a_) * lim_.dt;
+    A_(A, A) = 1.0 - alpha_a;
+    A_(V, A) = (1.0 - alpha_a) * lim_.dt;
     // c' = c + r dt; delta' = (1 - alpha_s) delta + alpha_s c'.
     A_(C, C) = 1.0;
-    A_(D, D) = 1.0 - alpha_s_;
-    A_(D, C) = alpha_s_;
+    A_(D, D) = 1.0 - alpha_s;
+    A_(D, C) = alpha_s;
     B_.setZero();
     B_(C, 0) = lim_.dt;
-    B_(D, 0) = alpha_s_ * lim_.dt;
-    B_(A, 1) = alpha_a_;
-    B_(V, 1) = alpha_a_ * lim_.dt;
+    B_(D, 0) = alpha_s * lim_.dt;
+    B_(A, 1) = alpha_a;
+    B_(V, 1) = alpha_a * lim_.dt;
   }
 
-  // The environment's actuator: the rate of the command to the requested
-  // angle, clamped to the rate limit.
-  MpcVec2 ControlOf(const State& x, const Action& command) const {
-    const double rate = std::clamp((command[0] * lim_.max_steer - x[C]) / lim_.dt, -lim_.max_rate, lim_.max_rate);
-    return MpcVec2(rate, std::clamp(command[1] * lim_.max_accel, -lim_.max_accel, lim_.max_accel));
-  }
-  Action CommandOf(const State& x, const MpcVec2& u) const {
-    const double c_req = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
-    return Action{std::clamp(c_req / lim_.max_steer, -1.0, 1.0), std::clamp(u[1] / lim_.max_accel, -1.0, 1.0)};
-  }
+  MpcVec2 ControlOf(const State& x, const Action& command) const { return act_.ControlOf(x, command); }
+  Action CommandOf(const State& x, const MpcVec2& u) const { return act_.CommandOf(x, u); }
   State Apply(const State& x, const Action& command) const { return Step(x, ControlOf(x, command)); }
 
-  State FromEstimate(const VehicleState& est, const State& tracked) const {
-    State x = tracked;
-    x[X] = est.x;
-    x[Y] = est.y;
-    x[TH] = est.theta;
-    x[V] = est.v;
-    x[D] = est.delta;
-    return x;
-  }
+  State FromEstimate(const VehicleState& est, const State& tracked) const { return WithEstimate(est, tracked); }
   // The environment's actuators start with the command at the initial
   // steering angle and no acceleration.
   State Initial(const VehicleState& est) const {
@@ -118,8 +97,8 @@ class KinematicLagModel {
   VehicleState Vehicle(const State& x) const { return VehicleState{x[X], x[Y], x[TH], x[V], x[D]}; }
 
  private:
+  LaggedActuator<C, A> act_;
   MpcLimits lim_;
-  double alpha_s_, alpha_a_;
 };
 
 }  // namespace pf

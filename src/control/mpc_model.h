@@ -75,4 +75,64 @@ inline void SteerRateBounds(const MpcLimits& lim, double c, double* lo, double* 
   if (*lo > *hi) *lo = *hi = 0.5 * (*lo + *hi);
 }
 
+// The actuator chain of the lagged models (control/mpc_kinematic_lag.h,
+// control/mpc_dynamic.h): the commanded steering angle at state index C and
+// the lagged acceleration at index A are states; the control is the rate of
+// the command and the acceleration command (mpc_kinematic_lag.h gives the
+// equations).
+template <int C, int A>
+class LaggedActuator {
+ public:
+  LaggedActuator(const VehicleParams& vp, double steer_alpha, double accel_alpha)
+      : lim_(MpcLimits::Of(vp)), alpha_s_(steer_alpha), alpha_a_(accel_alpha) {}
+
+  const MpcLimits& limits() const { return lim_; }
+  double steer_alpha() const { return alpha_s_; }
+  double accel_alpha() const { return alpha_a_; }
+
+  template <class State>
+  void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const {
+    SteerRateBounds(lim_, x[C], &(*lo)[0], &(*hi)[0]);
+    AccelBounds(lim_, x[3], x[A], alpha_a_, &(*lo)[1], &(*hi)[1]);
+  }
+  // The commanded angle and the acceleration after a step with control u.
+  template <class State>
+  void Step(const State& x, const MpcVec2& u, double* c, double* a) const {
+    *c = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
+    const double a_cmd = std::clamp(u[1], -lim_.max_accel, lim_.max_accel);
+    *a = x[A] + (a_cmd - x[A]) * alpha_a_;
+  }
+  // The steering angle after a step whose command ends at c.
+  double LaggedSteer(double delta, double c) const { return delta + (c - delta) * alpha_s_; }
+
+  // The environment's actuator: the rate of the command to the requested
+  // angle, clamped to the rate limit.
+  template <class State>
+  MpcVec2 ControlOf(const State& x, const Action& command) const {
+    const double rate = std::clamp((command[0] * lim_.max_steer - x[C]) / lim_.dt, -lim_.max_rate, lim_.max_rate);
+    return MpcVec2(rate, std::clamp(command[1] * lim_.max_accel, -lim_.max_accel, lim_.max_accel));
+  }
+  template <class State>
+  Action CommandOf(const State& x, const MpcVec2& u) const {
+    const double c_req = std::clamp(x[C] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
+    return Action{std::clamp(c_req / lim_.max_steer, -1.0, 1.0), std::clamp(u[1] / lim_.max_accel, -1.0, 1.0)};
+  }
+
+ private:
+  MpcLimits lim_;
+  double alpha_s_, alpha_a_;
+};
+
+// A model state with the measured part (pose, speed, steering angle: the
+// first five) from the estimate and the rest from `tracked`.
+template <class State>
+State WithEstimate(const VehicleState& est, State tracked) {
+  tracked[0] = est.x;
+  tracked[1] = est.y;
+  tracked[2] = est.theta;
+  tracked[3] = est.v;
+  tracked[4] = est.delta;
+  return tracked;
+}
+
 }  // namespace pf

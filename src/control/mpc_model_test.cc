@@ -223,7 +223,9 @@ TEST(MpcModel, StatsSayWhyTheSolveStopped) {
     converged += s.termination == MpcTermination::kConverged;
     limit += s.termination == MpcTermination::kIterationLimit;
     EXPECT_EQ(s.message().rfind(MpcTerminationName(s.termination), 0), 0u) << s.message();
-    if (s.termination == MpcTermination::kIterationLimit) EXPECT_EQ(s.iterations, cfg.mpc.max_iterations);
+    if (s.termination == MpcTermination::kIterationLimit) {
+      EXPECT_EQ(s.iterations, cfg.mpc.max_iterations);
+    }
   }
   EXPECT_GT(converged + limit, 0);
 }

@@ -123,6 +123,8 @@ def test_python_evaluation_equals_the_cli(cli, tmp_path, repo):
         assert cli_results["provenance"].pop("command").startswith(cli)
         assert py_results["provenance"].pop("command").startswith("python ")
         assert py_results["provenance"]["pathfollow_version"] == pathfollow.__version__
+        # The module computes with the binary's arithmetic (docs/arithmetic.md).
+        assert py_results["arithmetic"] == pathfollow.ARITHMETIC == cli_results["arithmetic"]
         assert py_results == cli_results
         assert result.metrics["tracks"] == cli_results["tracks"]
         assert result.metrics["average"] == cli_results["average"]
