@@ -72,7 +72,8 @@ struct MpcParams {
   double w_accel = 0.002;        // per (a / max_accel)^2, in [0, 1e6]
   double terminal_weight = 1.0;  // multiplies the state cost of the last step, in [0, 1e6]
   // [s] nominal actuator dead time: the plan starts from the state predicted
-  // through the commands already sent (control/delay_predictor.h); 0: off.
+  // through the commands already sent, on the prediction model (through
+  // its lag states too); 0: off.
   double delay_compensation = 0.0;  // in [0, 1]
   // [s] how far the plan reaches past the time the car, at its current
   // speed, gets to the path's end: near the end the horizon shrinks to that
