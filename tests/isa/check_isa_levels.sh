@@ -13,6 +13,7 @@ shift 2
 levels=("$@")
 [ ${#levels[@]} -gt 0 ] || levels=(x86-64-v2 native)
 jobs=$(nproc)
+mkdir -p "$build/isa"
 status=0
 for level in "${levels[@]}"; do
   tree="$build/isa/$level"
