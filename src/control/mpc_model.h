@@ -19,6 +19,9 @@
 //   Vec2 ControlOf(const State& x, const Action& command) const;  the control a normalised
 //                                                               command gives at x (the actuator's limits)
 //   Action CommandOf(const State& x, const Vec2& u) const;       the normalised command giving u
+//   State Apply(const State& x, const Action& command) const;    the state after a command, as the
+//                                                               environment steps it (the dead-time predictor)
+//   static constexpr int kSteerCommand;                          the index of the angle the rate acts on
 //   State FromEstimate(const VehicleState& est, const State& tracked) const;
 //       the state at the estimate: the measured pose, speed and steering angle from
 //       `est`, what no sensor measures (the commanded angle, the lagged acceleration,
