@@ -5,8 +5,6 @@
 #include <memory>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "agent/policy.h"
 #include "cli/options.h"
 #include "cli/sweep_command.h"
@@ -78,20 +76,14 @@ std::string ShippedResultsLine() {
 void NoteIfResultsNotReproduced(const std::string& policy_file) {
   const std::string results = (std::filesystem::path(policy_file).parent_path() / "eval" / "results.json").string();
   if (!FileExists(results)) return;
-  std::string recorded, isa;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(ReadFile(results));
-    if (!j.contains("arithmetic")) return;
-    recorded = j.at("arithmetic").at("fingerprint").get<std::string>();
-    isa = j.at("arithmetic").at("isa").get<std::string>();
-  } catch (const std::exception&) {
-    return;  // not a results file of this project's: nothing to compare with
-  }
-  if (recorded == ThisBuildArithmetic().fingerprint) return;
+  const std::optional<BuildArithmetic> recorded = RecordedArithmetic(ReadFile(results));
+  // Not a results file of this project's, or one from before the record: nothing to compare with.
+  if (!recorded || recorded->fingerprint == ThisBuildArithmetic().fingerprint) return;
   std::fprintf(stderr,
                "pathfollow: note: %s was written by a build with other arithmetic (%s, fingerprint %s; this "
                "build: %s), so the numbers differ from it (docs/arithmetic.md)\n",
-               results.c_str(), isa.c_str(), recorded.c_str(), ArithmeticLine(ThisBuildArithmetic()).c_str());
+               results.c_str(), recorded->isa.c_str(), recorded->fingerprint.c_str(),
+               ArithmeticLine(ThisBuildArithmetic()).c_str());
 }
 
 std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, const std::string& policy_file,

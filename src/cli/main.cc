@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -161,10 +162,15 @@ int ParseAndRun(int argc, char** argv) {
   root.formatter(formatter);  // subcommands added below inherit it
   // The version, and the arithmetic that decides this build's numbers
   // (common/arithmetic.h): whether it reproduces the shipped results.
-  const std::string version = "pathfollow " PATHFOLLOW_VERSION "\narithmetic: " +
-                              pf::ArithmeticLine(pf::ThisBuildArithmetic()) + "\n" +
-                              pf::cli::ShippedResultsLine();
-  root.set_version_flag("--version", version, "print the version and the build's arithmetic, and exit");
+  // Made only when asked for: the fingerprint costs a computation no other
+  // command needs at start-up.
+  root.set_version_flag(
+      "--version",
+      std::function<std::string()>([] {
+        return "pathfollow " PATHFOLLOW_VERSION "\narithmetic: " + pf::ArithmeticLine(pf::ThisBuildArithmetic()) +
+               "\n" + pf::cli::ShippedResultsLine();
+      }),
+      "print the version and the build's arithmetic, and exit");
   root.require_subcommand(1);
   const std::vector<pf::cli::Command> commands = {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),

@@ -8,6 +8,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #ifndef PATHFOLLOW_ISA_NAME
 #define PATHFOLLOW_ISA_NAME "unknown"
@@ -176,6 +177,7 @@ BuildArithmetic Compute() {
   a.compiler = CompilerName();
   a.eigen = EigenVersion();
   a.simd = Eigen::SimdInstructionSetsInUse();
+  a.extensions = IsaExtensions();
   Hash h;
   h.Text(a.compiler);
   h.Text(a.eigen);
@@ -190,16 +192,6 @@ BuildArithmetic Compute() {
   return a;
 }
 
-std::string JsonEscaped(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out;
-}
-
 }  // namespace
 
 const BuildArithmetic& ThisBuildArithmetic() {
@@ -208,15 +200,36 @@ const BuildArithmetic& ThisBuildArithmetic() {
 }
 
 std::string ArithmeticLine(const BuildArithmetic& a) {
-  std::string isa = a.isa;
-  if (const std::string ext = IsaExtensions(); !ext.empty() && &a == &ThisBuildArithmetic()) isa += " (" + ext + ")";
+  const std::string isa = a.extensions.empty() ? a.isa : a.isa + " (" + a.extensions + ")";
   return isa + ", " + a.compiler + ", Eigen " + a.eigen + ", fingerprint " + a.fingerprint;
 }
 
 std::string ArithmeticJson(const BuildArithmetic& a) {
-  return "{\"isa\": \"" + JsonEscaped(a.isa) + "\", \"compiler\": \"" + JsonEscaped(a.compiler) +
-         "\", \"eigen\": \"" + JsonEscaped(a.eigen) + "\", \"simd\": \"" + JsonEscaped(a.simd) +
-         "\", \"fingerprint\": \"" + JsonEscaped(a.fingerprint) + "\"}";
+  nlohmann::ordered_json j;
+  j["isa"] = a.isa;
+  j["compiler"] = a.compiler;
+  j["eigen"] = a.eigen;
+  j["simd"] = a.simd;
+  j["fingerprint"] = a.fingerprint;
+  return j.dump();
+}
+
+std::optional<BuildArithmetic> RecordedArithmetic(const std::string& results_json) {
+  const nlohmann::json j = nlohmann::json::parse(results_json, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("arithmetic") || !j["arithmetic"].is_object()) return std::nullopt;
+  const nlohmann::json& r = j["arithmetic"];
+  auto text = [&](const char* key) {
+    const auto it = r.find(key);
+    return it != r.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  BuildArithmetic a;
+  a.isa = text("isa");
+  a.compiler = text("compiler");
+  a.eigen = text("eigen");
+  a.simd = text("simd");
+  a.fingerprint = text("fingerprint");
+  if (a.fingerprint.empty()) return std::nullopt;
+  return a;
 }
 
 // Compiled for the baseline x86-64 instruction set, so that it runs on any

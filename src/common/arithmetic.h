@@ -19,6 +19,7 @@
 // (docs/arithmetic.md).
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace pf {
@@ -29,18 +30,26 @@ struct BuildArithmetic {
   std::string eigen;        // e.g. "3.4.0"
   std::string simd;         // Eigen's vector instruction sets in use, e.g. "AVX SSE, SSE2, ..., FMA"
   std::string fingerprint;  // 16 hexadecimal digits
+  // This build's widest vector extensions, e.g. "AVX2, FMA" (for ArithmeticLine;
+  // empty for an arithmetic read from a file, which records only the above).
+  std::string extensions;
 };
 
 // This build on this machine (computed once, on first use; about a
 // millisecond).
 const BuildArithmetic& ThisBuildArithmetic();
 
-// One line: "x86-64-v3 (AVX2, FMA), GCC 12.2.0, Eigen 3.4.0, fingerprint 0123456789abcdef".
+// One line: "x86-64-v3 (AVX2, FMA), GCC 12.2.0, Eigen 3.4.0, fingerprint 0123456789abcdef"
+// (the extensions in parentheses where known).
 std::string ArithmeticLine(const BuildArithmetic& a);
 
 // The "arithmetic" object of results files: {"isa", "compiler", "eigen",
 // "simd", "fingerprint"} as a JSON object text.
 std::string ArithmeticJson(const BuildArithmetic& a);
+
+// The arithmetic a results file (results.json, robustness.json) records,
+// from its text; nullopt if it records none or is not JSON.
+std::optional<BuildArithmetic> RecordedArithmetic(const std::string& results_json);
 
 // Empty if this CPU has every instruction-set extension this build was
 // compiled for; otherwise one line naming the missing ones and the build

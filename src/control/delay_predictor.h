@@ -34,11 +34,14 @@ class DelayPredictor {
   VehicleState Predict(const VehicleState& estimate, const VehicleParams& vp) const {
     VehicleState s = estimate;
     for (int k = 0; k < steps_; ++k) {
-      const Action& a = pending_[(head_ + static_cast<std::size_t>(k)) % pending_.size()];
+      const Action& a = pending(k);
       s = StepVehicle(vp, s, a[0] * vp.max_steer(), a[1] * vp.max_accel);
     }
     return s;
   }
+  // The k-th pending command, oldest first (k < steps()): pending(0) is the
+  // one that acts during the current step.
+  const Action& pending(int k) const { return pending_[(head_ + static_cast<std::size_t>(k)) % pending_.size()]; }
   // Records the command sent now (the newest pending one).
   void Record(const Action& sent) {
     if (steps_ == 0) return;

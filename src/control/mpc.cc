@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/io.h"
+#include "control/delay_predictor.h"
 #include "control/mpc_dynamic.h"
 #include "control/mpc_kinematic_lag.h"
 #include "control/mpc_path.h"
@@ -63,8 +64,10 @@ const MpcParams& Checked(const MpcParams& p) {
   return p;
 }
 
-VehicleState ToVehicleState(const KinematicModel::State& x) {
-  return VehicleState{x[0], x[1], x[2], x[3], x[4]};
+std::vector<MpcControl> ToControls(const std::vector<MpcVec2>& plan) {
+  std::vector<MpcControl> out;
+  for (const MpcVec2& u : plan) out.push_back(MpcControl{u[0], u[1]});
+  return out;
 }
 
 // The planner on one prediction model: the dead-time predictor over the
@@ -76,14 +79,12 @@ class ModelPlanner : public MpcPlanner {
 
   ModelPlanner(const MpcParams& p, const Model& model, double dt)
       : model_(model), solver_(IlqrSettingsOf(p)), gain_(p.estimate_gain) {
-    delay_steps_ = static_cast<int>(std::lround(p.delay_compensation / dt));
-    pending_.assign(static_cast<std::size_t>(delay_steps_), Action{0.0, 0.0});
+    pending_.Configure(p.delay_compensation, dt);
   }
 
   void Reset(const ControlInput& in) override {
     solver_.Reset();
-    std::fill(pending_.begin(), pending_.end(), Action{0.0, 0.0});
-    head_ = 0;
+    pending_.Reset();
     tracked_ = model_.Initial(in.state);
   }
 
@@ -104,29 +105,21 @@ class ModelPlanner : public MpcPlanner {
     // when this command reaches it: through the pending commands, oldest
     // first.
     State start = now;
-    for (int k = 0; k < delay_steps_; ++k)
-      start = model_.Apply(start, pending_[(head_ + static_cast<std::size_t>(k)) % pending_.size()]);
+    for (int k = 0; k < pending_.steps(); ++k) start = model_.Apply(start, pending_.pending(k));
     const MpcVec2 u = solver_.Solve(model_, in.path, start, in.projection.segment);
     const Action a = model_.CommandOf(start, u);
     solver_.Shift();
     // The command that acts during this step (the oldest pending one under
     // a dead time), through the model: what the car will be at the next Act.
-    const Action applied = delay_steps_ > 0 ? pending_[head_] : a;
+    const Action applied = pending_.active() ? pending_.pending(0) : a;
     tracked_ = model_.Apply(now, applied);
-    if (delay_steps_ > 0) {
-      pending_[head_] = a;
-      head_ = (head_ + 1) % pending_.size();
-    }
+    pending_.Record(a);
     return a;
   }
 
   const MpcStats& stats() const override { return solver_.stats(); }
   VehicleState predicted_next() const override { return model_.Vehicle(tracked_); }
-  std::vector<MpcControl> planned_controls() const override {
-    std::vector<MpcControl> out;
-    for (const MpcVec2& u : solver_.plan()) out.push_back(MpcControl{u[0], u[1]});
-    return out;
-  }
+  std::vector<MpcControl> planned_controls() const override { return ToControls(solver_.plan()); }
   std::vector<VehicleState> planned_states() const override {
     std::vector<VehicleState> out;
     for (const State& x : solver_.states()) out.push_back(model_.Vehicle(x));
@@ -139,9 +132,7 @@ class ModelPlanner : public MpcPlanner {
   IlqrSolver<Model> solver_;
   double gain_ = 1.0;
   State tracked_ = State::Zero();
-  int delay_steps_ = 0;
-  std::vector<Action> pending_;  // ring: pending_[head_] is the oldest
-  std::size_t head_ = 0;
+  DelayPredictor pending_;  // the commands sent and not yet applied (its ring; the model predicts through them)
 };
 
 std::unique_ptr<MpcPlanner> MakePlanner(const MpcParams& p, const VehicleParams& vp) {
@@ -176,15 +167,11 @@ MpcControl MpcSolver::Solve(const Path& path, const VehicleParams& vp, const Veh
   return MpcControl{u[0], u[1]};
 }
 
-std::vector<MpcControl> MpcSolver::plan() const {
-  std::vector<MpcControl> out;
-  for (const MpcVec2& u : solver_.plan()) out.push_back(MpcControl{u[0], u[1]});
-  return out;
-}
+std::vector<MpcControl> MpcSolver::plan() const { return ToControls(solver_.plan()); }
 
 std::vector<VehicleState> MpcSolver::states() const {
   std::vector<VehicleState> out;
-  for (const KinematicModel::State& x : solver_.states()) out.push_back(ToVehicleState(x));
+  for (const KinematicModel::State& x : solver_.states()) out.push_back(KinematicModel::Vehicle(x));
   return out;
 }
 

@@ -66,9 +66,8 @@ class DynamicModel {
     }
   }
 
-  MpcVec2 ControlOf(const State& x, const Action& command) const { return act_.ControlOf(x, command); }
   Action CommandOf(const State& x, const MpcVec2& u) const { return act_.CommandOf(x, u); }
-  State Apply(const State& x, const Action& command) const { return Step(x, ControlOf(x, command)); }
+  State Apply(const State& x, const Action& command) const { return Step(x, act_.ControlOf(x, command)); }
 
   State FromEstimate(const VehicleState& est, const State& tracked) const { return WithEstimate(est, tracked); }
   // As the environment starts a dynamic car: the actuators at the initial

@@ -56,11 +56,6 @@ class KinematicModel {
     B(V, 1) = lim_.dt;
   }
 
-  // The environment's actuator: the rate to the requested angle, clamped.
-  MpcVec2 ControlOf(const State& x, const Action& command) const {
-    const double rate = std::clamp((command[0] * lim_.max_steer - x[D]) / lim_.dt, -lim_.max_rate, lim_.max_rate);
-    return MpcVec2(rate, std::clamp(command[1] * lim_.max_accel, -lim_.max_accel, lim_.max_accel));
-  }
   // The plan keeps |delta| <= max_steer; the clamp only guards rounding.
   Action CommandOf(const State& x, const MpcVec2& u) const {
     const double delta_req = std::clamp(x[D] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
@@ -70,7 +65,7 @@ class KinematicModel {
   // Everything is measured: the tracked state is not used.
   State FromEstimate(const VehicleState& est, const State& /*tracked*/) const { return Of(est); }
   State Initial(const VehicleState& est) const { return Of(est); }
-  VehicleState Vehicle(const State& x) const { return VehicleState{x[X], x[Y], x[TH], x[V], x[D]}; }
+  static VehicleState Vehicle(const State& x) { return VehicleState{x[X], x[Y], x[TH], x[V], x[D]}; }
 
   // The state after a normalised command, exactly as the environment steps
   // the ideal car (sim/vehicle.h): the dead-time predictor rolls through

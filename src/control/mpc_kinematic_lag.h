@@ -82,9 +82,8 @@ class KinematicLagModel {
     B_(V, 1) = alpha_a * lim_.dt;
   }
 
-  MpcVec2 ControlOf(const State& x, const Action& command) const { return act_.ControlOf(x, command); }
   Action CommandOf(const State& x, const MpcVec2& u) const { return act_.CommandOf(x, u); }
-  State Apply(const State& x, const Action& command) const { return Step(x, ControlOf(x, command)); }
+  State Apply(const State& x, const Action& command) const { return Step(x, act_.ControlOf(x, command)); }
 
   State FromEstimate(const VehicleState& est, const State& tracked) const { return WithEstimate(est, tracked); }
   // The environment's actuators start with the command at the initial

@@ -16,8 +16,6 @@
 //   State Step(const State& x, const Vec2& u) const;            one step of dt, u within Bounds(x)
 //   void Linearise(const State& x, const Vec2& u, Jacobians*) const;   d Step / d(x, u)
 //   void Bounds(const State& x, Vec2* lo, Vec2* hi) const;      the controls allowed at x
-//   Vec2 ControlOf(const State& x, const Action& command) const;  the control a normalised
-//                                                               command gives at x (the actuator's limits)
 //   Action CommandOf(const State& x, const Vec2& u) const;       the normalised command giving u
 //   State Apply(const State& x, const Action& command) const;    the state after a command, as the
 //                                                               environment steps it (the dead-time predictor)

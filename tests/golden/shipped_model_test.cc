@@ -52,8 +52,9 @@ bool MeetsTable1(double avg_cte, double worst_max_cte, double avg_dv, double avg
 TEST_P(ShippedModel, ReproducesItsCommittedTestTrackResults) {
   const std::string dir = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/" + GetParam().model;
   const std::string eval_dir = dir + "/" + GetParam().eval;
-  const nlohmann::json want = nlohmann::json::parse(ReadFile(eval_dir + "/results.json"));
-  const test::GoldenArithmetic arithmetic = test::CompareArithmetic(want, eval_dir + "/results.json");
+  const std::string text = ReadFile(eval_dir + "/results.json");
+  const nlohmann::json want = nlohmann::json::parse(text);
+  const test::GoldenArithmetic arithmetic = test::CompareArithmetic(text, eval_dir + "/results.json");
   Config cfg;
   LoadConfigFile(FileExists(eval_dir + "/config.toml") ? eval_dir + "/config.toml" : dir + "/config.toml", &cfg);
   ASSERT_EQ(cfg.Validate(), "");

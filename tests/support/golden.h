@@ -11,10 +11,10 @@
 #pragma once
 
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "common/arithmetic.h"
 #include "common/io.h"
@@ -26,20 +26,18 @@ struct GoldenArithmetic {
   std::string note;    // why not, for the test output
 };
 
-// Compares this build's arithmetic with the one recorded in `results` (a
-// parsed results.json read from `file`).
-inline GoldenArithmetic CompareArithmetic(const nlohmann::json& results, const std::string& file) {
+// Compares this build's arithmetic with the one recorded in `results_json`
+// (the text of a results.json read from `file`).
+inline GoldenArithmetic CompareArithmetic(const std::string& results_json, const std::string& file) {
   GoldenArithmetic g;
   const BuildArithmetic& here = ThisBuildArithmetic();
-  if (!results.contains("arithmetic")) {
+  const std::optional<BuildArithmetic> recorded = RecordedArithmetic(results_json);
+  if (!recorded) {
     g.note = file + " records no arithmetic";
   } else {
-    const auto& a = results.at("arithmetic");
-    const std::string recorded = a.value("fingerprint", "");
-    g.exact = recorded == here.fingerprint;
+    g.exact = recorded->fingerprint == here.fingerprint;
     if (!g.exact)
-      g.note = file + " was written with " + a.value("isa", "?") + ", " + a.value("compiler", "?") + ", Eigen " +
-               a.value("eigen", "?") + ", fingerprint " + recorded;
+      g.note = file + " was written with " + ArithmeticLine(*recorded);
   }
   if (!g.exact) {
     g.note += "; this build: " + ArithmeticLine(here) +
@@ -51,7 +49,7 @@ inline GoldenArithmetic CompareArithmetic(const nlohmann::json& results, const s
 }
 
 inline GoldenArithmetic CompareArithmeticOfFile(const std::string& results_json_file) {
-  return CompareArithmetic(nlohmann::json::parse(ReadFile(results_json_file)), results_json_file);
+  return CompareArithmetic(ReadFile(results_json_file), results_json_file);
 }
 
 // The arithmetic of the shipped results (models/default/eval/results.json).
