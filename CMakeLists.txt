@@ -83,11 +83,11 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)   # CRC-32 of the checkpoints
 find_package(CLI11 2 CONFIG REQUIRED)   # command-line parsing of the pathfollow binary only
 # NLopt's derivative-free optimisers: the falsifier's local searches
-# (eval/falsify.h, `pathfollow falsify`). Required, so that no build lacks
+# (study/falsify.h, `pathfollow falsify`). Required, so that no build lacks
 # the command silently.
 pkg_check_modules(NLOPT IMPORTED_TARGET nlopt)
 if(NOT NLOPT_FOUND)
-  message(FATAL_ERROR "pathfollow needs NLopt for `pathfollow falsify` (eval/falsify.h): install Debian's "
+  message(FATAL_ERROR "pathfollow needs NLopt for `pathfollow falsify` (study/falsify.h): install Debian's "
                       "libnlopt-dev (scripts/install_deps.sh installs it)")
 endif()
 
@@ -109,22 +109,20 @@ set(PF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pathfollow)
 
 # The policy runtime: what a deployment links to load a policy file and run
 # the actor (pf::PolicyController, agent/policy.h) without the trainer, the
-# simulator or the controllers. Its sources are the networks, the few files
-# the policy file needs, and the path geometry its dead-time compensation
-# builds observations on; pathfollow_core builds on it.
+# simulator or the controllers. Its sources are the networks, the policy file
+# and its observation statistics, the observation, and the path geometry and
+# nominal vehicle model its dead-time compensation predicts with;
+# pathfollow_core builds on it.
 file(GLOB PF_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/nn/*.cc)
 list(FILTER PF_NN_SOURCES EXCLUDE REGEX "_test\\.cc$")
 set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
     ${CMAKE_SOURCE_DIR}/src/agent/policy.cc ${CMAKE_SOURCE_DIR}/src/agent/policy_file.cc
     ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
-    ${CMAKE_SOURCE_DIR}/src/common/safetensors.cc
-    ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc
-    # the shield's training statistics in the policy file
-    ${CMAKE_SOURCE_DIR}/src/agent/obs_stats.cc
-    # dead-time compensation: the observation of a predicted state on the path
-    ${CMAKE_SOURCE_DIR}/src/env/observation.cc ${CMAKE_SOURCE_DIR}/src/control/mpc_path.cc
-    ${CMAKE_SOURCE_DIR}/src/track/path.cc ${CMAKE_SOURCE_DIR}/src/track/speed_profile.cc
-    ${CMAKE_SOURCE_DIR}/src/common/rng.cc)
+    ${CMAKE_SOURCE_DIR}/src/common/safetensors.cc ${CMAKE_SOURCE_DIR}/src/common/rng.cc
+    ${CMAKE_SOURCE_DIR}/src/control/obs_stats.cc ${CMAKE_SOURCE_DIR}/src/control/observation.cc
+    ${CMAKE_SOURCE_DIR}/src/track/local_projection.cc ${CMAKE_SOURCE_DIR}/src/track/path.cc
+    ${CMAKE_SOURCE_DIR}/src/track/speed_profile.cc
+    ${CMAKE_SOURCE_DIR}/src/sim/vehicle.cc ${CMAKE_SOURCE_DIR}/src/sim/dynamic_bicycle.cc)
 list(REMOVE_ITEM PF_LIB_SOURCES ${PF_POLICY_SOURCES})
 add_library(pathfollow_policy STATIC ${PF_POLICY_SOURCES})
 target_include_directories(pathfollow_policy PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
@@ -177,12 +175,12 @@ target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_SHIPPED_FINGERPRINT="${
 
 # Tuning tool of the classical controllers (docs/controllers.md); run it
 # through scripts/tune_controllers.sh.
-add_executable(tune_controllers scripts/tune_controllers.cc)
+add_executable(tune_controllers tools/tune_controllers.cc)
 target_link_libraries(tune_controllers PRIVATE pathfollow_core Threads::Threads)
 
 # Diagnostic: reward a policy leaves on the table in speed tracking
 # (docs/training.md).
-add_executable(speed_probe scripts/speed_probe.cc)
+add_executable(speed_probe tools/speed_probe.cc)
 target_link_libraries(speed_probe PRIVATE pathfollow_core)
 
 if(PATHFOLLOW_BUILD_BENCH)
@@ -215,6 +213,8 @@ if(PATHFOLLOW_BUILD_TESTS)
   # The same tests in trees built for the other ISA levels a user may build
   # (x86-64-v2, and native: this CPU's own), each of which must pass
   # (tests/isa/check_isa_levels.sh; docs/arithmetic.md).
+  # The include graph follows the layers of docs/architecture.md.
+  add_test(NAME Layers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR})
   option(PATHFOLLOW_TEST_ISA_LEVELS "Test the golden results in trees built for x86-64-v2 and native too" ON)
   if(PATHFOLLOW_TEST_ISA_LEVELS AND PATHFOLLOW_ISA STREQUAL "x86-64-v3" AND NOT PATHFOLLOW_SANITIZE)
     add_test(NAME IsaLevels COMMAND ${CMAKE_SOURCE_DIR}/tests/isa/check_isa_levels.sh ${CMAKE_BINARY_DIR}
@@ -240,7 +240,7 @@ install(TARGETS pathfollow_policy pathfollow_core EXPORT pathfollowTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${PF_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.h"
-        PATTERN "*_test*" EXCLUDE PATTERN "grad_check.h" EXCLUDE PATTERN "cli" EXCLUDE PATTERN "python" EXCLUDE)
+        PATTERN "*_test*" EXCLUDE PATTERN "cli" EXCLUDE PATTERN "python" EXCLUDE)
 set(PF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pathfollow)
 install(EXPORT pathfollowTargets NAMESPACE pathfollow:: DESTINATION ${PF_CMAKE_DIR})
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/pathfollowConfig.cmake.in

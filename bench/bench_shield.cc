@@ -9,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "config/controller_factory.h"
 #include "latency_counters.h"
 
 #include "agent/policy.h"

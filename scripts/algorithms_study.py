@@ -18,7 +18,7 @@ from collections import defaultdict
 
 import numpy as np
 
-VALIDATION_FIRST_SEED = 2_000_000_000_000  # kValidationSeedBase (src/agent/trainer.h)
+VALIDATION_FIRST_SEED = 2_000_000_000_000  # kValidationSeedBase (src/train/trainer.h)
 
 
 def evaluate(pathfollow, policy, out, tracks=None, first_seed=None):

@@ -8,7 +8,7 @@
 #   nlohmann-json3-dev     results.json, policy-file headers
 #   zlib1g-dev             CRC-32 checksums of the training checkpoints
 #   libcli11-dev           command-line parsing of the pathfollow binary (subcommands, checked options)
-#   libnlopt-dev           derivative-free optimisers of `pathfollow falsify` (eval/falsify.h)
+#   libnlopt-dev           derivative-free optimisers of `pathfollow falsify` (study/falsify.h)
 #   googletest libgtest-dev libbenchmark-dev   tests and benchmarks
 #   pybind11-dev python3-dev                   Python bindings
 #   python3-pytest                             the Python package's tests (run by ctest)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the controller tuning tool (scripts/tune_controllers.cc, target
+# Builds the controller tuning tool (tools/tune_controllers.cc, target
 # tune_controllers of the CMake project) and runs it with the given
 # arguments, e.g.
 #   scripts/tune_controllers.sh eval stanley --seeds 0 50

@@ -2,7 +2,7 @@
 // and the registry that picks one by name (agent.algorithm).
 //
 // A learner owns its networks, target networks and optimisers. The trainer
-// (agent/trainer.cc) only acts through it, stores transitions in the replay
+// (train/trainer.cc) only acts through it, stores transitions in the replay
 // buffer, calls Update, sets the learning rates of the schedule, exports the
 // actor for the policy file and saves / loads the learner's state (its
 // named tensors and optimisers) in the checkpoint. Adding an algorithm is

@@ -9,7 +9,7 @@
 #include <array>
 #include <string>
 
-#include "env/env.h"
+#include "control/observation.h"
 
 namespace pf {
 
@@ -25,11 +25,12 @@ struct ObsScaling {
 
   // Writes the scaled observation into out[kObsSize].
   void Apply(const Observation& obs, float* out) const {
-    for (int i = 0; i < 2 * kLookaheadWaypoints; ++i) out[i] = static_cast<float>(obs[i]) * position;
-    for (int i = 2 * kLookaheadWaypoints; i < 3 * kLookaheadWaypoints; ++i)
+    for (int i = ObsIndex::kPositionBegin; i < ObsIndex::kPositionEnd; ++i)
+      out[i] = static_cast<float>(obs[i]) * position;
+    for (int i = ObsIndex::kSpeedErrorBegin; i < ObsIndex::kSpeedErrorEnd; ++i)
       out[i] = static_cast<float>(obs[i]) * speed;
-    out[3 * kLookaheadWaypoints] = static_cast<float>(obs[3 * kLookaheadWaypoints]) * v;
-    out[3 * kLookaheadWaypoints + 1] = static_cast<float>(obs[3 * kLookaheadWaypoints + 1]) * delta;
+    out[ObsIndex::kSpeed] = static_cast<float>(obs[ObsIndex::kSpeed]) * v;
+    out[ObsIndex::kSteer] = static_cast<float>(obs[ObsIndex::kSteer]) * delta;
   }
   // Writes the whole agent input: Apply, then `history_len` numbers of the
   // action history, into out[kObsSize + history_len].

@@ -1,6 +1,8 @@
-// Observation statistics (agent/obs_stats.h): computed right, saved in the
+// Observation statistics (control/obs_stats.h): computed right, saved in the
 // policy file and read back exactly, refused when malformed, and optional.
-#include "agent/obs_stats.h"
+#include "control/obs_stats.h"
+
+#include "agent/replay_obs_stats.h"
 
 #include <cmath>
 #include <functional>

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "agent/obs_scaling.h"
-#include "agent/obs_stats.h"
+#include "control/obs_stats.h"
 #include "agent/policy_file.h"
 #include "control/controller.h"
 #include "control/delay_predictor.h"
@@ -27,7 +27,7 @@ struct PolicySettings {
   VehicleParams vehicle;  // the vehicle it was trained on
   int action_history = 0; // past actions in its input (env.action_history of its training)
   bool extend_lookahead = false;  // env.lookahead_past_end = "extend" in its training
-  // What it saw in training (agent/obs_stats.h; metadata "obs_stats"), if
+  // What it saw in training (control/obs_stats.h; metadata "obs_stats"), if
   // the file records it.
   std::optional<ObsStats> obs_stats;
 };

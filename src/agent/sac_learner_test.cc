@@ -11,10 +11,10 @@
 #include <sstream>
 
 #include "agent/learner_state.h"
-#include "agent/reference_test_support.h"
+#include "support/reference_test_support.h"
 #include "agent/td3_learner.h"
 #include "common/error.h"
-#include "nn/alloc_counter.h"
+#include "support/alloc_counter.h"
 #include "nn/policy.h"
 
 namespace pf {

@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "agent/learner_state.h"
-#include "agent/reference_test_support.h"
+#include "support/reference_test_support.h"
 #include "common/error.h"
-#include "nn/alloc_counter.h"
+#include "support/alloc_counter.h"
 
 namespace pf {
 namespace {

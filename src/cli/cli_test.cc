@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/arithmetic.h"
-#include "common/shell_test_support.h"
+#include "support/shell_test_support.h"
 
 namespace {
 

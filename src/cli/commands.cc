@@ -1,3 +1,4 @@
+#include "study/describe.h"
 #include "cli/commands.h"
 
 #include <cstdio>

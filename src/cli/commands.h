@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "study/describe.h"
 #include "common/error.h"
 #include "config/config.h"
 #include "control/controller.h"

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/domain_command.h"
 #include "cli/falsify_command.h"
 #include "cli/obs_stats_command.h"
 #include "cli/robustness_command.h"

@@ -7,7 +7,7 @@
 #include "agent/policy_file.h"
 #include "cli/options.h"
 #include "common/io.h"
-#include "eval/obs_rollouts.h"
+#include "study/obs_rollouts.h"
 
 namespace pf::cli {
 

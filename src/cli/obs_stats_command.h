@@ -1,5 +1,5 @@
 // `pathfollow obs-stats`: adds observation statistics to a policy file that
-// has none (eval/obs_rollouts.h, docs/safety.md).
+// has none (study/obs_rollouts.h, docs/safety.md).
 #pragma once
 
 #include "cli/commands.h"

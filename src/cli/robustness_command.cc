@@ -1,3 +1,4 @@
+#include "study/describe.h"
 #include "cli/robustness_command.h"
 
 #include <cstdio>
@@ -8,7 +9,7 @@
 #include "common/io.h"
 #include "config/config.h"
 #include "eval/provenance.h"
-#include "eval/robustness.h"
+#include "study/robustness.h"
 
 namespace pf::cli {
 

@@ -1,5 +1,5 @@
 // `pathfollow robustness`: every registered controller and each given policy
-// over a grid of conditions (eval/robustness.h, docs/robustness.md).
+// over a grid of conditions (study/robustness.h, docs/robustness.md).
 #pragma once
 
 #include "cli/commands.h"

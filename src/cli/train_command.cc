@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "agent/policy.h"
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "common/error.h"

@@ -1,6 +1,6 @@
 // The safetensors layout (https://github.com/huggingface/safetensors), shared
 // by the policy file (agent/policy_file.h) and the training checkpoint
-// (agent/checkpoint.h):
+// (train/checkpoint.h):
 //
 //   bytes 0..7   N, the JSON header's length (unsigned 64-bit little-endian)
 //   bytes 8..8+N the JSON header: for every tensor

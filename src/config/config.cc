@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "common/one_line.h"
+#include "config/controller_factory.h"
 #include "config/toml_file.h"
 #include "common/io.h"
 
@@ -406,7 +407,8 @@ std::string Config::Validate() const {
       [&] { return train.randomize.Validate(vehicle.dt); }, [&] { return eval.Validate(); },
       [&] { return train.Validate(); },         [&] { return pure_pursuit.Validate(); },
       [&] { return stanley.Validate(); },       [&] { return mpc.Validate(); },
-      [&] { return policy.Validate(); },       [&] { return shield.Validate(); }};
+      [&] { return policy.Validate(); },       [&] { return shield.Validate(); },
+      [&] { return ShieldControllersRegistered(shield); }};
   for (const auto& check : checks)
     if (std::string e = check(); !e.empty()) return e;
   return {};

@@ -1,5 +1,9 @@
 #include "config/controller_factory.h"
 
+#include <algorithm>
+#include <utility>
+
+#include "agent/policy.h"
 #include "common/error.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
@@ -31,6 +35,37 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Config
   std::string known;
   for (const std::string& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
   throw Error("unknown controller '" + name + "' (known: " + known + ")");
+}
+
+
+std::string ShieldControllersRegistered(const ShieldParams& shield) {
+  const std::vector<std::string> names = ControllerNames();
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& [key, name] : {std::pair<const char*, const std::string&>{"fallback", shield.fallback},
+                                  std::pair<const char*, const std::string&>{"predict_with", shield.predict_with}})
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return std::string("shield.") + key + " = \"" + name + "\": must be a registered controller: " + known;
+  return {};
+}
+
+ShieldMonitor MakeShieldMonitor(const Config& cfg, std::optional<ObsStats> stats) {
+  if (const std::string err = cfg.shield.Validate(); !err.empty()) throw Error(err);
+  if (const std::string err = ShieldControllersRegistered(cfg.shield); !err.empty()) throw Error(err);
+  return ShieldMonitor(cfg.shield, std::move(stats), MakeController(cfg.shield.predict_with, cfg));
+}
+
+std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, const Config& cfg,
+                                         std::optional<ObsStats> stats) {
+  ShieldMonitor monitor = MakeShieldMonitor(cfg, std::move(stats));
+  return std::make_unique<ShieldController>(std::move(primary), MakeController(cfg.shield.fallback, cfg),
+                                            std::move(monitor));
+}
+
+std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg) {
+  auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
+  std::optional<ObsStats> stats = policy->settings().obs_stats;
+  return MakeShielded(std::move(policy), cfg, std::move(stats));
 }
 
 }  // namespace pf

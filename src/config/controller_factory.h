@@ -7,11 +7,14 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "config/config.h"
 #include "control/controller.h"
+#include "control/obs_stats.h"
+#include "control/shield.h"
 
 namespace pf {
 
@@ -29,5 +32,23 @@ std::vector<std::string> ControllerNames();
 
 // Throws pf::Error for an unknown name (listing the known ones).
 std::unique_ptr<Controller> MakeController(const std::string& name, const Config& cfg);
+
+// The monitor of cfg.shield, its prediction driven by cfg.shield.predict_with
+// from the registry.
+ShieldMonitor MakeShieldMonitor(const Config& cfg, std::optional<ObsStats> stats);
+
+// `primary` under a shield configured by cfg.shield, with cfg.shield.fallback
+// built from the registry; `stats` are the primary policy's training
+// statistics, if any. Throws pf::Error for an unknown fallback.
+std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, const Config& cfg,
+                                         std::optional<ObsStats> stats);
+
+// A policy file (agent/policy.h) under the shield, with the observation
+// statistics the file holds (if any).
+std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg);
+
+// Empty if shield.fallback and shield.predict_with name registered
+// controllers; otherwise the message saying which does not.
+std::string ShieldControllersRegistered(const ShieldParams& shield);
 
 }  // namespace pf

@@ -4,7 +4,7 @@
 // same code on the same tracks.
 //
 // A controller is a function of what a real controller has (ControlInput in
-// env/env.h): the estimated state, the path, its own nominal vehicle model,
+// control/observation.h): the estimated state, the path, its own nominal vehicle model,
 // the time and the observation built from the estimate — never the
 // simulator's true state or true parameters.
 #pragma once
@@ -13,7 +13,7 @@
 #include <string>
 
 #include "control/supervision.h"
-#include "env/env.h"
+#include "control/observation.h"
 
 namespace pf {
 

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <vector>
 
-#include "control/mpc_path.h"
-#include "env/env.h"
+#include "track/local_projection.h"
+#include "control/observation.h"
 
 namespace pf {
 

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "control/mpc_model.h"
-#include "control/mpc_path.h"
+#include "track/local_projection.h"
 #include "track/path.h"
 
 namespace pf {

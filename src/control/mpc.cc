@@ -8,7 +8,7 @@
 #include "control/delay_predictor.h"
 #include "control/mpc_dynamic.h"
 #include "control/mpc_kinematic_lag.h"
-#include "control/mpc_path.h"
+#include "track/local_projection.h"
 
 namespace pf {
 

@@ -31,7 +31,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 
-#include "env/env.h"
+#include "control/observation.h"
 #include "sim/vehicle.h"
 
 namespace pf {

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
-#include "control/mpc_test_paths.h"
+#include "support/mpc_test_paths.h"
 
 namespace pf {
 namespace {

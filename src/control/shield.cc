@@ -3,12 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "agent/policy.h"
 #include "common/error.h"
 #include "common/io.h"
-#include "config/config.h"
-#include "config/controller_factory.h"
-#include "control/mpc_path.h"
+#include "track/local_projection.h"
 
 namespace pf {
 
@@ -16,14 +13,6 @@ std::string ShieldParams::Validate() const {
   auto bad = [](const char* key, const std::string& value, const char* why) {
     return std::string("shield.") + key + " = " + value + ": " + why;
   };
-  const std::vector<std::string> names = ControllerNames();
-  std::string known;
-  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  const std::string registered = "must be a registered controller: " + known;
-  if (std::find(names.begin(), names.end(), fallback) == names.end())
-    return bad("fallback", "\"" + fallback + "\"", registered.c_str());
-  if (std::find(names.begin(), names.end(), predict_with) == names.end())
-    return bad("predict_with", "\"" + predict_with + "\"", registered.c_str());
   if (!(horizon >= 0.0 && horizon <= 10.0)) return bad("horizon", FormatExact(horizon), "must be in [0, 10] s");
   if (!(hold_time >= 0.0 && hold_time <= horizon))
     return bad("hold_time", FormatExact(hold_time), "must be in [0, shield.horizon] s");
@@ -172,24 +161,6 @@ Action ShieldController::Act(const ControlInput& given) {
   }
   last_.fallback_acted = true;
   return fallback_->Act(in);
-}
-
-ShieldMonitor MakeShieldMonitor(const Config& cfg, std::optional<ObsStats> stats) {
-  if (const std::string err = cfg.shield.Validate(); !err.empty()) throw Error(err);
-  return ShieldMonitor(cfg.shield, std::move(stats), MakeController(cfg.shield.predict_with, cfg));
-}
-
-std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, const Config& cfg,
-                                         std::optional<ObsStats> stats) {
-  ShieldMonitor monitor = MakeShieldMonitor(cfg, std::move(stats));
-  return std::make_unique<ShieldController>(std::move(primary), MakeController(cfg.shield.fallback, cfg),
-                                            std::move(monitor));
-}
-
-std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg) {
-  auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
-  std::optional<ObsStats> stats = policy->settings().obs_stats;
-  return MakeShielded(std::move(policy), cfg, std::move(stats));
 }
 
 }  // namespace pf

@@ -8,7 +8,7 @@
 // controller's nominal model — never the simulator):
 //   non_finite           the action is NaN or infinite;
 //   out_of_distribution  the observation lies outside what the policy saw in
-//                        training (agent/obs_stats.h): a feature beyond its
+//                        training (control/obs_stats.h): a feature beyond its
 //                        training range widened by ood_margin, or a distance
 //                        score above ood_distance x the largest training score;
 //   predicted_cte / predicted_heading / predicted_stop
@@ -36,13 +36,12 @@
 #include <optional>
 #include <string>
 
-#include "agent/obs_stats.h"
+#include "control/obs_stats.h"
 #include "control/controller.h"
 #include "control/shield_params.h"
 
 namespace pf {
 
-struct Config;
 
 // The result of checking one proposal.
 struct ShieldAssessment {
@@ -101,19 +100,5 @@ class ShieldController : public Controller {
   Supervision last_;
   ShieldAssessment assessment_;
 };
-
-// The monitor of cfg.shield, its prediction driven by cfg.shield.predict_with
-// from the registry.
-ShieldMonitor MakeShieldMonitor(const Config& cfg, std::optional<ObsStats> stats);
-
-// `primary` under a shield configured by cfg.shield, with cfg.shield.fallback
-// built from the registry; `stats` are the primary policy's training
-// statistics, if any. Throws pf::Error for an unknown fallback.
-std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, const Config& cfg,
-                                         std::optional<ObsStats> stats);
-
-// A policy file (agent/policy.h) under the shield, with the observation
-// statistics the file holds (if any).
-std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg);
 
 }  // namespace pf

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "env/env.h"
+#include "control/observation.h"
 
 namespace pf {
 

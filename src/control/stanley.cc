@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "common/error.h"
-#include "control/mpc_path.h"
+#include "track/local_projection.h"
 
 namespace pf {
 

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "control/observation.h"
 #include "env/episode_path.h"
 #include "sense/sensors.h"
 #include "sim/actuators.h"
@@ -19,19 +20,6 @@
 #include "track/path.h"
 
 namespace pf {
-
-constexpr int kLookaheadWaypoints = 25;
-constexpr int kObsSize = 3 * kLookaheadWaypoints + 2;  // 77
-constexpr int kActionSize = 2;
-
-// At most this many past actions can be appended to the agent's observation.
-constexpr int kMaxActionHistory = 10;
-
-using Observation = std::array<double, kObsSize>;
-using Action = Command;
-// The last env.action_history actions given to Step (clipped), newest
-// first, as [steer, accel] pairs; zeros before the first step.
-using ActionHistory = std::array<double, 2 * kMaxActionHistory>;
 
 struct RewardParams {
   double cte_max = 0.2;        // [m] above this the reward is -1
@@ -83,29 +71,6 @@ struct StepResult {
   StepInfo info;
   bool done() const { return terminated || truncated; }
 };
-
-// What a controller is given each step: what a real controller has. The
-// state is the sensors' estimate, the projection is that estimate's
-// projection onto the path, the vehicle is the nominal model (never the
-// simulated car's true parameters). docs/robustness.md.
-struct ControlInput {
-  const VehicleState& state;       // estimated state
-  const Path& path;
-  const Projection& projection;    // of the estimated rear axle
-  const VehicleParams& vehicle;    // the nominal model
-  double time;                     // [s] since the episode's start
-  const Observation& observation;  // the 77 numbers, from the estimated state
-};
-
-// The 77-number observation (docs/environment.md) of a state `est` whose
-// rear axle projects to `p` on `path`. The environment builds it from the
-// estimated state; a controller that predicts ahead builds it from its
-// prediction. `extend_past_end`: env.lookahead_past_end = "extend".
-void BuildObservation(const Path& path, const Projection& p, const VehicleState& est, Observation* obs,
-                      bool extend_past_end = false);
-// The first waypoint with arc length greater than p.s: the observation's
-// look-ahead is it and the kLookaheadWaypoints - 1 after it.
-std::size_t FirstWaypointAhead(const Path& path, const Projection& p);
 
 class PathFollowEnv {
  public:

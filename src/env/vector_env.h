@@ -22,7 +22,7 @@
 
 #include "common/rng.h"
 #include "env/env.h"
-#include "eval/evaluate.h"
+#include "track/path.h"
 
 namespace pf {
 

@@ -3,7 +3,7 @@
 //
 // Test tracks are generated from seeds kTestSeedBase, kTestSeedBase + 1, ...;
 // training derives its episode seeds below kTestSeedBase (see
-// agent/trainer.h), so no test track is ever seen in training.
+// train/trainer.h), so no test track is ever seen in training.
 #pragma once
 
 #include <array>
@@ -18,7 +18,6 @@
 
 namespace pf {
 
-constexpr std::uint64_t kTestSeedBase = 1'000'000'000'000ULL;
 
 struct EvalParams {
   int tracks = 10;                            // number of test tracks, 1..10000

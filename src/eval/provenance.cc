@@ -5,26 +5,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agent/policy_file.h"
-#include "common/checksum.h"
 #include "common/io.h"
-#include "config/config.h"
 
 namespace pf {
 
 namespace {
-
-// The config section named like the controller ([pure_pursuit], [stanley],
-// [mpc]) as a JSON object; empty for a controller without one.
-nlohmann::ordered_json ControllerSettings(const Config& cfg, const std::string& controller) {
-  nlohmann::ordered_json settings = nlohmann::ordered_json::object();
-  Config copy = cfg;  // ConfigField::ref gives access through a mutable Config
-  for (const ConfigField& f : ConfigFields()) {
-    if (f.section != controller) continue;
-    std::visit([&](auto* value) { settings[f.key] = *value; }, f.ref(copy));
-  }
-  return settings;
-}
 
 bool NeedsQuoting(const std::string& arg) {
   if (arg.empty()) return true;
@@ -35,30 +20,6 @@ bool NeedsQuoting(const std::string& arg) {
 }
 
 }  // namespace
-
-Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_name, const std::string& policy_file,
-                              const std::string& path_file) {
-  Provenance p;
-  if (policy_file.empty()) {
-    p.controller = controller_name;
-    p.settings_json = ControllerSettings(cfg, controller_name).dump();
-  } else {
-    p.policy_file = policy_file;
-    const std::string bytes = ReadFile(policy_file);
-    p.policy_sha256 = Sha256Hex(bytes);
-    const TensorFile f = DecodeSafetensors(bytes, policy_file);
-    if (const auto it = f.metadata.find("selection"); it != f.metadata.end()) p.policy_selection = it->second;
-  }
-  if (!path_file.empty()) {
-    p.path_file = path_file;
-    p.path_sha256 = Sha256Hex(ReadFile(path_file));
-  } else {
-    p.first_seed = cfg.eval.first_seed;
-    p.tracks = cfg.eval.tracks;
-  }
-  p.config_sha256 = Sha256Hex(ConfigToToml(cfg));
-  return p;
-}
 
 std::string ProvenanceJson(const Provenance& p) {
   nlohmann::ordered_json j;
@@ -76,24 +37,6 @@ std::string ProvenanceJson(const Provenance& p) {
   else
     j["test_tracks"] = {{"first_seed", p.first_seed}, {"count", p.tracks}};
   j["config_sha256"] = p.config_sha256;
-  return j.dump();
-}
-
-std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::string>& policy_files,
-                                     const std::string& conditions_file, const std::string& version,
-                                     const std::string& command_line) {
-  nlohmann::ordered_json j;
-  if (!version.empty()) j["pathfollow_version"] = version;
-  if (!command_line.empty()) j["command"] = command_line;
-  nlohmann::ordered_json policies = nlohmann::ordered_json::array();
-  for (const std::string& f : policy_files) policies.push_back({{"file", f}, {"sha256", Sha256Hex(ReadFile(f))}});
-  j["policies"] = policies;
-  if (conditions_file.empty())
-    j["conditions"] = "built-in";
-  else
-    j["conditions"] = {{"file", conditions_file}, {"sha256", Sha256Hex(ReadFile(conditions_file))}};
-  j["test_tracks"] = {{"first_seed", cfg.eval.first_seed}, {"count", cfg.eval.tracks}};
-  j["config_sha256"] = Sha256Hex(ConfigToToml(cfg));
   return j.dump();
 }
 

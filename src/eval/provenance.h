@@ -3,6 +3,7 @@
 // the policy file with its SHA-256; the path file with its SHA-256 or the
 // test seeds; the SHA-256 of the resolved config.toml written beside it;
 // the pathfollow version and the command line (filled in by the front end).
+// Filled in from a Config by study/describe.h.
 // Every hash is of the file's bytes, so `sha256sum FILE` checks it.
 #pragma once
 
@@ -11,8 +12,6 @@
 #include <vector>
 
 namespace pf {
-
-struct Config;
 
 struct Provenance {
   std::string version;        // pathfollow version; empty: not recorded
@@ -28,23 +27,8 @@ struct Provenance {
   bool empty() const { return controller.empty() && policy_file.empty(); }
 };
 
-// The provenance of evaluating `controller_name` (or, if policy_file is
-// given, that policy) on `path_file` (empty: the config's test tracks).
-// Reads the policy and path files to hash them; throws pf::Error if they
-// cannot be read.
-Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_name, const std::string& policy_file,
-                              const std::string& path_file);
-
 // The "provenance" object of results.json (keys in a fixed order).
 std::string ProvenanceJson(const Provenance& p);
-
-// The "provenance" object of robustness.json: version and command line (as
-// given), each policy file with its SHA-256, the conditions file with its
-// SHA-256 (empty: the built-in grid), the test seeds and the SHA-256 of
-// ConfigToToml(cfg). Throws pf::Error if a file cannot be read.
-std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::string>& policy_files,
-                                     const std::string& conditions_file, const std::string& version,
-                                     const std::string& command_line);
 
 // argv as one line a shell would split back into the same arguments.
 std::string QuotedCommandLine(int argc, const char* const* argv);

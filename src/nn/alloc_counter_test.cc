@@ -1,5 +1,5 @@
 // Counts heap allocations for the "allocates nothing" tests (see
-// nn/alloc_counter.h). Two ways, one per build:
+// support/alloc_counter.h). Two ways, one per build:
 //   - normal builds interpose the C allocator for the whole test binary: each
 //     function forwards to glibc's own implementation (__libc_*), so
 //     behaviour is unchanged; only a counter is incremented;
@@ -8,7 +8,7 @@
 //     binary before main), so it registers a malloc hook with the sanitizer
 //     runtime, which calls it for every user allocation (malloc, calloc,
 //     realloc, the aligned allocators and operator new).
-#include "nn/alloc_counter.h"
+#include "support/alloc_counter.h"
 
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "common/rng.h"
-#include "nn/grad_check.h"
+#include "support/grad_check.h"
 
 namespace pf::nn {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "common/error.h"
-#include "nn/grad_check.h"
+#include "support/grad_check.h"
 #include "nn/policy.h"
 
 namespace pf::nn {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "study/describe.h"
 #include "agent/policy.h"
 #include "bindings.h"
 #include "common/error.h"

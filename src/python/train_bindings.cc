@@ -1,10 +1,10 @@
-// _core.train: the C++ trainer (agent/trainer.h) with the GIL released. Like
+// _core.train: the C++ trainer (train/trainer.h) with the GIL released. Like
 // `pathfollow train`, Ctrl-C (SIGINT) asks the trainer to write a checkpoint
 // and stop; the binding then raises KeyboardInterrupt.
 #include <atomic>
 #include <csignal>
 
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "bindings.h"
 #include "common/error.h"
 #include "common/io.h"

@@ -14,7 +14,7 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "env/env.h"
-#include "report/csv.h"
+#include "common/csv.h"
 #include "report/svg_plot.h"
 
 namespace pf {

@@ -14,7 +14,7 @@
 #include "agent/policy_file.h"
 #include "common/error.h"
 #include "common/io.h"
-#include "report/csv.h"
+#include "common/csv.h"
 #include "report/svg_plot.h"
 
 namespace pf {

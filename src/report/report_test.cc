@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "agent/policy.h"
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "config/controller_factory.h"
 #include "common/error.h"
 #include "common/io.h"

@@ -8,7 +8,7 @@
 
 #include "common/error.h"
 #include "common/io.h"
-#include "report/csv.h"
+#include "common/csv.h"
 #include "report/seed_stats.h"
 #include "report/svg_plot.h"
 

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "common/error.h"
 #include "common/io.h"
 

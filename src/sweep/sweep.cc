@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"

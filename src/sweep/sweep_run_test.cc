@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/shell_test_support.h"
+#include "support/shell_test_support.h"
 
 extern char** environ;
 

@@ -85,6 +85,11 @@ struct Path {
   std::string Validate() const;
 };
 
+// The test tracks are GeneratePath(kTestSeedBase + i, ...), i = 0, 1, ...;
+// training draws its paths' seeds below it, so no test track is ever
+// trained on (train/trainer.h), and validation's above (kValidationSeedBase).
+constexpr std::uint64_t kTestSeedBase = 1'000'000'000'000ULL;
+
 // Generates the path of `seed`: a pure function of (seed, params, vehicle).
 Path GeneratePath(std::uint64_t seed, const PathGenParams& params, const VehicleParams& vehicle);
 

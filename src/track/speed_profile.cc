@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/mpc_path.h"
+#include "track/local_projection.h"
 
 namespace pf {
 

@@ -1,6 +1,6 @@
 // Fuzz harness: a training checkpoint, through VerifyCheckpoint, which runs
 // every check `pathfollow train --resume` makes before it uses or writes
-// anything (agent/trainer.h). The run's config.toml is the one the seed
+// anything (train/trainer.h). The run's config.toml is the one the seed
 // checkpoints were written with (checkpoint_config.h), so inputs that keep
 // the framing reach the checks of every field.
 //
@@ -13,8 +13,8 @@
 #include <cstring>
 #include <string>
 
-#include "agent/checkpoint.h"
-#include "agent/trainer.h"
+#include "train/checkpoint.h"
+#include "train/trainer.h"
 #include "checkpoint_config.h"
 #include "common/io.h"
 #include "fuzz_support.h"

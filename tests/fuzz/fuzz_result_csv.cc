@@ -1,5 +1,5 @@
 // Fuzz harness: the result CSVs that `pathfollow report` and `summarize`
-// read back (report/csv.h): the input goes through ReadCsv and every
+// read back (common/csv.h): the input goes through ReadCsv and every
 // column's Csv::Column, and then, in a run folder that is otherwise
 // complete, as the file its header makes it: the run's progress.csv
 // (WriteReport, SummarizeRun), validation.csv, or the shown test track's log
@@ -15,7 +15,7 @@
 #include "eval/evaluate.h"
 #include "eval/results_io.h"
 #include "fuzz_support.h"
-#include "report/csv.h"
+#include "common/csv.h"
 #include "report/report.h"
 #include "report/summary.h"
 

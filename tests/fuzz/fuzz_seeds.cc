@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/trainer.h"
+#include "train/trainer.h"
 #include "checkpoint_config.h"
 #include "common/error.h"
 #include "common/io.h"

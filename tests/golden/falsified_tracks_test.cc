@@ -4,6 +4,7 @@
 // fallback it must complete every one.
 #include <gtest/gtest.h>
 
+#include "config/controller_factory.h"
 #include "agent/policy.h"
 #include "config/config.h"
 #include "control/shield.h"

@@ -1,0 +1,92 @@
+#include "study/robustness.h"
+
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "common/io.h"
+
+namespace pf {
+namespace {
+
+std::vector<Condition> TwoConditions() {
+  return {Condition{"nominal", "nominal", 0.0, {}},
+          Condition{"delay 0.2 s", "action_delay", 0.2, {"perturb.action_delay=0.2"}}};
+}
+
+EvalParams TwoTracks() {
+  EvalParams p;
+  p.tracks = 2;
+  return p;
+}
+
+TEST(Robustness, SameResultsWithOneOrTwoThreadsAndOneRowPerPair) {
+  const std::vector<Entrant> entrants = DefaultEntrants({});
+  const RobustnessResult a = RunRobustness(Config{}, TwoConditions(), entrants, TwoTracks(), 1, nullptr);
+  const RobustnessResult b = RunRobustness(Config{}, TwoConditions(), entrants, TwoTracks(), 2, nullptr);
+  EXPECT_EQ(RobustnessCsv(a), RobustnessCsv(b));
+  EXPECT_EQ(a.rows.size(), 2 * entrants.size());
+  // Header plus one line per (controller, condition).
+  const std::string csv = RobustnessCsv(a);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), 1 + a.rows.size());
+}
+
+TEST(Robustness, DelayCompensatedVariantsAreToldTheConditionsDelay) {
+  const std::vector<Entrant> entrants = DefaultEntrants({});
+  std::vector<std::string> names;
+  for (const Entrant& e : entrants) names.push_back(e.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"pure_pursuit", "stanley", "stanley+dc", "mpc", "mpc+dc", "mpc+model"}));
+  const RobustnessResult r = RunRobustness(Config{}, TwoConditions(), entrants, TwoTracks(), 2, nullptr);
+  const std::size_t n = entrants.size();
+  // In the paper's world the +dc and +model variants are the plain controllers.
+  EXPECT_EQ(r.rows[1].result.average.avg_cte, r.rows[2].result.average.avg_cte);
+  EXPECT_EQ(r.rows[3].result.average.avg_cte, r.rows[4].result.average.avg_cte);
+  EXPECT_EQ(r.rows[3].result.average.avg_cte, r.rows[5].result.average.avg_cte);
+  // Under 0.2 s dead time the compensated MPC completes what the plain one does not.
+  EXPECT_LT(CompletedTracks(r.rows[n + 3].result), CompletedTracks(r.rows[n + 4].result));
+}
+
+TEST(Robustness, WritesTablesAndFigures) {
+  const std::string dir = ::testing::TempDir() + "/robustness_" + std::to_string(::getpid());
+  const RobustnessResult r =
+      RunRobustness(Config{}, TwoConditions(), DefaultEntrants({}), TwoTracks(), 2, nullptr);
+  WriteRobustness(r, dir);
+  for (const char* f : {"robustness.csv", "robustness.json", "robustness.md",
+                        "figures/robustness_action_delay_completion.svg", "figures/robustness_action_delay_cte.svg"})
+    EXPECT_TRUE(FileExists(dir + "/" + f)) << f;
+  EXPECT_NE(ReadFile(dir + "/robustness.md").find("| delay 0.2 s |"), std::string::npos);
+}
+
+TEST(Robustness, DefaultGridHasTheNamedConditions) {
+  std::vector<std::string> names;
+  for (const Condition& c : DefaultConditions()) {
+    names.push_back(c.name);
+    EXPECT_NO_THROW(ApplyCondition(Config{}, c)) << c.name;
+  }
+  for (const char* want : {"nominal", "delay 0.1 s", "realistic", "autoware", "wheelbase x1.2", "pose noise 0.2 m"})
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+}
+
+TEST(Robustness, ConditionsFileErrorsNameFileAndLine) {
+  const std::string file = ::testing::TempDir() + "/conditions_" + std::to_string(::getpid()) + ".toml";
+  auto write = [&](const std::string& text) { std::ofstream(file) << text; };
+  write("[[condition]]\nname = \"d\"\ngroup = \"action_delay\"\nmagnitude = 0.1\nset = [\"perturb.action_delay=0.1\"]\n");
+  const std::vector<Condition> ok = LoadConditions(file);
+  ASSERT_EQ(ok.size(), 1u);
+  EXPECT_EQ(ok[0].overrides, std::vector<std::string>{"perturb.action_delay=0.1"});
+  write("[[condition]]\nname = \"d\"\nmagnitud = 0.1\n");
+  try {
+    LoadConditions(file);
+    FAIL() << "a misspelt key must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(file + ":3"), std::string::npos) << e.what();
+  }
+  write("[[condition]]\nname = \"d\"\nset = [\"perturb.action_delay=0.05\"]\n");
+  EXPECT_THROW(ApplyCondition(Config{}, LoadConditions(file)[0]), Error);
+  std::remove(file.c_str());
+}
+
+}  // namespace
+}  // namespace pf

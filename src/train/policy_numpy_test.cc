@@ -1,0 +1,88 @@
+// The policy file is readable with numpy alone: python/read_policy.py (run by
+// Debian's python3 with numpy) must compute the same actions as the C++
+// PolicyController on real observations.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "agent/policy.h"
+#include "train/trainer.h"
+#include "common/io.h"
+
+namespace pf {
+namespace {
+
+class PolicyFile : public ::testing::TestWithParam<int> {};
+
+// With an action history the reader keeps its own, as PolicyController does.
+TEST_P(PolicyFile, NumpyReaderGivesTheSameActions) {
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "Debian's python3-numpy is not installed (scripts/install_deps.sh installs it)";
+  const std::string dir = ::testing::TempDir() + "/numpy_policy_" + std::to_string(GetParam());
+  std::filesystem::remove_all(dir);
+  Config cfg;
+  cfg.env.action_history = GetParam();
+  cfg.train.epochs = 1;
+  cfg.train.episodes_per_epoch = 8;
+  cfg.train.initial_explore_episodes = 3;
+  cfg.train.learning_starts = 64;
+  TrainOptions o;
+  o.run_dir = dir;
+  o.progress_line = false;
+  const TrainSummary s = Train(cfg, o);
+  // A short run leaves the output layers near their U(-1e-6, 1e-6) start, so
+  // every action would be ~0 and prove nothing: give every tensor random
+  // values of a realistic size (running variances positive) first.
+  TensorFile tf = LoadTensorFile(s.policy_file);
+  Rng rng(17);
+  for (nn::Tensor& t : tf.tensors) {
+    const bool var = t.name.find("running_var") != std::string::npos;
+    for (float& v : t.data) v = var ? static_cast<float>(rng.Uniform(0.5, 2.0)) : static_cast<float>(rng.Uniform(-0.3, 0.3));
+  }
+  const std::string file = dir + "/random.safetensors";
+  SaveTensorFile(tf, file);
+  PolicyController policy(file);
+
+  // Observations from a real episode, and the C++ actions on them.
+  PathFollowEnv env = MakeEnv(cfg);
+  env.Reset(std::uint64_t{5});
+  std::string obs_csv;
+  std::vector<Action> expected;
+  for (int k = 0; k < 20 && !env.done(); ++k) {
+    const Observation& ob = env.observation();
+    for (int i = 0; i < kObsSize; ++i) obs_csv += (i ? "," : "") + FormatExact(ob[i]);
+    obs_csv += "\n";
+    expected.push_back(policy.ActOnObservation(ob));
+    env.Step({0.5 * expected.back()[0], 0.0});
+  }
+  WriteFileAtomic(dir + "/obs.csv", obs_csv);
+  const std::string cmd = std::string("/usr/bin/python3 ") + PATHFOLLOW_SOURCE_DIR + "/python/read_policy.py " + file +
+                          " " + dir + "/obs.csv > " + dir + "/actions.csv";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::istringstream in(ReadFile(dir + "/actions.csv"));
+  std::string line;
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    ASSERT_LT(row, expected.size());
+    const double a0 = std::stod(line.substr(0, line.find(','))), a1 = std::stod(line.substr(line.find(',') + 1));
+    EXPECT_NEAR(a0, expected[row][0], 2e-5) << "row " << row;
+    EXPECT_NEAR(a1, expected[row][1], 2e-5) << "row " << row;
+    ++row;
+  }
+  EXPECT_EQ(row, expected.size());
+  double largest = 0.0;
+  for (const Action& a : expected) largest = std::max({largest, std::abs(a[0]), std::abs(a[1])});
+  EXPECT_GT(largest, 0.1) << "the actions compared must not all be near zero";
+  EXPECT_EQ(policy.settings().action_history, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(ActionHistory, PolicyFile, ::testing::Values(0, 2));
+
+}  // namespace
+}  // namespace pf
