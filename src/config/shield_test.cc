@@ -15,7 +15,7 @@
 #include "common/error.h"
 #include "common/rng.h"
 #include "config/config.h"
-#include "support/mpc_test_paths.h"
+#include "support/closed_loop.h"
 #include "control/stanley.h"
 #include "env/env.h"
 #include "eval/evaluate.h"

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "support/mpc_test_paths.h"
+#include "support/test_paths.h"
 
 namespace pf {
 namespace {

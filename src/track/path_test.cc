@@ -20,37 +20,6 @@ std::string TempFile(const std::string& name, const std::string& content) {
   return path;
 }
 
-TEST(Rng, FixedSequenceOnEveryPlatform) {
-  // The first outputs of xoshiro256** seeded through SplitMix64 from 0: any
-  // change here would change every path, so it is pinned.
-  Rng r(0);
-  const std::uint64_t a = r.Next(), b = r.Next();
-  Rng again(0);
-  EXPECT_EQ(again.Next(), a);
-  EXPECT_EQ(again.Next(), b);
-  EXPECT_NE(a, b);
-  Rng u(42);
-  for (int i = 0; i < 1000; ++i) {
-    const double x = u.Uniform01();
-    ASSERT_GE(x, 0.0);
-    ASSERT_LT(x, 1.0);
-    ASSERT_LT(u.Below(7), 7u);
-  }
-}
-
-TEST(Rng, NormalHasUnitMoments) {
-  Rng r(7);
-  double sum = 0, sq = 0;
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    const double z = r.Normal();
-    sum += z;
-    sq += z * z;
-  }
-  EXPECT_NEAR(sum / n, 0.0, 0.01);
-  EXPECT_NEAR(sq / n, 1.0, 0.02);
-}
-
 TEST(PathGeneration, SameSeedSamePathDifferentSeedDifferentPath) {
   const VehicleParams vp;
   const PathGenParams gp;

@@ -6,7 +6,9 @@ include. This script fails, naming the file and line, on:
   - an #include "folder/file.h" of a folder the including folder may not
     include (an include that runs upward or sideways),
   - an include of a file that does not exist,
-  - test support (tests/support) included outside a *_test.cc file,
+  - test support (tests/support) included outside a *_test.cc file, or a
+    support header that includes (directly or through other support
+    headers) a folder the including test's folder may not include,
   - a folder of src/ missing from the table, or a table row without a folder,
   - a cycle in the table itself (a declared layering that is not one).
 Usage: check_layers.py REPO_ROOT
@@ -63,6 +65,29 @@ def find_cycle(allowed):
     return None
 
 
+def support_includes(support_root, inc, seen=None):
+    """The src/ includes a support header makes, directly or through other
+    support headers: a list of (header, line, included path)."""
+    seen = set() if seen is None else seen
+    if inc in seen:
+        return []
+    seen.add(inc)
+    out = []
+    path = os.path.join(support_root, inc)
+    if not os.path.exists(path):
+        return out
+    with open(path, encoding="utf-8") as f:
+        for n, line in enumerate(f, 1):
+            m = INCLUDE.match(line)
+            if not m or "/" not in m.group(1):
+                continue
+            if m.group(1).startswith("support/"):
+                out += support_includes(support_root, m.group(1), seen)
+            else:
+                out.append((inc, n, m.group(1)))
+    return out
+
+
 def main():
     root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", ".."))
     doc = os.path.join(root, "docs", "architecture.md")
@@ -113,6 +138,12 @@ def main():
                                 errors.append(f"{rel}:{n}: #include \"{inc}\": test support outside a test")
                             elif not os.path.exists(os.path.join(support, inc)):
                                 errors.append(f"{rel}:{n}: #include \"{inc}\": no such file in tests/")
+                            else:
+                                for header, hn, sub in support_includes(support, inc):
+                                    t = sub.split("/", 1)[0]
+                                    if t != d and t not in allowed.get(d, set()):
+                                        errors.append(f"{rel}:{n}: #include \"{inc}\" includes \"{sub}\" "
+                                                      f"(tests/{header}:{hn}): {d}/ may not include {t}/")
                             continue
                         if not os.path.exists(os.path.join(src, inc)):
                             errors.append(f"{rel}:{n}: #include \"{inc}\": no such file in src/")

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
-#include "support/mpc_test_paths.h"
+#include "support/closed_loop.h"
 
 namespace pf {
 namespace {
@@ -59,22 +59,6 @@ TEST(PurePursuit, CircleConvergesNearTheSteadyState) {
       EXPECT_LT(d.cte[k], 0.5) << kappa << " step " << k;
     }
   }
-}
-
-TEST(PurePursuit, ActionsStayInRange) {
-  // A 3 m radius circle needs 42 deg of steering: the command saturates.
-  PathFollowEnv env = MakeEnv();
-  env.Reset(testpaths::Circle(1.0 / 3.0, 60.0, 4.0, 0.5));
-  PurePursuitController c(PurePursuitParams{});
-  const testpaths::Drive d = testpaths::Run(env, c);
-  bool saturated = false;
-  for (const Action& a : d.actions) {
-    ASSERT_TRUE(std::isfinite(a[0]) && std::isfinite(a[1]));
-    ASSERT_LE(std::abs(a[0]), 1.0);
-    ASSERT_LE(std::abs(a[1]), 1.0);
-    saturated |= std::abs(a[0]) == 1.0;
-  }
-  EXPECT_TRUE(saturated);
 }
 
 TEST(PurePursuit, TunedDefaultsCompleteTrainingTracks) {

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
-#include "support/mpc_test_paths.h"
+#include "support/closed_loop.h"
 #include "sim/vehicle.h"
 
 namespace pf {

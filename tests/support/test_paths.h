@@ -1,12 +1,9 @@
-// Test-only paths and drivers shared by the controller tests (stanley_test,
-// pure_pursuit_test, mpc_test, mpc_path_test).
+// Test-only paths shared by the controller and path-geometry tests.
 #pragma once
 
 #include <cmath>
 #include <vector>
 
-#include "control/controller.h"
-#include "env/env.h"
 #include "track/path.h"
 
 namespace pf {
@@ -75,31 +72,6 @@ inline Path StraightThenArc(double straight, double kappa, double arc, double v_
   p.v_ref.assign(p.x.size(), v_ref);
   p.ComputeArcLength();
   return p;
-}
-
-struct Drive {
-  std::vector<Action> actions;
-  std::vector<VehicleState> states;  // after each step
-  std::vector<double> cte;
-  EndReason end = EndReason::kNone;
-  double progress = 0.0;
-};
-
-// Runs one episode on the env's current path (Reset must have been called),
-// at most max_steps steps.
-inline Drive Run(PathFollowEnv& env, Controller& c, int max_steps = 1 << 30) {
-  Drive d;
-  c.Reset(env.control_input());
-  for (int k = 0; k < max_steps && !env.done(); ++k) {
-    const Action a = c.Act(env.control_input());
-    d.actions.push_back(a);
-    const StepResult r = env.Step(a);
-    d.states.push_back(env.state());
-    d.cte.push_back(r.info.cte);
-    d.end = r.info.end_reason;
-    d.progress = r.info.progress;
-  }
-  return d;
 }
 
 // Mean of v[from, to).
