@@ -32,14 +32,15 @@ evaluate() {
   for f in results.json results.md results.csv config.toml; do cp "$out/$f" "models/$model/$folder/$f"; done
   echo "reevaluate_models: models/$model/$folder"
 }
-# compare MODEL: models/MODEL/comparison.md, every controller and the policy.
+# compare MODEL: models/MODEL/comparison.{md,json}, every controller and the
+# policy (the report builds its table from the json).
 compare() {
   local model=$1
   local out="$work/$model-compare"
   "$pf" compare --policy "models/$model/policy.safetensors" --config "models/$model/config.toml" --out "$out" \
     > "$out.txt"
-  cp "$out/comparison.md" "models/$model/comparison.md"
-  echo "reevaluate_models: models/$model/comparison.md"
+  cp "$out/comparison.md" "$out/comparison.json" "models/$model/"
+  echo "reevaluate_models: models/$model/comparison.{md,json}"
 }
 
 [ $with_default -eq 0 ] || evaluate default eval

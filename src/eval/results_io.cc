@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/arithmetic.h"
+#include "common/error.h"
 #include "common/io.h"
+#include "common/one_line.h"
 
 namespace pf {
 
@@ -168,28 +170,114 @@ std::string TimingJson(const EvalResult& r) {
   return j.dump(2) + "\n";
 }
 
-std::string ComparisonMarkdown(const std::vector<EvalResult>& results) {
-  const bool supervised = AnySupervised(results);
-  std::string out =
-      "| Controller | Completed | Avg cte [m] | Max cte [m] | Worst max cte [m] | Avg \\|Δv\\| [m/s] | "
-      "Max \\|Δv\\| [m/s] | % of path | Act median [ms] | Act max [ms] |";
-  out += supervised ? " Fallback [% of steps] | Hand-overs |\n|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
-                    : "\n|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const EvalResult& r : results) {
-    const TrackMetrics& a = r.average;
-    out += "| " + r.controller + " | " + std::to_string(CompletedTracks(r)) + "/" + std::to_string(r.tracks.size()) +
-           " | " + FormatFixed(a.avg_cte, 3) + " | " + FormatFixed(a.max_cte, 3) + " | " +
-           FormatFixed(WorstMaxCte(r), 3) + " | " + FormatFixed(a.avg_abs_dv, 3) + " | " +
-           FormatFixed(a.max_abs_dv, 3) + " | " + FormatFixed(a.completion_pct, 1) + " | " +
-           FormatFixed(r.act_seconds_median * 1e3, 4) + " | " + FormatFixed(r.act_seconds_max * 1e3, 3) + " |";
-    if (supervised) {
-      const SupervisionSummary sv = TotalSupervision(r);
-      out += sv.active ? " " + FormatFixed(100.0 * sv.intervention_rate(), 1) + " | " + std::to_string(sv.handovers) + " |"
-                       : " – | – |";
-    }
-    out += "\n";
+ComparisonRow ComparisonRowOf(const EvalResult& r) {
+  ComparisonRow row;
+  row.controller = r.controller;
+  row.tracks = static_cast<int>(r.tracks.size());
+  row.completed = CompletedTracks(r);
+  row.average = r.average;
+  row.worst_max_cte = WorstMaxCte(r);
+  row.act_ms_median = r.act_seconds_median * 1e3;
+  row.act_ms_max = r.act_seconds_max * 1e3;
+  if (const SupervisionSummary sv = TotalSupervision(r); sv.active) {
+    row.supervised = true;
+    row.fallback_pct = 100.0 * sv.intervention_rate();
+    row.handovers = sv.handovers;
   }
+  return row;
+}
+
+std::vector<ComparisonRow> ParseComparisonRows(const std::string& json, const std::string& where) {
+  nlohmann::json entries;
+  try {
+    entries = nlohmann::json::parse(json);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(where + ": not JSON (" + OneLine(e.what()) + ")");
+  }
+  if (!entries.is_array()) throw Error(where + ": expected an array of controllers");
+  std::vector<ComparisonRow> rows;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const nlohmann::json& e = entries[i];
+    const std::string at = where + ": entry " + std::to_string(i + 1);
+    auto number = [&](const nlohmann::json& o, const char* key) {
+      if (!o.is_object() || !o.contains(key) || !o.at(key).is_number())
+        throw Error(at + ": '" + key + "' missing or not a number");
+      return o.at(key).get<double>();
+    };
+    if (!e.is_object() || !e.contains("controller") || !e.at("controller").is_string())
+      throw Error(at + ": no 'controller' name");
+    ComparisonRow row;
+    row.controller = e.at("controller").get<std::string>();
+    row.tracks = static_cast<int>(number(e, "tracks"));
+    row.completed = static_cast<int>(number(e, "completed"));
+    if (!e.contains("average")) throw Error(at + ": no 'average'");
+    const nlohmann::json& a = e.at("average");
+    row.average.avg_cte = number(a, "avg_cte");
+    row.average.max_cte = number(a, "max_cte");
+    row.average.avg_abs_dv = number(a, "avg_abs_dv");
+    row.average.max_abs_dv = number(a, "max_abs_dv");
+    row.average.completion_pct = number(a, "completion_pct");
+    row.worst_max_cte = number(e, "worst_max_cte");
+    row.act_ms_median = number(e, "act_ms_median");
+    row.act_ms_max = number(e, "act_ms_max");
+    if (e.contains("shield")) {
+      row.supervised = true;
+      row.fallback_pct = 100.0 * number(e.at("shield"), "intervention_rate");
+      row.handovers = static_cast<int>(number(e.at("shield"), "handovers"));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TextTable ComparisonTable(const std::vector<ComparisonRow>& rows) {
+  const bool supervised = std::any_of(rows.begin(), rows.end(), [](const ComparisonRow& r) { return r.supervised; });
+  TextTable t;
+  t.header = {"Controller",        "Completed",         "Avg cte [m]",     "Max cte [m]",    "Worst max cte [m]",
+              "Avg |Δv| [m/s]",    "Max |Δv| [m/s]",    "% of path",       "Act median [ms]", "Act max [ms]"};
+  if (supervised) t.header.insert(t.header.end(), {"Fallback [% of steps]", "Hand-overs"});
+  for (const ComparisonRow& r : rows) {
+    const TrackMetrics& a = r.average;
+    std::vector<std::string> cells = {r.controller,
+                                      std::to_string(r.completed) + "/" + std::to_string(r.tracks),
+                                      FormatFixed(a.avg_cte, 3),
+                                      FormatFixed(a.max_cte, 3),
+                                      FormatFixed(r.worst_max_cte, 3),
+                                      FormatFixed(a.avg_abs_dv, 3),
+                                      FormatFixed(a.max_abs_dv, 3),
+                                      FormatFixed(a.completion_pct, 1),
+                                      FormatFixed(r.act_ms_median, 4),
+                                      FormatFixed(r.act_ms_max, 3)};
+    if (supervised) {
+      cells.push_back(r.supervised ? FormatFixed(r.fallback_pct, 1) : "–");
+      cells.push_back(r.supervised ? std::to_string(r.handovers) : "–");
+    }
+    t.rows.push_back(std::move(cells));
+  }
+  return t;
+}
+
+std::string MarkdownTable(const TextTable& t) {
+  auto line = [](const std::vector<std::string>& cells) {
+    std::string out = "|";
+    for (const std::string& c : cells) {
+      out += " ";
+      for (char ch : c) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+      out += " |";
+    }
+    return out + "\n";
+  };
+  std::string out = line(t.header) + "|";
+  for (std::size_t i = 0; i < t.header.size(); ++i) out += i == 0 ? ":---|" : "---:|";
+  out += "\n";
+  for (const auto& row : t.rows) out += line(row);
   return out;
+}
+
+std::string ComparisonMarkdown(const std::vector<EvalResult>& results) {
+  std::vector<ComparisonRow> rows;
+  for (const EvalResult& r : results) rows.push_back(ComparisonRowOf(r));
+  return MarkdownTable(ComparisonTable(rows));
 }
 
 std::string ComparisonJson(const std::vector<EvalResult>& results) {

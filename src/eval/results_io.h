@@ -20,6 +20,31 @@ std::string TimingJson(const EvalResult& r);
 
 // One table over several evaluations on the same tracks: the average row of
 // each, the number of tracks completed, and the compute time per control step.
+// The table is built once from its rows (ComparisonTable) and rendered as
+// Markdown here (comparison.md) and as HTML by the report, which reads the
+// rows back from comparison.json.
+struct ComparisonRow {
+  std::string controller;
+  int tracks = 0, completed = 0;
+  TrackMetrics average;  // seed and end_reason unused
+  double worst_max_cte = 0.0;
+  double act_ms_median = 0.0, act_ms_max = 0.0;
+  bool supervised = false;  // driven under the shield: the two columns below
+  double fallback_pct = 0.0;
+  int handovers = 0;
+};
+ComparisonRow ComparisonRowOf(const EvalResult& r);
+// The rows of a comparison.json; pf::Error naming `where` and the entry.
+std::vector<ComparisonRow> ParseComparisonRows(const std::string& json, const std::string& where);
+
+// A table of text cells; the first column is left-aligned, the others right.
+struct TextTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+TextTable ComparisonTable(const std::vector<ComparisonRow>& rows);
+std::string MarkdownTable(const TextTable& t);  // '|' in a cell is written \|
+
 std::string ComparisonMarkdown(const std::vector<EvalResult>& results);
 std::string ComparisonJson(const std::vector<EvalResult>& results);
 // Long format for pandas: one row per controller and track.

@@ -1,5 +1,7 @@
 #include "report/report.h"
 
+#include "eval/results_io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -34,7 +36,20 @@ std::string Esc(const std::string& s) {
 
 std::string F(double v, int d) { return FormatFixed(v, d); }
 
-// Minimal Markdown table to HTML (for comparison.md).
+// A table built from data (eval/results_io.h) as HTML.
+std::string HtmlTable(const TextTable& t) {
+  std::string out = "<table class=\"results\">\n<tr>";
+  for (const std::string& c : t.header) out += "<th>" + Esc(c) + "</th>";
+  out += "</tr>\n";
+  for (const auto& row : t.rows) {
+    out += "<tr>";
+    for (const std::string& c : row) out += "<td>" + Esc(c) + "</td>";
+    out += "</tr>\n";
+  }
+  return out + "</table>\n";
+}
+
+// Minimal Markdown table to HTML (for robustness.md).
 std::string MarkdownTableToHtml(const std::string& md) {
   std::istringstream in(md);
   std::string line, out = "<table class=\"results\">\n";
@@ -242,9 +257,9 @@ std::string TableOneHtml(const nlohmann::json& results, const std::string& file)
 // the controllers' track logs.
 std::string ComparisonSection(const std::string& dir, int k, ReportFiles* out) {
   std::string html = "<h2>Comparison of the controllers on the same tracks</h2>\n";
-  if (FileExists(dir + "/comparison.md")) html += MarkdownTableToHtml(ReadFile(dir + "/comparison.md"));
   if (!FileExists(dir + "/comparison.json")) return html;
   const std::string file = dir + "/comparison.json";
+  html += HtmlTable(ComparisonTable(ParseComparisonRows(ReadFile(file), file)));
   const nlohmann::json entries = ReadJson(file);
   if (!entries.is_array()) throw Error(file + ": expected an array of controllers");
   std::vector<TrackLog> logs;

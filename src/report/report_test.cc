@@ -193,7 +193,7 @@ TEST(Report, WorksOnTheShippedModelFolder) {
   const std::string html = ReadFile(WriteReport(o));
   EXPECT_NE(html.find("id=\"table1\""), std::string::npos);
   EXPECT_NE(html.find("holds no track logs"), std::string::npos);
-  EXPECT_NE(html.find("<td>pure_pursuit</td>"), std::string::npos) << "its comparison.md";
+  EXPECT_NE(html.find("<td>pure_pursuit</td>"), std::string::npos) << "its comparison.json";
   EXPECT_TRUE(FileExists(dir + "/figures/training_dv_per_m.svg"));
 }
 
@@ -223,6 +223,17 @@ TEST(Report, WorksOnEvalAndCompareFolders) {
   o.figure_track = 1;
   const std::string html = ReadFile(WriteReport(o));
   EXPECT_NE(html.find("All controllers on track 1"), std::string::npos);
+  // The comparison table is the one comparison.md holds, built from the rows
+  // comparison.json keeps: every row's cells, in the Markdown's order.
+  for (const EvalResult& r : results) {
+    const std::string md_row = MarkdownTable(ComparisonTable({ComparisonRowOf(r)}));
+    std::string cells = md_row.substr(md_row.rfind("\n", md_row.size() - 2) + 1);
+    EXPECT_NE(ComparisonMarkdown(results).find(cells), std::string::npos);
+    const TextTable table = ComparisonTable({ComparisonRowOf(r)});
+    std::string html_row = "<tr>";
+    for (const std::string& c : table.rows.front()) html_row += "<td>" + c + "</td>";
+    EXPECT_NE(html.find(html_row + "</tr>"), std::string::npos) << html_row;
+  }
   const std::string path_svg = ReadFile(dir + "/figures/compare_track_01_path.svg");
   EXPECT_NE(path_svg.find(">pure_pursuit</text>"), std::string::npos);
   EXPECT_NE(path_svg.find(">stanley</text>"), std::string::npos);
