@@ -2,9 +2,6 @@
 //   BM_DdpgStep (P64): one DDPG training step (critic update, actor update,
 //     both Polyak updates), default networks with BatchNorm, batch 64, from a
 //     full 100,000-transition replay buffer; one thread.
-//   BM_DdpgStep_2cores: the same step with train.threads = 2 (the caller
-//     and one worker thread, docs/algorithms.md "Two cores"); compare its
-//     wall time with BM_DdpgStep's from the same run.
 //   BM_Td3Step, BM_SacStep: one TD3 / SAC training step on the same
 //     workload (the paper's networks for actor and both critics, batch 64,
 //     one thread); TD3's includes the delayed actor step every other call.
@@ -39,25 +36,6 @@ const pf::ReplayBuffer& FullBuffer() {
   return *buffer;
 }
 
-void DdpgStep(benchmark::State& state, int threads) {
-  const pf::ReplayBuffer& rb = FullBuffer();
-  pf::LearnerParams params;
-  params.threads = threads;
-  pf::DdpgLearner learner(params, pf::NetworkShape{}, 2);
-  pf::Rng rng(3);
-  for (int i = 0; i < 20; ++i) learner.Update(rb, rng);
-  for (auto _ : state) {
-    learner.Update(rb, rng);
-    benchmark::DoNotOptimize(learner.stats().critic_loss);
-  }
-  state.counters["batch"] = learner.params().batch_size;
-}
-void BM_DdpgStep(benchmark::State& state) { DdpgStep(state, 1); }
-void BM_DdpgStep_2cores(benchmark::State& state) { DdpgStep(state, 2); }
-BENCHMARK(BM_DdpgStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-// Wall time is the figure: the CPU time counts the calling thread only.
-BENCHMARK(BM_DdpgStep_2cores)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
-
 template <typename L>
 void LearnerStep(benchmark::State& state) {
   const pf::ReplayBuffer& rb = FullBuffer();
@@ -70,8 +48,10 @@ void LearnerStep(benchmark::State& state) {
   }
   state.counters["batch"] = pf::LearnerParams{}.batch_size;
 }
+void BM_DdpgStep(benchmark::State& state) { LearnerStep<pf::DdpgLearner>(state); }
 void BM_Td3Step(benchmark::State& state) { LearnerStep<pf::Td3Learner>(state); }
 void BM_SacStep(benchmark::State& state) { LearnerStep<pf::SacLearner>(state); }
+BENCHMARK(BM_DdpgStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_Td3Step)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_SacStep)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

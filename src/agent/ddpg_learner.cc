@@ -6,7 +6,6 @@
 
 #include "agent/learner_steps.h"
 #include "common/error.h"
-#include "common/worker_team.h"
 #include "nn/policy.h"
 
 namespace pf {
@@ -39,7 +38,6 @@ DdpgLearnerT<T>::DdpgLearnerT(const LearnerParams& params, const NetworkShape& s
   critic_.Init(critic_rng);
   actor_targ_.CopyFrom(actor_);
   critic_targ_.CopyFrom(critic_);
-  if (p_.threads == 2) parts_ = std::make_unique<WorkerTeam>();
 }
 
 template <typename T>
@@ -60,7 +58,6 @@ void DdpgLearnerT<T>::Update(const ReplayBuffer& buffer, Rng& rng) {
 
 template <typename T>
 void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
-  if (parts_) return UpdateOnBatchSplit(b, *parts_);
   const int n = b.size;
   if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
   const auto s = b.obs.leftCols(n);
@@ -98,45 +95,6 @@ void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
   // Polyak averaging of both targets, BatchNorm running statistics included.
   actor_targ_.PolyakFrom(actor_, tau);
   critic_targ_.PolyakFrom(critic_, tau);
-}
-
-template <typename T>
-void DdpgLearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, nn::TwoParts& parts) {
-  const int n = b.size;
-  if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
-  const auto s = b.obs.leftCols(n);
-  const auto a = b.action.leftCols(n);
-  const auto s_next = b.next_obs.leftCols(n);
-  auto dq = dq_.leftCols(n);
-  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
-
-  // Critic target (target actor in eval mode), then the critic on (s, a),
-  // per sample: y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), dq = Q - y.
-  actor_targ_.Forward(s_next, nn::BnMode::kEval, parts);
-  parts.Run([&](int part) {
-    const nn::PartRange c = nn::SplitRange(n, part);
-    const Eigen::Index j = c.begin, m = c.size();
-    critic_targ_.ForwardCols(s_next, actor_targ_.output(n), c);
-    y_.row(0).segment(j, m) = b.reward.row(0).segment(j, m).array() +
-                              gamma * (T(1) - b.done.row(0).segment(j, m).array()) *
-                                  critic_targ_.q(n).row(0).segment(j, m).array();
-    critic_.ForwardCols(s, a, c);
-    dq_.row(0).segment(j, m) = critic_.q(n).row(0).segment(j, m) - y_.row(0).segment(j, m);
-  });
-  stats_.critic_loss = static_cast<double>(dq.squaredNorm()) / n;
-  stats_.mean_q = static_cast<double>(critic_.q(n).sum()) / n;
-  dq *= T(2) / T(n);
-  critic_.BackwardParams(dq, parts);
-  critic_adam_.Step(critic_.params(), critic_.grads(), parts);
-
-  // Actor: minimise -mean Q(s, mu(s)), actor in train mode; only the actor steps.
-  stats_.actor_loss = DeterministicActorStepSplit<T>(actor_, actor_adam_, critic_, s, dq_, parts);
-
-  // Polyak averaging of both targets, BatchNorm running statistics included.
-  parts.Run([&](int part) {
-    actor_targ_.PolyakFromPart(actor_, tau, part);
-    critic_targ_.PolyakFromPart(critic_, tau, part);
-  });
 }
 
 template <typename T>

@@ -22,7 +22,6 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,7 +30,6 @@
 #include "common/rng.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
-#include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf {
@@ -53,12 +51,8 @@ class DdpgLearnerT : public LearnerT<T> {
   // top of this file). Allocates nothing. Throws pf::Error if the buffer is
   // empty or its dimensions differ.
   void Update(const ReplayBuffer& buffer, Rng& rng) override;
-  // Steps 2-5 on a given batch (batch.size columns; >= 2 with BatchNorm);
-  // with params.threads = 2 split over two threads (UpdateOnBatchSplit).
+  // Steps 2-5 on a given batch (batch.size columns; >= 2 with BatchNorm).
   void UpdateOnBatch(const ReplayBatchT<T>& batch);
-  // Steps 2-5 split over `parts` (docs/algorithms.md, "Two cores"): the
-  // same operations, each cut by samples, features or flat ranges.
-  void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, nn::TwoParts& parts);
 
   void SetLearningRates(double actor_lr, double critic_lr) override;
   const LearnerStats& stats() const override { return stats_; }
@@ -93,7 +87,6 @@ class DdpgLearnerT : public LearnerT<T> {
   ReplayBatchT<T> batch_;         // the same in T (used only when T != float)
   nn::Mat<T> y_, dq_, act_obs_;   // [1, B] target and loss gradient; [obs_dim, 1]
   LearnerStats stats_;
-  std::unique_ptr<nn::TwoParts> parts_;  // the worker thread when params.threads = 2
 };
 
 using DdpgLearner = DdpgLearnerT<float>;

@@ -90,26 +90,6 @@ TEST(DdpgPyTorchReference, NoBatchNormSmallWidths) {
   RunPyTorchReference(p, shape, 3, 7);
 }
 
-// train.threads = 2: the split step against the same reference, with a
-// batch that both parts share (40 samples: 32 + 8) and widths that the
-// feature split cuts unevenly (SmallShape's 12 / 10 / 14: all on part 0).
-TEST(DdpgPyTorchReference, TwoThreadsDefaultNetworksThreeSteps) {
-  LearnerParams p = ReferenceStepParams(40);
-  p.threads = 2;
-  RunPyTorchReference(p, NetworkShape{}, 3, 43);
-}
-
-TEST(DdpgPyTorchReference, TwoThreadsNoBatchNormSmallWidths) {
-  LearnerParams p;
-  p.threads = 2;
-  p.batch_norm = false;
-  p.batch_size = 21;
-  p.tau = 0.3;
-  p.actor_lr = 3e-3;
-  p.critic_lr = 1e-3;
-  RunPyTorchReference(p, SmallShape(), 3, 8);
-}
-
 // ---- other learner tests
 
 TEST(DdpgLearner, ValidationNamesTheField) {
@@ -176,25 +156,6 @@ TEST(DdpgLearner, UpdateAndActAllocateNothing) {
   // (Only the float learner is promised allocation-free: in double, Eigen's
   // GEMM packing buffer for the stacked 256-row head layer exceeds its
   // 128 KB stack limit and is taken from the heap.)
-}
-
-// train.threads = 2 twice: every bit the same (the partition is fixed); and
-// close to one thread (the split changes no formula, only which GEMM call
-// computes which entries; on an AVX-512 machine even the bits agree).
-TEST(DdpgLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
-  EXPECT_LT(testing::TwoThreadsAgainstOne<DdpgLearner>(40, 31), 1e-5);
-}
-
-TEST(DdpgLearner, TwoThreadUpdateAllocatesNothing) {
-  LearnerParams p;
-  p.threads = 2;
-  DdpgLearner learner(p, NetworkShape{}, 8);
-  ReplayBuffer rb = FilledBuffer(1000, 1000, 9);
-  Rng rng(10);
-  learner.Update(rb, rng);
-  const long long before = testing::HeapAllocations();
-  for (int i = 0; i < 5; ++i) learner.Update(rb, rng);
-  EXPECT_EQ(testing::HeapAllocations() - before, 0);
 }
 
 TEST(DdpgLearner, SaveLoadResumesBitIdentically) {

@@ -15,7 +15,6 @@ std::string LearnerParams::Validate() const {
       CheckRange("ddpg.critic_lr", critic_lr, 0.0, 1.0, true),
       CheckRange("ddpg.critic_weight_decay", critic_weight_decay, 0.0, 1.0),
       CheckRange("ddpg.hidden", hidden, 1, 4096),
-      CheckRange("train.threads", threads, 1, 2),
       CheckRange("td3.policy_noise", td3.policy_noise, 0.0, 10.0),
       CheckRange("td3.noise_clip", td3.noise_clip, 0.0, 10.0),
       CheckRange("td3.policy_delay", td3.policy_delay, 1, 1000),

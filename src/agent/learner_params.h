@@ -41,11 +41,6 @@ struct LearnerParams {
   double critic_weight_decay = 0.0;  // L2 on the critics' parameters (torch Adam weight_decay)
   int hidden = 128;                // width of every hidden layer (paper: 128)
   bool batch_norm = true;          // BatchNorm in the actor (paper: on)
-  // Threads of each update step (train.threads; docs/algorithms.md, "Two
-  // cores"): 1 is the reference path; 2 splits the step over the caller and
-  // one worker thread with a fixed partition (each run bit-identical to
-  // every other run with 2).
-  int threads = 1;
   Td3Params td3;
   SacParams sac;
 

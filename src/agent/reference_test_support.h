@@ -212,43 +212,4 @@ inline ReplayBuffer FilledBuffer(std::size_t capacity, std::size_t count, std::u
   return rb;
 }
 
-// ---- train.threads = 2
-
-// Trains learner type L (default parameters and networks, `threads`
-// threads) for `updates` steps on a fixed random buffer; returns copies of
-// its state tensors.
-template <typename L>
-std::vector<std::vector<float>> TrainedState(int threads, int updates, std::uint64_t seed) {
-  const ReplayBuffer rb = FilledBuffer(3000, 3000, seed);
-  LearnerParams p;
-  p.threads = threads;
-  L learner(p, NetworkShape{}, seed + 1);
-  Rng rng(seed + 2);
-  for (int i = 0; i < updates; ++i) learner.Update(rb, rng);
-  std::vector<std::vector<float>> out;
-  for (const auto& t : learner.StateTensors()) out.emplace_back(t.data, t.data + t.size);
-  return out;
-}
-
-// Two runs with two threads are bit-identical; returns the worst over state
-// tensors of max |two - one| / max |one| against one thread.
-template <typename L>
-double TwoThreadsAgainstOne(int updates, std::uint64_t seed) {
-  const auto two_a = TrainedState<L>(2, updates, seed), two_b = TrainedState<L>(2, updates, seed);
-  const auto one = TrainedState<L>(1, updates, seed);
-  EXPECT_EQ(two_a.size(), one.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < one.size() && i < two_a.size(); ++i) {
-    EXPECT_TRUE(two_a[i] == two_b[i]) << "state tensor " << i << " differs between two runs with two threads";
-    double scale = 0, diff = 0;
-    for (std::size_t k = 0; k < one[i].size(); ++k) {
-      scale = std::max(scale, double(std::abs(one[i][k])));
-      diff = std::max(diff, double(std::abs(one[i][k] - two_a[i][k])));
-    }
-    if (scale > 0) worst = std::max(worst, diff / scale);
-  }
-  std::cout << "threads 2 vs 1 after " << updates << " updates: worst max|diff| / max|value| " << worst << "\n";
-  return worst;
-}
-
 }  // namespace pf::testing

@@ -5,7 +5,6 @@
 
 #include "agent/learner_steps.h"
 #include "common/error.h"
-#include "common/worker_team.h"
 #include "nn/policy.h"
 
 namespace pf {
@@ -55,7 +54,6 @@ SacLearnerT<T>::SacLearnerT(const LearnerParams& params, const NetworkShape& sha
   critic2_.Init(critic2_rng);
   critic1_targ_.CopyFrom(critic1_);
   critic2_targ_.CopyFrom(critic2_);
-  if (p_.threads == 2) parts_ = std::make_unique<WorkerTeam>();
 }
 
 template <typename T>
@@ -101,7 +99,6 @@ void SacLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& e
   if (n < 1 || n > p_.batch_size) throw Error("sac: batch size " + std::to_string(n) + " out of range");
   if (eps_next.rows() != kActionDim || eps_next.cols() < n || eps.rows() != kActionDim || eps.cols() < n)
     throw Error("sac: policy noise has the wrong size");
-  if (parts_) return UpdateOnBatchSplit(b, eps_next, eps, *parts_);
   const auto s = b.obs.leftCols(n);
   const auto s_next = b.next_obs.leftCols(n);
   auto y = y_.leftCols(n);
@@ -149,63 +146,6 @@ void SacLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& e
   // 5. Targets.
   critic1_targ_.PolyakFrom(critic1_, tau);
   critic2_targ_.PolyakFrom(critic2_, tau);
-}
-
-// The same step, split: the actor's passes cut by samples and features (as
-// DDPG's), each critic and its target on its own part; per critic the same
-// calls as above.
-template <typename T>
-void SacLearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps,
-                                        nn::TwoParts& parts) {
-  const int n = b.size;
-  const auto s = b.obs.leftCols(n);
-  const auto s_next = b.next_obs.leftCols(n);
-  auto y = y_.leftCols(n);
-  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
-  const T alpha = std::exp(log_alpha_(0));
-  nn::Critic<T>* critics[2] = {&critic1_, &critic2_};
-  nn::Critic<T>* targets[2] = {&critic1_targ_, &critic2_targ_};
-  nn::Adam<T>* adams[2] = {&critic1_adam_, &critic2_adam_};
-  nn::Mat<T>* dqs[2] = {&dq_, &dq2_};
-
-  actor_.Forward(s_next, nn::BnMode::kEval, parts);
-  head_.Forward(actor_.output(n), eps_next.leftCols(n));
-  parts.Run([&](int part) { targets[part]->Forward(s_next, head_.action(n)); });
-  y = b.reward.leftCols(n).array() +
-      gamma * (T(1) - b.done.leftCols(n).array()) *
-          (critic1_targ_.q(n).array().min(critic2_targ_.q(n).array()) - alpha * head_.log_prob(n).array());
-
-  double losses[2] = {0, 0};
-  parts.Run([&](int part) { losses[part] = CriticStepTowards(*critics[part], *adams[part], b, n, y_, *dqs[part]); });
-  stats_.critic_loss = losses[0];
-  stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
-  stats_.critic_loss += losses[1];
-
-  actor_.Forward(s, nn::BnMode::kTrain, parts);
-  head_.Forward(actor_.output(n), eps.leftCols(n));
-  parts.Run([&](int part) { critics[part]->Forward(s, head_.action(n)); });
-  const auto q1 = critic1_.q(n).array(), q2 = critic2_.q(n).array();
-  stats_.actor_loss = static_cast<double>((alpha * head_.log_prob(n).array() - q1.min(q2)).sum()) / n;
-  auto dq1 = dq_.leftCols(n), dq2 = dq2_.leftCols(n);
-  dq1 = (q1 <= q2).select(T(-1) / T(n), T(0) * q1).matrix();
-  dq2 = (q1 <= q2).select(T(0) * q2, T(-1) / T(n)).matrix();
-  parts.Run([&](int part) {
-    critics[part]->Backward(dqs[part]->leftCols(n), {/*params=*/false, /*action=*/true, /*obs=*/false});
-  });
-  d_action_.leftCols(n) = critic1_.d_action(n) + critic2_.d_action(n);
-  d_log_prob_.leftCols(n).setConstant(alpha / T(n));
-  head_.Backward(d_action_.leftCols(n), d_log_prob_.leftCols(n), d_raw_.leftCols(n));
-  actor_.Backward(d_raw_.leftCols(n), parts);
-  actor_adam_.Step(actor_.params(), actor_.grads(), parts);
-
-  if (p_.sac.autotune) {
-    log_alpha_grad_(0) = -(head_.log_prob(n).sum() / T(n) + static_cast<T>(p_.sac.target_entropy));
-    alpha_adam_.Step(log_alpha_.data(), log_alpha_grad_.data());
-  }
-  parts.Run([&](int part) {
-    critic1_targ_.PolyakFromPart(critic1_, tau, part);
-    critic2_targ_.PolyakFromPart(critic2_, tau, part);
-  });
 }
 
 template <typename T>

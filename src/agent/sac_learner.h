@@ -17,7 +17,6 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "agent/learner.h"
@@ -25,7 +24,6 @@
 #include "common/rng.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
-#include "nn/parallel.h"
 #include "nn/squashed_gaussian.h"
 #include "nn/tensor.h"
 
@@ -58,9 +56,6 @@ class SacLearnerT : public LearnerT<T> {
   double alpha() const { return std::exp(static_cast<double>(log_alpha_(0))); }
 
  private:
-  // UpdateOnBatch with params.threads = 2 (docs/algorithms.md, "Two cores").
-  void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& eps_next, const nn::Mat<T>& eps,
-                          nn::TwoParts& parts);
   void ActorForwardEval(const float* obs);
 
   LearnerParams p_;
@@ -74,7 +69,6 @@ class SacLearnerT : public LearnerT<T> {
   ReplayBatchT<T> batch_;
   nn::Mat<T> y_, dq_, dq2_, eps_next_, eps_, d_action_, d_log_prob_, d_raw_, act_obs_, act_eps_;
   LearnerStats stats_;
-  std::unique_ptr<nn::TwoParts> parts_;  // the worker thread when params.threads = 2
 };
 
 using SacLearner = SacLearnerT<float>;

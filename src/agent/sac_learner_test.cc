@@ -82,20 +82,6 @@ TEST(SacPyTorchReference, NoBatchNormSmallWidthsFixedTemperature) {
   RunSacReference(p, shape, 3, 7);
 }
 
-// train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
-// reference with a batch both parts share (40 = 32 + 8), repeatable to the
-// bit, close to one thread.
-TEST(SacPyTorchReference, TwoThreadsDefaultNetworks) {
-  LearnerParams p = ReferenceStepParams(40);
-  p.threads = 2;
-  p.sac.target_entropy = -1.5;
-  RunSacReference(p, NetworkShape{}, 3, 44);
-}
-
-TEST(SacLearner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
-  EXPECT_LT(testing::TwoThreadsAgainstOne<SacLearner>(40, 51), 1e-5);
-}
-
 TEST(SacLearner, UpdateAndActAllocateNothing) {
   SacLearner learner(LearnerParams{}, NetworkShape{}, 8);
   ReplayBuffer rb = FilledBuffer(1000, 1000, 9);

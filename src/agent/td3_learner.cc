@@ -3,7 +3,6 @@
 #include <type_traits>
 
 #include "agent/learner_steps.h"
-#include "common/worker_team.h"
 #include "common/error.h"
 #include "nn/policy.h"
 
@@ -45,10 +44,6 @@ Td3LearnerT<T>::Td3LearnerT(const LearnerParams& params, const NetworkShape& sha
   actor_targ_.CopyFrom(actor_);
   critic1_targ_.CopyFrom(critic1_);
   critic2_targ_.CopyFrom(critic2_);
-  if (p_.threads == 2) {
-    dq2_.setZero(1, p_.batch_size);
-    parts_ = std::make_unique<WorkerTeam>();
-  }
 }
 
 template <typename T>
@@ -74,7 +69,6 @@ void Td3LearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& z
   const int n = b.size;
   if (n < 1 || n > p_.batch_size) throw Error("td3: batch size " + std::to_string(n) + " out of range");
   if (z.rows() != kActionDim || z.cols() < n) throw Error("td3: smoothing noise has the wrong size");
-  if (parts_) return UpdateOnBatchSplit(b, z, *parts_);
   const auto s = b.obs.leftCols(n);
   const auto s_next = b.next_obs.leftCols(n);
   auto y = y_.leftCols(n);
@@ -110,43 +104,6 @@ void Td3LearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& z
   actor_targ_.PolyakFrom(actor_, tau);
   critic1_targ_.PolyakFrom(critic1_, tau);
   critic2_targ_.PolyakFrom(critic2_, tau);
-}
-
-// The same step, split: each critic (and its target) on its own part, the
-// actor's passes cut as DDPG's; per critic the same calls as above.
-template <typename T>
-void Td3LearnerT<T>::UpdateOnBatchSplit(const ReplayBatchT<T>& b, const nn::Mat<T>& z, nn::TwoParts& parts) {
-  const int n = b.size;
-  const auto s = b.obs.leftCols(n);
-  const auto s_next = b.next_obs.leftCols(n);
-  auto y = y_.leftCols(n);
-  auto a_next = a_next_.leftCols(n);
-  const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
-  const T sigma = static_cast<T>(p_.td3.policy_noise), clip = static_cast<T>(p_.td3.noise_clip);
-
-  actor_targ_.Forward(s_next, nn::BnMode::kEval, parts);
-  a_next = (actor_targ_.output(n).array() + (sigma * z.leftCols(n).array()).cwiseMax(-clip).cwiseMin(clip))
-               .cwiseMax(T(-1))
-               .cwiseMin(T(1));
-  parts.Run([&](int part) { (part == 0 ? critic1_targ_ : critic2_targ_).Forward(s_next, a_next); });
-  y = b.reward.leftCols(n).array() + gamma * (T(1) - b.done.leftCols(n).array()) *
-                                         critic1_targ_.q(n).array().min(critic2_targ_.q(n).array());
-
-  double losses[2] = {0, 0};
-  parts.Run([&](int part) {
-    losses[part] = part == 0 ? CriticStepTowards(critic1_, critic1_adam_, b, n, y_, dq_) : CriticStepTowards(critic2_, critic2_adam_, b, n, y_, dq2_);
-  });
-  stats_.critic_loss = losses[0];
-  stats_.mean_q = static_cast<double>(critic1_.q(n).sum()) / n;
-  stats_.critic_loss += losses[1];
-  if (critic1_adam_.step_count() % p_.td3.policy_delay != 0) return;
-
-  stats_.actor_loss = DeterministicActorStepSplit<T>(actor_, actor_adam_, critic1_, s, dq_, parts);
-  parts.Run([&](int part) {
-    actor_targ_.PolyakFromPart(actor_, tau, part);
-    critic1_targ_.PolyakFromPart(critic1_, tau, part);
-    critic2_targ_.PolyakFromPart(critic2_, tau, part);
-  });
 }
 
 template <typename T>

@@ -14,7 +14,6 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include "agent/learner.h"
@@ -22,7 +21,6 @@
 #include "common/rng.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
-#include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf {
@@ -39,8 +37,6 @@ class Td3LearnerT : public LearnerT<T> {
   void Update(const ReplayBuffer& buffer, Rng& rng) override;
   // The step on a given batch with the given standard-normal noise z
   // ([2, >= batch.size]; scaled by td3.policy_noise and clipped here).
-  // With params.threads = 2 split over two threads: the twin critics' steps
-  // side by side, the actor's split as DDPG's (docs/algorithms.md).
   void UpdateOnBatch(const ReplayBatchT<T>& batch, const nn::Mat<T>& z);
   void SetLearningRates(double actor_lr, double critic_lr) override;
   const LearnerStats& stats() const override { return stats_; }
@@ -53,8 +49,6 @@ class Td3LearnerT : public LearnerT<T> {
   std::int64_t updates() const { return critic1_adam_.step_count(); }
 
  private:
-  void UpdateOnBatchSplit(const ReplayBatchT<T>& batch, const nn::Mat<T>& z, nn::TwoParts& parts);
-
   LearnerParams p_;
   NetworkShape shape_;
   nn::Actor<T> actor_, actor_targ_;
@@ -63,9 +57,7 @@ class Td3LearnerT : public LearnerT<T> {
   ReplayBatch sampled_;
   ReplayBatchT<T> batch_;
   nn::Mat<T> y_, dq_, z_, a_next_, act_obs_;
-  nn::Mat<T> dq2_;  // critic 2's workspace when both critics step at once
   LearnerStats stats_;
-  std::unique_ptr<nn::TwoParts> parts_;  // the worker thread when params.threads = 2
 };
 
 using Td3Learner = Td3LearnerT<float>;

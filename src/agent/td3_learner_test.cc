@@ -77,20 +77,6 @@ TEST(Td3PyTorchReference, NoBatchNormSmallWidthsDelayThree) {
   RunTd3Reference(p, shape, 4, 7);
 }
 
-// train.threads = 2 (docs/algorithms.md, "Two cores"): against the same
-// reference with a batch both parts share (40 = 32 + 8), repeatable to the
-// bit, close to one thread.
-TEST(Td3PyTorchReference, TwoThreadsDefaultNetworks) {
-  LearnerParams p = ReferenceStepParams(40);
-  p.threads = 2;
-  p.td3.policy_noise = 0.3;
-  RunTd3Reference(p, NetworkShape{}, 4, 44);
-}
-
-TEST(Td3Learner, TwoThreadsRepeatBitIdenticallyAndAgreeWithOne) {
-  EXPECT_LT(testing::TwoThreadsAgainstOne<Td3Learner>(40, 51), 1e-5);
-}
-
 TEST(Td3Learner, UpdateAndActAllocateNothing) {
   Td3Learner learner(LearnerParams{}, NetworkShape{}, 8);
   ReplayBuffer rb = FilledBuffer(1000, 1000, 9);

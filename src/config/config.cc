@@ -108,8 +108,6 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("train", "seed", train.seed, "run seed: networks, episode paths, noise (< 1e6)"),
       PF_FIELD("train", "epochs", train.epochs, "epochs (paper: 10)"),
       PF_FIELD("train", "episodes_per_epoch", train.episodes_per_epoch, "episodes per epoch (paper: 500)"),
-      PF_FIELD("train", "threads", train.learner.threads,
-               "threads of each update step: 1, or 2 (both cores, fixed partition; docs/algorithms.md)"),
       PF_FIELD("train", "checkpoint_every", train.checkpoint_every, "episodes between checkpoints (0: end only)"),
       PF_FIELD("train", "initial_explore_episodes", train.initial_explore_episodes,
                "first episodes with uniform random actions (paper: ~1000)"),
@@ -414,6 +412,32 @@ std::string Config::Validate() const {
 
 namespace {
 
+// Settings that were removed, each with the one value a loaded file may
+// still give it: run folders and the shipped models' config.toml were
+// written while they existed. That value is ignored; any other is an error.
+struct RemovedSetting {
+  const char* section;
+  const char* key;
+  std::int64_t only_value;
+  const char* why;
+};
+const RemovedSetting kRemovedSettings[] = {
+    {"train", "threads", 1, "one thread is the only path (docs/algorithms.md)"},
+};
+
+// True if section.key is a removed setting holding its one accepted value;
+// throws if it is one holding another.
+bool IsIgnoredRemovedSetting(const std::string& section, const std::string& key, const toml::node& value,
+                             const std::string& where) {
+  for (const RemovedSetting& r : kRemovedSettings) {
+    if (section != r.section || key != r.key) continue;
+    if (const auto v = value.as_integer(); v && v->get() == r.only_value) return true;
+    throw Error(where + ": " + section + "." + key + " was removed: " + r.why + "; only " + key + " = " +
+                std::to_string(r.only_value) + " is still accepted (and ignored)");
+  }
+  return false;
+}
+
 // One table's keys; a sub-table ([train.randomize]) is the section
 // "train.randomize".
 void LoadSection(const std::string& file, const std::string& section, const toml::table& table, Config* cfg,
@@ -428,6 +452,7 @@ void LoadSection(const std::string& file, const std::string& section, const toml
       continue;
     }
     const ConfigField* f = FindField(section, key);
+    if (!f && IsIgnoredRemovedSetting(section, key, value, at)) continue;
     if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
     SetFromToml(*f, cfg, value, at);
     if (origins) (*origins)[f->name()] = at;

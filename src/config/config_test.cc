@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/io.h"
 
 namespace pf {
 namespace {
@@ -95,6 +96,26 @@ TEST(Config, ErrorsStayOneLineAndChecksRunInOrder) {
             "--set train.select_policy=be\\nst: train.select_policy = \"be\\nst\": must be \"best\" or \"last\"");
   EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt=0", "perturb.action_delay=0.1"}); }).find("vehicle.dt = 0"),
             std::string::npos);
+}
+
+// train.threads (the two-thread update step) was removed; files written
+// while it existed hold threads = 1, which is still accepted and ignored.
+TEST(Config, RemovedThreadsSettingLoadsOnlyAsOne) {
+  const std::string one = Write("threads_one.toml", "[train]\nepochs = 3\nthreads = 1\n");
+  Config want;
+  want.train.epochs = 3;
+  EXPECT_EQ(ConfigToToml(ResolveConfig(one, {})), ConfigToToml(want));
+  const std::string two = Write("threads_two.toml", "[train]\nepochs = 3\nthreads = 2\n");
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(two, {}); }),
+            two + ":3: train.threads was removed: one thread is the only path (docs/algorithms.md); only threads = 1 "
+                  "is still accepted (and ignored)");
+  const std::string text = Write("threads_text.toml", "[train]\nthreads = \"1\"\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig(text, {}); }).find(":2: train.threads was removed"), std::string::npos);
+  EXPECT_EQ(ConfigToToml(Config{}).find("threads"), std::string::npos);
+  // A shipped model's config.toml, written with the setting, still loads.
+  const std::string shipped = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/default/config.toml";
+  ASSERT_NE(ReadFile(shipped).find("\nthreads = 1\n"), std::string::npos);
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(shipped, {}); }), "(no error)");
 }
 
 TEST(Config, MissingFile) {

@@ -15,7 +15,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf::nn {
@@ -55,28 +54,6 @@ class Adam {
     }
   }
 
-  // The same step with the flat array cut in two (nn::SplitRange), each
-  // part's elements updated by one part of `parts`; per element the same
-  // arithmetic as Step.
-  void Step(T* param, const T* grad, TwoParts& parts) {
-    ++step_;
-    const double bc1 = 1.0 - std::pow(p_.beta1, static_cast<double>(step_));
-    const double bc2 = 1.0 - std::pow(p_.beta2, static_cast<double>(step_));
-    const T step_size = static_cast<T>(p_.lr / bc1);
-    const T bc2_sqrt = static_cast<T>(std::sqrt(bc2));
-    const T b1 = static_cast<T>(p_.beta1), b2 = static_cast<T>(p_.beta2);
-    const T eps = static_cast<T>(p_.eps), wd = static_cast<T>(p_.weight_decay);
-    parts.Run([&](int part) {
-      const PartRange r = SplitRange(m_.size(), part);
-      VecMap<T> w(param + r.begin, r.size()), m(m_.data() + r.begin, r.size()), v(v_.data() + r.begin, r.size());
-      const Eigen::Map<const Vec<T>> g0(grad + r.begin, r.size());
-      if (wd != T(0))
-        StepOn(w, g0 + wd * w, m, v, step_size, bc2_sqrt, b1, b2, eps);
-      else
-        StepOn(w, g0, m, v, step_size, bc2_sqrt, b1, b2, eps);
-    });
-  }
-
   void set_lr(double lr) { p_.lr = lr; }
   const AdamParams& params() const { return p_; }
   std::int64_t step_count() const { return step_; }
@@ -92,14 +69,6 @@ class Adam {
     m_ = b1 * m_ + (T(1) - b1) * g;
     v_ = b2 * v_ + (T(1) - b2) * g.cwiseAbs2();
     w.array() -= step_size * m_.array() / (v_.array().sqrt() / bc2_sqrt + eps);
-  }
-
-  template <typename G>
-  static void StepOn(VecMap<T>& w, const G& g, VecMap<T>& m, VecMap<T>& v, T step_size, T bc2_sqrt, T b1, T b2,
-                     T eps) {
-    m = b1 * m + (T(1) - b1) * g;
-    v = b2 * v + (T(1) - b2) * g.cwiseAbs2();
-    w.array() -= step_size * m.array() / (v.array().sqrt() / bc2_sqrt + eps);
   }
 
   AdamParams p_;

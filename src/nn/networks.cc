@@ -34,27 +34,6 @@ void InitBatchNorm(const BatchNorm<T>& bn) {
   bn.RunningVar().setOnes();
 }
 
-// Rows r of a dense layer or a BatchNorm, as a layer of their own (the split
-// passes give each part its rows).
-template <typename T>
-T* Offset(T* p, std::ptrdiff_t by) {
-  return p ? p + by : nullptr;
-}
-template <typename T>
-Dense<T> DenseRows(const Dense<T>& d, PartRange r) {
-  const std::ptrdiff_t w = r.begin * d.in;
-  return Dense<T>{d.in, static_cast<int>(r.size()), d.w + w, d.b + r.begin, Offset(d.dw, w), Offset(d.db, r.begin)};
-}
-template <typename T>
-BatchNorm<T> NormRows(const BatchNorm<T>& bn, PartRange r) {
-  BatchNorm<T> rows = bn;
-  rows.features = static_cast<int>(r.size());
-  rows.gamma += r.begin, rows.beta += r.begin;
-  rows.dgamma = Offset(bn.dgamma, r.begin), rows.dbeta = Offset(bn.dbeta, r.begin);
-  rows.running_mean += r.begin, rows.running_var += r.begin;
-  return rows;
-}
-
 void CheckBatch(const char* what, Eigen::Index n, int max_batch) {
   if (n < 1 || n > max_batch)
     throw Error(std::string(what) + ": batch of " + std::to_string(n) + " columns, must be in [1, " +
@@ -114,15 +93,6 @@ template <typename T>
 void Network<T>::PolyakFrom(const Network& src, T rho) {
   params_ = (T(1) - rho) * params_ + rho * src.params_;
   buffers_ = (T(1) - rho) * buffers_ + rho * src.buffers_;
-}
-
-template <typename T>
-void Network<T>::PolyakFromPart(const Network& src, T rho, int part) {
-  const PartRange p = SplitRange(params_.size(), part), b = SplitRange(buffers_.size(), part);
-  params_.segment(p.begin, p.size()) =
-      (T(1) - rho) * params_.segment(p.begin, p.size()) + rho * src.params_.segment(p.begin, p.size());
-  buffers_.segment(b.begin, b.size()) =
-      (T(1) - rho) * buffers_.segment(b.begin, b.size()) + rho * src.buffers_.segment(b.begin, b.size());
 }
 
 // ---------------------------------------------------------------- Actor
@@ -201,11 +171,6 @@ Actor<T>::Actor(const ActorSettings& settings, int max_batch, Trainability t)
     bn1_c_.Resize(h, max_batch);
     bn2_c_.Resize(h, max_batch);
     heads_bn_c_.Resize(2 * hh, max_batch);
-    for (int part = 0; part < TwoParts::kParts; ++part) {
-      bn1_pc_[part].Resize(static_cast<int>(SplitRange(h, part).size()), max_batch);
-      bn2_pc_[part].Resize(static_cast<int>(SplitRange(h, part).size()), max_batch);
-      heads_bn_pc_[part].Resize(static_cast<int>(SplitRange(2 * hh, part).size()), max_batch);
-    }
     InitBatchNorm(bn1_);
     InitBatchNorm(bn2_);
     InitBatchNorm(heads_bn_);
@@ -253,21 +218,13 @@ void Actor<T>::Init(Rng& rng) {
 }
 
 template <typename T>
-Eigen::Index Actor<T>::BeginForward(const CMatRef<T>& obs, BnMode mode, bool split) {
+void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode) {
   const Eigen::Index n = obs.cols();
   CheckBatch("actor", n, this->max_batch_);
   if (obs.rows() != s_.obs_dim) throw Error("actor: observation has the wrong size");
-  if (s_.batch_norm && mode == BnMode::kTrain && n < 2)
-    throw Error("actor: BatchNorm training needs a batch of >= 2");
-  last_mode_ = mode;
-  last_split_ = split;
-  return n;
-}
-
-template <typename T>
-void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode) {
-  const Eigen::Index n = BeginForward(obs, mode, /*split=*/false);
   const bool bn = s_.batch_norm;
+  if (bn && mode == BnMode::kTrain && n < 2) throw Error("actor: BatchNorm training needs a batch of >= 2");
+  last_mode_ = mode;
   const int hh = s_.head_hidden;
   auto norm = [&](const BatchNorm<T>& layer, BatchNormCache<T>& c, Mat<T>& a, Mat<T>& y) {
     if (mode == BnMode::kTrain)
@@ -308,7 +265,6 @@ void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
   if (!this->trainable_) throw Error("actor: Backward on a forward-only network");
   const bool bn = s_.batch_norm;
   if (bn && last_mode_ != BnMode::kTrain) throw Error("actor: Backward needs a training-mode Forward");
-  if (bn && last_split_) throw Error("actor: Backward after a split Forward must be split too");
   const int hh = s_.head_hidden;
   Mat<T>& y1 = bn ? y1_ : a1_;
   Mat<T>& y2 = bn ? y2_ : a2_;
@@ -355,137 +311,6 @@ void Actor<T>::Backward(const CMatRef<T>& d_out, bool want_obs_grad) {
   if (want_obs_grad) fc1_.BackwardInput(g1, d_obs_.leftCols(n));
 }
 
-template <typename T>
-void Actor<T>::NormSplit(const BatchNorm<T>& layer, BatchNormCache<T>* caches, const Mat<T>& a, Mat<T>& y,
-                         Eigen::Index n, BnMode mode, TwoParts& parts) {
-  parts.Run([&](int part) {
-    const PartRange r = SplitRange(layer.features, part);
-    const BatchNorm<T> rows = NormRows(layer, r);
-    if (mode == BnMode::kTrain)
-      rows.ForwardTrain(a.middleRows(r.begin, r.size()).leftCols(n), y.middleRows(r.begin, r.size()).leftCols(n),
-                        caches[part]);
-    else
-      rows.ForwardEval(a.middleRows(r.begin, r.size()).leftCols(n), y.middleRows(r.begin, r.size()).leftCols(n),
-                       caches[part]);
-  });
-}
-
-template <typename T>
-void Actor<T>::Forward(const CMatRef<T>& obs, BnMode mode, TwoParts& parts) {
-  const Eigen::Index n = BeginForward(obs, mode, /*split=*/true);
-  const bool bn = s_.batch_norm;
-  const int hh = s_.head_hidden;
-  Mat<T>& y1 = bn ? y1_ : a1_;
-  Mat<T>& y2 = bn ? y2_ : a2_;
-  Mat<T>& yh = bn ? yh_ : ah_;
-
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    x_.middleCols(c.begin, c.size()) = obs.middleCols(c.begin, c.size());
-    fc1_.ForwardRelu(x_.middleCols(c.begin, c.size()), a1_.middleCols(c.begin, c.size()));
-  });
-  if (bn) NormSplit(bn1_, bn1_pc_, a1_, y1_, n, mode, parts);
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    fc2_.ForwardRelu(y1.middleCols(c.begin, c.size()), a2_.middleCols(c.begin, c.size()));
-  });
-  if (bn) NormSplit(bn2_, bn2_pc_, a2_, y2_, n, mode, parts);
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    heads_fc_.ForwardRelu(y2.middleCols(c.begin, c.size()), ah_.middleCols(c.begin, c.size()));
-  });
-  if (bn) NormSplit(heads_bn_, heads_bn_pc_, ah_, yh_, n, mode, parts);
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    const Eigen::Index j = c.begin, m = c.size();
-    out_.row(0).segment(j, m).noalias() = VecMap<T>(out_steer_.w, hh).transpose() * yh.topRows(hh).middleCols(j, m);
-    out_.row(1).segment(j, m).noalias() =
-        VecMap<T>(out_accel_.w, hh).transpose() * yh.middleRows(hh, hh).middleCols(j, m);
-    out_.row(0).segment(j, m).array() += out_steer_.b[0];
-    out_.row(1).segment(j, m).array() += out_accel_.b[0];
-    if (s_.gaussian) {
-      out_.row(2).segment(j, m).noalias() =
-          VecMap<T>(log_std_steer_.w, hh).transpose() * yh.topRows(hh).middleCols(j, m);
-      out_.row(3).segment(j, m).noalias() =
-          VecMap<T>(log_std_accel_.w, hh).transpose() * yh.middleRows(hh, hh).middleCols(j, m);
-      out_.row(2).segment(j, m).array() += log_std_steer_.b[0];
-      out_.row(3).segment(j, m).array() += log_std_accel_.b[0];
-      return;
-    }
-    out_.middleCols(j, m) = out_.middleCols(j, m).array().tanh();
-  });
-}
-
-template <typename T>
-void Actor<T>::HiddenBackwardSplit(const Dense<T>& fc, const BatchNorm<T>& bn, BatchNormCache<T>* caches,
-                                   const Mat<T>& fc_in, const Mat<T>& relu_out, Mat<T>& g, Eigen::Index n,
-                                   TwoParts& parts) {
-  parts.Run([&](int part) {
-    const PartRange r = SplitRange(fc.out, part);
-    auto rows = g.middleRows(r.begin, r.size()).leftCols(n);
-    if (s_.batch_norm) NormRows(bn, r).Backward(rows, rows, caches[part]);
-    ReluBackward<T>(relu_out.middleRows(r.begin, r.size()).leftCols(n), rows, rows);
-    DenseRows(fc, r).BackwardParams(fc_in.leftCols(n), rows);
-  });
-}
-
-template <typename T>
-void Actor<T>::Backward(const CMatRef<T>& d_out, TwoParts& parts) {
-  const Eigen::Index n = d_out.cols();
-  CheckBatch("actor backward", n, this->max_batch_);
-  if (!this->trainable_) throw Error("actor: Backward on a forward-only network");
-  const bool bn = s_.batch_norm;
-  if (bn && last_mode_ != BnMode::kTrain) throw Error("actor: Backward needs a training-mode Forward");
-  if (!last_split_) throw Error("actor: a split Backward needs a split Forward");
-  const int hh = s_.head_hidden;
-  Mat<T>& y1 = bn ? y1_ : a1_;
-  Mat<T>& y2 = bn ? y2_ : a2_;
-  Mat<T>& yh = bn ? yh_ : ah_;
-
-  // Per sample: tanh (not in the gaussian actor), then the input gradient of
-  // each head's FC1.
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    const Eigen::Index j = c.begin, m = c.size();
-    if (s_.gaussian)
-      d_pre_.middleCols(j, m) = d_out.middleCols(j, m);
-    else
-      TanhBackward<T>(out_.middleCols(j, m), d_out.middleCols(j, m), d_pre_.middleCols(j, m));
-    gh_.topRows(hh).middleCols(j, m).noalias() = VecMap<T>(out_steer_.w, hh) * d_pre_.row(0).segment(j, m);
-    gh_.middleRows(hh, hh).middleCols(j, m).noalias() = VecMap<T>(out_accel_.w, hh) * d_pre_.row(1).segment(j, m);
-    if (s_.gaussian) {
-      gh_.topRows(hh).middleCols(j, m).noalias() += VecMap<T>(log_std_steer_.w, hh) * d_pre_.row(2).segment(j, m);
-      gh_.middleRows(hh, hh).middleCols(j, m).noalias() +=
-          VecMap<T>(log_std_accel_.w, hh) * d_pre_.row(3).segment(j, m);
-    }
-  });
-  // The heads' output layers' gradients (part 0 steer, part 1 accel), then
-  // the heads' hidden layer by rows.
-  parts.Run([&](int part) {
-    const int row = part;  // d_pre_ row of this part's head (and row + 2 its log sigma)
-    const Dense<T>& out = part == 0 ? out_steer_ : out_accel_;
-    const auto yh_head = yh.middleRows(part * hh, hh).leftCols(n);
-    VecMap<T>(out.dw, hh).noalias() = yh_head * d_pre_.row(row).head(n).transpose();
-    out.db[0] = d_pre_.row(row).head(n).sum();
-    if (s_.gaussian) {
-      const Dense<T>& log_std = part == 0 ? log_std_steer_ : log_std_accel_;
-      VecMap<T>(log_std.dw, hh).noalias() = yh_head * d_pre_.row(row + 2).head(n).transpose();
-      log_std.db[0] = d_pre_.row(row + 2).head(n).sum();
-    }
-  });
-  HiddenBackwardSplit(heads_fc_, heads_bn_, heads_bn_pc_, y2, ah_, gh_, n, parts);
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    heads_fc_.BackwardInput(gh_.middleCols(c.begin, c.size()), g2_.middleCols(c.begin, c.size()));
-  });
-  HiddenBackwardSplit(fc2_, bn2_, bn2_pc_, y1, a2_, g2_, n, parts);
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    fc2_.BackwardInput(g2_.middleCols(c.begin, c.size()), g1_.middleCols(c.begin, c.size()));
-  });
-  HiddenBackwardSplit(fc1_, bn1_, bn1_pc_, x_, a1_, g1_, n, parts);
-}
-
 // ---------------------------------------------------------------- Critic
 
 template <typename T>
@@ -517,7 +342,6 @@ Critic<T>::Critic(const CriticSettings& settings, int max_batch, Trainability t)
   if (!this->trainable_) return;
   g1_.setZero(h, max_batch);
   g2_.setZero(h, max_batch);
-  g3_.setZero(h, max_batch);
   d_in_.setZero(in, max_batch);
   d_obs_.setZero(s_.obs_dim, max_batch);
   d_action_.setZero(s_.action_dim, max_batch);
@@ -573,74 +397,6 @@ void Critic<T>::Backward(const CMatRef<T>& d_q, Grads which) {
     // Only the action rows of the input gradient: W1[:, obs_dim:]^T g1.
     d_action_.leftCols(n).noalias() = fc1_.W().rightCols(s_.action_dim).transpose() * g1;
   }
-}
-
-template <typename T>
-void Critic<T>::ForwardCols(const CMatRef<T>& obs, const CMatRef<T>& action, PartRange c) {
-  const Eigen::Index n = obs.cols();
-  CheckBatch("critic", n, this->max_batch_);
-  if (obs.rows() != s_.obs_dim || action.rows() != s_.action_dim || action.cols() != n || c.begin < 0 || c.end > n)
-    throw Error("critic: observation or action has the wrong size");
-  const Eigen::Index j = c.begin, m = c.size();
-  ConcatForward<T>(obs.middleCols(j, m), action.middleCols(j, m), in_.middleCols(j, m));
-  fc1_.ForwardRelu(in_.middleCols(j, m), h1_.middleCols(j, m));
-  fc2_.ForwardRelu(h1_.middleCols(j, m), h2_.middleCols(j, m));
-  fc3_.ForwardRelu(h2_.middleCols(j, m), h3_.middleCols(j, m));
-  q_.row(0).segment(j, m).noalias() = VecMap<T>(out_.w, s_.hidden).transpose() * h3_.middleCols(j, m);
-  q_.row(0).segment(j, m).array() += out_.b[0];
-}
-
-template <typename T>
-void Critic<T>::BackwardParams(const CMatRef<T>& d_q, TwoParts& parts) {
-  const Eigen::Index n = d_q.cols();
-  CheckBatch("critic backward", n, this->max_batch_);
-  if (!this->trainable_) throw Error("critic: Backward on a forward-only network");
-  const int h = s_.hidden;
-  // Per sample down the layers: g3, g2, g1 are the gradients at the
-  // outputs of fc3, fc2, fc1.
-  parts.Run([&](int part) {
-    const PartRange c = SplitRange(n, part);
-    const Eigen::Index j = c.begin, m = c.size();
-    auto g3 = g3_.middleCols(j, m);
-    auto g2 = g2_.middleCols(j, m);
-    auto g1 = g1_.middleCols(j, m);
-    g3.noalias() = VecMap<T>(out_.w, h) * d_q.middleCols(j, m);
-    ReluBackward<T>(h3_.middleCols(j, m), g3, g3);
-    fc3_.BackwardInput(g3, g2);
-    ReluBackward<T>(h2_.middleCols(j, m), g2, g2);
-    fc2_.BackwardInput(g2, g1);
-    ReluBackward<T>(h1_.middleCols(j, m), g1, g1);
-  });
-  // Each parameter gradient by output rows; the output layer on part 0.
-  parts.Run([&](int part) {
-    if (part == 0) {
-      VecMap<T>(out_.dw, h).noalias() = h3_.leftCols(n) * d_q.transpose();
-      out_.db[0] = d_q.sum();
-    }
-    const PartRange r = SplitRange(h, part);
-    DenseRows(fc3_, r).BackwardParams(h2_.leftCols(n), g3_.middleRows(r.begin, r.size()).leftCols(n));
-    DenseRows(fc2_, r).BackwardParams(h1_.leftCols(n), g2_.middleRows(r.begin, r.size()).leftCols(n));
-    DenseRows(fc1_, r).BackwardParams(in_.leftCols(n), g1_.middleRows(r.begin, r.size()).leftCols(n));
-  });
-}
-
-template <typename T>
-void Critic<T>::BackwardActionCols(const CMatRef<T>& d_q, PartRange c) {
-  const Eigen::Index n = d_q.cols();
-  CheckBatch("critic backward", n, this->max_batch_);
-  if (!this->trainable_) throw Error("critic: Backward on a forward-only network");
-  if (c.begin < 0 || c.end > n) throw Error("critic: backward columns out of range");
-  const int h = s_.hidden;
-  const Eigen::Index j = c.begin, m = c.size();
-  auto g1 = g1_.middleCols(j, m);
-  auto g2 = g2_.middleCols(j, m);
-  g1.noalias() = VecMap<T>(out_.w, h) * d_q.middleCols(j, m);
-  ReluBackward<T>(h3_.middleCols(j, m), g1, g1);
-  fc3_.BackwardInput(g1, g2);
-  ReluBackward<T>(h2_.middleCols(j, m), g2, g2);
-  fc2_.BackwardInput(g2, g1);
-  ReluBackward<T>(h1_.middleCols(j, m), g1, g1);
-  d_action_.middleCols(j, m).noalias() = fc1_.W().rightCols(s_.action_dim).transpose() * g1;
 }
 
 template class Network<float>;

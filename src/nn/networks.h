@@ -33,7 +33,6 @@
 
 #include "common/rng.h"
 #include "nn/layers.h"
-#include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf::nn {
@@ -99,9 +98,6 @@ class Network {
   // running statistics), so a target network's normalisation follows the
   // online network's instead of staying at its initial values.
   void PolyakFrom(const Network& src, T rho);
-  // The same on part `part` of the flat arrays (nn::SplitRange), for a
-  // split update step; both parts together equal PolyakFrom.
-  void PolyakFromPart(const Network& src, T rho, int part);
 
  protected:
   Network(int max_batch, Trainability t) : max_batch_(max_batch), trainable_(t == kTrainable) {}
@@ -134,36 +130,15 @@ class Actor : public Network<T> {
   void Backward(const CMatRef<T>& d_out, bool want_obs_grad = false);
   ConstCols<T> d_obs(Eigen::Index n) const { return d_obs_.leftCols(n); }
 
-  // The same passes split over `parts` (docs/algorithms.md, "Two cores"):
-  // each dense layer by samples (columns), each BatchNorm by features
-  // (rows), each parameter gradient by output rows; one Run per stage. A
-  // split Backward needs a split Forward (their BatchNorm caches are per
-  // part); no input gradient.
-  void Forward(const CMatRef<T>& obs, BnMode mode, TwoParts& parts);
-  void Backward(const CMatRef<T>& d_out, TwoParts& parts);
-
   const ActorSettings& settings() const { return s_; }
 
  private:
-  // Checks the batch and the observation size, records how this forward
-  // ran (for Backward) and returns the batch size.
-  Eigen::Index BeginForward(const CMatRef<T>& obs, BnMode mode, bool split);
-  // The stages of the split passes.
-  void NormSplit(const BatchNorm<T>& layer, BatchNormCache<T>* caches, const Mat<T>& a, Mat<T>& y,
-                 Eigen::Index n, BnMode mode, TwoParts& parts);
-  void HiddenBackwardSplit(const Dense<T>& fc, const BatchNorm<T>& bn, BatchNormCache<T>* caches,
-                           const Mat<T>& fc_in, const Mat<T>& relu_out, Mat<T>& g, Eigen::Index n,
-                           TwoParts& parts);
-
   ActorSettings s_;
   Dense<T> fc1_, fc2_, heads_fc_;  // heads_fc_: [steer; accel] stacked
   Dense<T> out_steer_, out_accel_;
   Dense<T> log_std_steer_, log_std_accel_;  // gaussian only
   BatchNorm<T> bn1_, bn2_, heads_bn_;
   BatchNormCache<T> bn1_c_, bn2_c_, heads_bn_c_;
-  // The split passes' caches: each part's rows of each BatchNorm.
-  BatchNormCache<T> bn1_pc_[TwoParts::kParts], bn2_pc_[TwoParts::kParts], heads_bn_pc_[TwoParts::kParts];
-  bool last_split_ = false;  // the last Forward was the split one
   // Forward workspace: a* = ReLU outputs, y* = BN outputs (= a* without BN).
   Mat<T> x_, a1_, y1_, a2_, y2_, ah_, yh_, out_;
   // Backward workspace.
@@ -192,18 +167,6 @@ class Critic : public Network<T> {
   ConstCols<T> d_action(Eigen::Index n) const { return d_action_.leftCols(n); }
   ConstCols<T> d_obs(Eigen::Index n) const { return d_obs_.leftCols(n); }
 
-  // Pieces of a split update step (docs/algorithms.md, "Two cores"); obs,
-  // action and d_q hold the whole batch, `cols` is the part to compute.
-  // Forward on the samples `cols` only (q(n) holds them afterwards).
-  void ForwardCols(const CMatRef<T>& obs, const CMatRef<T>& action, PartRange cols);
-  // After Forward of the whole batch: Backward(d_q, {params}) split over
-  // `parts` (per sample down the layers, then each parameter gradient by
-  // output rows).
-  void BackwardParams(const CMatRef<T>& d_q, TwoParts& parts);
-  // After Forward: d_action on the samples `cols` only (Backward(d_q,
-  // {action}) without the parameter gradients).
-  void BackwardActionCols(const CMatRef<T>& d_q, PartRange cols);
-
   const CriticSettings& settings() const { return s_; }
 
  private:
@@ -211,7 +174,6 @@ class Critic : public Network<T> {
   Dense<T> fc1_, fc2_, fc3_, out_;
   Mat<T> in_, h1_, h2_, h3_, q_;  // in_ = [obs; action]
   Mat<T> g1_, g2_, d_in_, d_obs_, d_action_;
-  Mat<T> g3_;  // BackwardParams keeps every layer's gradient (the split needs all three)
 };
 
 extern template class Network<float>;
