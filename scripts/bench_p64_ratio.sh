@@ -3,10 +3,10 @@
 # step in PyTorch (scripts/bench_pytorch_p64.py, float32, one thread), in one
 # session, and likewise BM_Td3Step and BM_SacStep with their PyTorch peers; prints both and the ratio PyTorch / pathfollow, for wall time and
 # for CPU time (CPU time is the fairer figure when other work shares the
-# machine's two cores). Last, BM_DdpgStep against BM_DdpgStep_2cores in one
-# run (train.threads = 2; wall time, the figure that threads can improve).
-# The load average is printed first and last: on a machine busy with other
-# work the two-core figure says little.
+# machine's two cores). Last, two one-thread BM_DdpgStep processes at once
+# against one alone: how two trainings (seeds in parallel, `pathfollow sweep
+# --jobs 2`) share the two cores. The load average is printed first and
+# last: on a machine busy with other work the two-process figure says little.
 #   usage: scripts/bench_p64_ratio.sh [build dir, default ./build]
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -45,22 +45,9 @@ PY
   }'
 done
 
-# One thread against two, same run, interleaved repetitions.
-"$BENCH" --benchmark_filter='^BM_DdpgStep(_2cores)?/' --benchmark_repetitions=5 \
-  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
-  --benchmark_format=json > "$json"
-/usr/bin/python3 - "$json" <<'PY'
-import json, sys
-runs = json.load(open(sys.argv[1]))["benchmarks"]
-med = {r["run_name"].split("/")[0]: r for r in runs if r.get("aggregate_name") == "median"}
-one, two = med["BM_DdpgStep"], med["BM_DdpgStep_2cores"]
-print(f"P64 one thread: {one['real_time']:.4f} ms/step wall; two threads: {two['real_time']:.4f} ms/step wall")
-print(f"P64 speed-up of train.threads = 2 (wall, medians of 5): {one['real_time'] / two['real_time']:.2f}x")
-PY
-# The machine's own ceiling for any two-thread step: two independent
-# one-thread processes at once, their summed steps per second against one
-# process alone (docs/algorithms.md, "Two cores"). On a machine whose two
-# cores are really two, this is about 2.
+# Two independent one-thread processes at once, their summed steps per
+# second against one process alone (docs/algorithms.md, "Two cores"). On a
+# machine whose two cores are really two, this is about 2.
 pair_a="$json.a" pair_b="$json.b"
 one_thread_step() {
   "$BENCH" --benchmark_filter='^BM_DdpgStep/' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
@@ -80,18 +67,4 @@ print(f"P64 one process alone: {alone:.4f} ms/step; two at once: {a:.4f} and {b:
 print(f"P64 throughput of two independent processes / one: {(1 / a + 1 / b) * alone:.2f}x")
 PY
 rm -f "$pair_a" "$pair_b"
-# The cost of handing data between the cores: a chain of split dense layers
-# whose every stage reads what the other core has just written, against
-# the same chain reading a fixed input (bench/bench_two_cores.cc).
-"$BENCH" --benchmark_filter='^BM_HandOffChain' --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-  --benchmark_enable_random_interleaving=true --benchmark_format=json > "$json"
-/usr/bin/python3 - "$json" <<'PY'
-import json, sys
-runs = json.load(open(sys.argv[1]))["benchmarks"]
-med = {r["run_name"].split("/min_time")[0]: r["real_time"] for r in runs if r.get("aggregate_name") == "median"}
-for dep, what in ((0, "a fixed input (nothing moves between the cores)"), (1, "the other core's output (16 kB moves per stage)")):
-    one = med[f"BM_HandOffChain/dependent:{dep}/threads:1"]
-    two = med[f"BM_HandOffChain/dependent:{dep}/threads:2"]
-    print(f"split dense chain reading {what}: two threads {one / two:.2f}x one")
-PY
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
