@@ -61,12 +61,10 @@ void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
   const int n = b.size;
   if (n < 1 || n > p_.batch_size) throw Error("ddpg: batch size " + std::to_string(n) + " out of range");
   const auto s = b.obs.leftCols(n);
-  const auto a = b.action.leftCols(n);
   const auto r = b.reward.leftCols(n);
   const auto s_next = b.next_obs.leftCols(n);
   const auto d = b.done.leftCols(n);
   auto y = y_.leftCols(n);
-  auto dq = dq_.leftCols(n);
   const T gamma = static_cast<T>(p_.gamma), tau = static_cast<T>(p_.tau);
 
   // Critic target: y = r + gamma (1 - d) Q_targ(s', mu_targ(s')), target actor in eval mode.
@@ -75,22 +73,11 @@ void DdpgLearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b) {
   y = r.array() + gamma * (T(1) - d.array()) * critic_targ_.q(n).array();
 
   // Critic: minimise mean (Q(s, a) - y)^2.
-  critic_.Forward(s, a);
-  dq = critic_.q(n) - y;
-  stats_.critic_loss = static_cast<double>(dq.squaredNorm()) / n;
+  stats_.critic_loss = CriticStepTowards(critic_, critic_adam_, b, n, y_, dq_);
   stats_.mean_q = static_cast<double>(critic_.q(n).sum()) / n;
-  dq *= T(2) / T(n);
-  critic_.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
-  critic_adam_.Step(critic_.params(), critic_.grads());
 
   // Actor: minimise -mean Q(s, mu(s)), actor in train mode; only the actor steps.
-  actor_.Forward(s, nn::BnMode::kTrain);
-  critic_.Forward(s, actor_.output(n));
-  stats_.actor_loss = -static_cast<double>(critic_.q(n).sum()) / n;
-  dq.setConstant(T(-1) / T(n));
-  critic_.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
-  actor_.Backward(critic_.d_action(n));
-  actor_adam_.Step(actor_.params(), actor_.grads());
+  stats_.actor_loss = DeterministicActorStep<T>(actor_, actor_adam_, critic_, s, dq_);
 
   // Polyak averaging of both targets, BatchNorm running statistics included.
   actor_targ_.PolyakFrom(actor_, tau);

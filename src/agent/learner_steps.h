@@ -1,5 +1,6 @@
 // Pieces of the learners that more than one algorithm uses: acting on one
-// observation and one critic's step towards a target.
+// observation, one critic's step towards a target, and the deterministic
+// actor's step (DDPG's and TD3's).
 #pragma once
 
 #include <cmath>
@@ -67,6 +68,25 @@ double CriticStepTowards(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayB
   dq *= T(2) / T(n);
   critic.Backward(dq, {/*params=*/true, /*action=*/false, /*obs=*/false});
   adam.Step(critic.params(), critic.grads());
+  return loss;
+}
+
+// The deterministic actor's step through `critic`: minimise -mean_batch
+// Q(s, mu(s)) with the actor in train mode (batch statistics; its running
+// statistics are updated); only the actor steps (Adam). `dq` is a [1, >= n]
+// workspace. Returns the actor's loss before the step.
+template <typename T>
+double DeterministicActorStep(nn::Actor<T>& actor, nn::Adam<T>& adam, nn::Critic<T>& critic,
+                              const nn::CMatRef<T>& s, nn::Mat<T>& dq_buffer) {
+  const Eigen::Index n = s.cols();
+  auto dq = dq_buffer.leftCols(n);
+  actor.Forward(s, nn::BnMode::kTrain);
+  critic.Forward(s, actor.output(n));
+  const double loss = -static_cast<double>(critic.q(n).sum()) / n;
+  dq.setConstant(T(-1) / T(n));
+  critic.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
+  actor.Backward(critic.d_action(n));
+  adam.Step(actor.params(), actor.grads());
   return loss;
 }
 

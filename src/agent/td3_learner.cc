@@ -93,14 +93,7 @@ void Td3LearnerT<T>::UpdateOnBatch(const ReplayBatchT<T>& b, const nn::Mat<T>& z
   if (critic1_adam_.step_count() % p_.td3.policy_delay != 0) return;
 
   // Delayed: the actor on Q1 (train mode), then all three targets.
-  auto dq = dq_.leftCols(n);
-  actor_.Forward(s, nn::BnMode::kTrain);
-  critic1_.Forward(s, actor_.output(n));
-  stats_.actor_loss = -static_cast<double>(critic1_.q(n).sum()) / n;
-  dq.setConstant(T(-1) / T(n));
-  critic1_.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
-  actor_.Backward(critic1_.d_action(n));
-  actor_adam_.Step(actor_.params(), actor_.grads());
+  stats_.actor_loss = DeterministicActorStep<T>(actor_, actor_adam_, critic1_, s, dq_);
   actor_targ_.PolyakFrom(actor_, tau);
   critic1_targ_.PolyakFrom(critic1_, tau);
   critic2_targ_.PolyakFrom(critic2_, tau);
