@@ -89,6 +89,8 @@ std::unique_ptr<Learner> MakeLearner(const LearnerParams& params, const NetworkS
 // Whether `name` is a registered algorithm, and all names ("\"ddpg\", ...").
 bool IsLearnerName(const std::string& name);
 std::string LearnerNames();
+// The registered algorithms' names, in the registry's order.
+std::vector<std::string> LearnerAlgorithms();
 
 extern template class LearnerT<float>;
 extern template class LearnerT<double>;

@@ -50,7 +50,13 @@ bool IsLearnerName(const std::string& name) {
 
 std::string LearnerNames() {
   std::string out;
-  for (const LearnerEntry& e : Registry()) out += (out.empty() ? "\"" : ", \"") + std::string(e.name) + "\"";
+  for (const std::string& name : LearnerAlgorithms()) out += (out.empty() ? "\"" : ", \"") + name + "\"";
+  return out;
+}
+
+std::vector<std::string> LearnerAlgorithms() {
+  std::vector<std::string> out;
+  for (const LearnerEntry& e : Registry()) out.push_back(e.name);
   return out;
 }
 

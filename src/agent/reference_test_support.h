@@ -123,6 +123,24 @@ inline void AddInitialState(LearnerT<double>& learner, std::vector<std::pair<std
   }
 }
 
+// The first records of every reference script's input: "config" (the
+// shared hyperparameters and widths, the number of steps, then the
+// algorithm's own `extra` values) and the initial state of `learner`, whose
+// networks are first randomised with `rng`.
+inline std::vector<std::pair<std::string, Record>> ReferenceInput(LearnerT<double>& learner, const LearnerParams& p,
+                                                                  const NetworkShape& shape, int steps,
+                                                                  const std::vector<double>& extra, Rng& rng) {
+  RandomiseNetworks(learner, rng);
+  std::vector<double> config = {p.gamma, p.tau, p.actor_lr, p.critic_lr, p.critic_weight_decay,
+                                shape.batch_norm ? 1.0 : 0.0, double(shape.obs_dim), double(shape.actor_hidden),
+                                double(shape.actor_head_hidden), double(shape.critic_hidden), double(steps)};
+  config.insert(config.end(), extra.begin(), extra.end());
+  std::vector<std::pair<std::string, Record>> in;
+  in.push_back({"config", {{static_cast<std::int64_t>(config.size())}, config}});
+  AddInitialState(learner, &in);
+  return in;
+}
+
 // Writes `in` to a temporary file, runs tests/pytorch/<script> on it and
 // returns what it wrote (the files are removed unless
 // PF_KEEP_REFERENCE_FILES is set).
@@ -184,6 +202,18 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
 }
 
 // ---- shared workloads
+
+// No BatchNorm and every width different, so that a transposed weight
+// cannot pass.
+inline NetworkShape SmallShape() {
+  NetworkShape s;
+  s.batch_norm = false;
+  s.obs_dim = 9;
+  s.actor_hidden = 12;
+  s.actor_head_hidden = 10;
+  s.critic_hidden = 14;
+  return s;
+}
 
 // The hyperparameters of the reference tests on the paper's networks:
 // large rates and tau, so that a wrong step or Polyak average shows.

@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/io.h"
+#include "support/error_of.h"
 
 namespace pf {
 namespace {
@@ -16,14 +17,7 @@ std::string Write(const std::string& name, const std::string& content) {
   return path;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::ErrorOf;
 
 TEST(Config, DefaultsAreValid) { EXPECT_EQ(Config{}.Validate(), ""); }
 
