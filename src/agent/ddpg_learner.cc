@@ -104,13 +104,10 @@ std::vector<nn::Tensor> DdpgLearnerT<T>::ActorTensors() const {
 template <typename T>
 std::vector<nn::TensorView<T>> DdpgLearnerT<T>::StateTensors() {
   std::vector<nn::TensorView<T>> out;
-  auto add = [&](std::vector<nn::TensorView<T>> v) {
-    for (auto& t : v) out.push_back(std::move(t));
-  };
-  add(actor_.Tensors("actor/"));
-  add(actor_targ_.Tensors("actor_target/"));
-  add(critic_.Tensors("critic/"));
-  add(critic_targ_.Tensors("critic_target/"));
+  AppendNetworkTensors<T>(&out, {{"actor/", &actor_},
+                                 {"actor_target/", &actor_targ_},
+                                 {"critic/", &critic_},
+                                 {"critic_target/", &critic_targ_}});
   AppendAdamMoments<T>(&out, "actor_adam/", actor_, actor_adam_);
   AppendAdamMoments<T>(&out, "critic_adam/", critic_, critic_adam_);
   return out;

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cmath>
+#include <initializer_list>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "agent/replay_buffer.h"
@@ -21,6 +23,15 @@ namespace pf {
 inline void CheckLearningRates(const char* algorithm, double actor_lr, double critic_lr) {
   if (!std::isfinite(actor_lr) || actor_lr <= 0 || !std::isfinite(critic_lr) || critic_lr <= 0)
     throw Error(std::string(algorithm) + ": learning rates must be finite and > 0");
+}
+
+// Appends the named views of each network's parameters and buffers, each
+// under its prefix ("actor/fc1.weight", ..., "actor/bn1.running_mean", ...).
+template <typename T>
+void AppendNetworkTensors(std::vector<nn::TensorView<T>>* out,
+                          std::initializer_list<std::pair<const char*, nn::Network<T>*>> nets) {
+  for (const auto& [prefix, net] : nets)
+    for (auto& v : net->Tensors(prefix)) out->push_back(std::move(v));
 }
 
 // Appends the named views of `adam`'s two moment estimates (laid out like

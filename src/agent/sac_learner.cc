@@ -176,14 +176,11 @@ std::vector<nn::Tensor> SacLearnerT<T>::ActorTensors() const {
 template <typename T>
 std::vector<nn::TensorView<T>> SacLearnerT<T>::StateTensors() {
   std::vector<nn::TensorView<T>> out;
-  auto add = [&](std::vector<nn::TensorView<T>> v) {
-    for (auto& t : v) out.push_back(std::move(t));
-  };
-  add(actor_.Tensors("actor/"));
-  add(critic1_.Tensors("critic1/"));
-  add(critic1_targ_.Tensors("critic1_target/"));
-  add(critic2_.Tensors("critic2/"));
-  add(critic2_targ_.Tensors("critic2_target/"));
+  AppendNetworkTensors<T>(&out, {{"actor/", &actor_},
+                                 {"critic1/", &critic1_},
+                                 {"critic1_target/", &critic1_targ_},
+                                 {"critic2/", &critic2_},
+                                 {"critic2_target/", &critic2_targ_}});
   out.push_back({"log_alpha", {1}, log_alpha_.data(), 1});
   AppendAdamMoments<T>(&out, "actor_adam/", actor_, actor_adam_);
   AppendAdamMoments<T>(&out, "critic1_adam/", critic1_, critic1_adam_);

@@ -120,15 +120,12 @@ std::vector<nn::Tensor> Td3LearnerT<T>::ActorTensors() const {
 template <typename T>
 std::vector<nn::TensorView<T>> Td3LearnerT<T>::StateTensors() {
   std::vector<nn::TensorView<T>> out;
-  auto add = [&](std::vector<nn::TensorView<T>> v) {
-    for (auto& t : v) out.push_back(std::move(t));
-  };
-  add(actor_.Tensors("actor/"));
-  add(actor_targ_.Tensors("actor_target/"));
-  add(critic1_.Tensors("critic1/"));
-  add(critic1_targ_.Tensors("critic1_target/"));
-  add(critic2_.Tensors("critic2/"));
-  add(critic2_targ_.Tensors("critic2_target/"));
+  AppendNetworkTensors<T>(&out, {{"actor/", &actor_},
+                                 {"actor_target/", &actor_targ_},
+                                 {"critic1/", &critic1_},
+                                 {"critic1_target/", &critic1_targ_},
+                                 {"critic2/", &critic2_},
+                                 {"critic2_target/", &critic2_targ_}});
   AppendAdamMoments<T>(&out, "actor_adam/", actor_, actor_adam_);
   AppendAdamMoments<T>(&out, "critic1_adam/", critic1_, critic1_adam_);
   AppendAdamMoments<T>(&out, "critic2_adam/", critic2_, critic2_adam_);
