@@ -1,19 +1,19 @@
 // Pieces of the learners that more than one algorithm uses: acting on one
 // observation, one critic's step towards a target, and the deterministic
-// actor's step split over two threads (train.threads = 2; docs/algorithms.md,
-// "Two cores").
+// actor's step (DDPG's and TD3's).
 #pragma once
 
 #include <cmath>
+#include <initializer_list>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "agent/replay_buffer.h"
 #include "common/error.h"
 #include "nn/adam.h"
 #include "nn/networks.h"
-#include "nn/parallel.h"
 #include "nn/tensor.h"
 
 namespace pf {
@@ -23,6 +23,15 @@ namespace pf {
 inline void CheckLearningRates(const char* algorithm, double actor_lr, double critic_lr) {
   if (!std::isfinite(actor_lr) || actor_lr <= 0 || !std::isfinite(critic_lr) || critic_lr <= 0)
     throw Error(std::string(algorithm) + ": learning rates must be finite and > 0");
+}
+
+// Appends the named views of each network's parameters and buffers, each
+// under its prefix ("actor/fc1.weight", ..., "actor/bn1.running_mean", ...).
+template <typename T>
+void AppendNetworkTensors(std::vector<nn::TensorView<T>>* out,
+                          std::initializer_list<std::pair<const char*, nn::Network<T>*>> nets) {
+  for (const auto& [prefix, net] : nets)
+    for (auto& v : net->Tensors(prefix)) out->push_back(std::move(v));
 }
 
 // Appends the named views of `adam`'s two moment estimates (laid out like
@@ -74,22 +83,21 @@ double CriticStepTowards(nn::Critic<T>& critic, nn::Adam<T>& adam, const ReplayB
 }
 
 // The deterministic actor's step through `critic`: minimise -mean_batch
-// Q(s, mu(s)) with the actor in train mode, only the actor steps (Adam).
-// `dq` is a [1, >= n] workspace. Returns the actor's loss before the step.
+// Q(s, mu(s)) with the actor in train mode (batch statistics; its running
+// statistics are updated); only the actor steps (Adam). `dq` is a [1, >= n]
+// workspace. Returns the actor's loss before the step.
 template <typename T>
-double DeterministicActorStepSplit(nn::Actor<T>& actor, nn::Adam<T>& adam, nn::Critic<T>& critic,
-                                   const nn::CMatRef<T>& s, nn::Mat<T>& dq, nn::TwoParts& parts) {
+double DeterministicActorStep(nn::Actor<T>& actor, nn::Adam<T>& adam, nn::Critic<T>& critic,
+                              const nn::CMatRef<T>& s, nn::Mat<T>& dq_buffer) {
   const Eigen::Index n = s.cols();
-  actor.Forward(s, nn::BnMode::kTrain, parts);
-  dq.leftCols(n).setConstant(T(-1) / T(n));
-  parts.Run([&](int part) {
-    const nn::PartRange c = nn::SplitRange(n, part);
-    critic.ForwardCols(s, actor.output(n), c);
-    critic.BackwardActionCols(dq.leftCols(n), c);
-  });
+  auto dq = dq_buffer.leftCols(n);
+  actor.Forward(s, nn::BnMode::kTrain);
+  critic.Forward(s, actor.output(n));
   const double loss = -static_cast<double>(critic.q(n).sum()) / n;
-  actor.Backward(critic.d_action(n), parts);
-  adam.Step(actor.params(), actor.grads(), parts);
+  dq.setConstant(T(-1) / T(n));
+  critic.Backward(dq, {/*params=*/false, /*action=*/true, /*obs=*/false});
+  actor.Backward(critic.d_action(n));
+  adam.Step(actor.params(), actor.grads());
   return loss;
 }
 

@@ -123,6 +123,24 @@ inline void AddInitialState(LearnerT<double>& learner, std::vector<std::pair<std
   }
 }
 
+// The first records of every reference script's input: "config" (the
+// shared hyperparameters and widths, the number of steps, then the
+// algorithm's own `extra` values) and the initial state of `learner`, whose
+// networks are first randomised with `rng`.
+inline std::vector<std::pair<std::string, Record>> ReferenceInput(LearnerT<double>& learner, const LearnerParams& p,
+                                                                  const NetworkShape& shape, int steps,
+                                                                  const std::vector<double>& extra, Rng& rng) {
+  RandomiseNetworks(learner, rng);
+  std::vector<double> config = {p.gamma, p.tau, p.actor_lr, p.critic_lr, p.critic_weight_decay,
+                                shape.batch_norm ? 1.0 : 0.0, double(shape.obs_dim), double(shape.actor_hidden),
+                                double(shape.actor_head_hidden), double(shape.critic_hidden), double(steps)};
+  config.insert(config.end(), extra.begin(), extra.end());
+  std::vector<std::pair<std::string, Record>> in;
+  in.push_back({"config", {{static_cast<std::int64_t>(config.size())}, config}});
+  AddInitialState(learner, &in);
+  return in;
+}
+
 // Writes `in` to a temporary file, runs tests/pytorch/<script> on it and
 // returns what it wrote (the files are removed unless
 // PF_KEEP_REFERENCE_FILES is set).
@@ -185,6 +203,18 @@ inline void ExpectStateMatches(LearnerT<double>& learner, const Records& ref, co
 
 // ---- shared workloads
 
+// No BatchNorm and every width different, so that a transposed weight
+// cannot pass.
+inline NetworkShape SmallShape() {
+  NetworkShape s;
+  s.batch_norm = false;
+  s.obs_dim = 9;
+  s.actor_hidden = 12;
+  s.actor_head_hidden = 10;
+  s.critic_hidden = 14;
+  return s;
+}
+
 // The hyperparameters of the reference tests on the paper's networks:
 // large rates and tau, so that a wrong step or Polyak average shows.
 inline LearnerParams ReferenceStepParams(int batch_size = 16) {
@@ -210,45 +240,6 @@ inline ReplayBuffer FilledBuffer(std::size_t capacity, std::size_t count, std::u
     rb.Add(obs.data(), act, float(rng.Uniform(-1, 1)), next.data(), rng.Uniform01() < 0.1);
   }
   return rb;
-}
-
-// ---- train.threads = 2
-
-// Trains learner type L (default parameters and networks, `threads`
-// threads) for `updates` steps on a fixed random buffer; returns copies of
-// its state tensors.
-template <typename L>
-std::vector<std::vector<float>> TrainedState(int threads, int updates, std::uint64_t seed) {
-  const ReplayBuffer rb = FilledBuffer(3000, 3000, seed);
-  LearnerParams p;
-  p.threads = threads;
-  L learner(p, NetworkShape{}, seed + 1);
-  Rng rng(seed + 2);
-  for (int i = 0; i < updates; ++i) learner.Update(rb, rng);
-  std::vector<std::vector<float>> out;
-  for (const auto& t : learner.StateTensors()) out.emplace_back(t.data, t.data + t.size);
-  return out;
-}
-
-// Two runs with two threads are bit-identical; returns the worst over state
-// tensors of max |two - one| / max |one| against one thread.
-template <typename L>
-double TwoThreadsAgainstOne(int updates, std::uint64_t seed) {
-  const auto two_a = TrainedState<L>(2, updates, seed), two_b = TrainedState<L>(2, updates, seed);
-  const auto one = TrainedState<L>(1, updates, seed);
-  EXPECT_EQ(two_a.size(), one.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < one.size() && i < two_a.size(); ++i) {
-    EXPECT_TRUE(two_a[i] == two_b[i]) << "state tensor " << i << " differs between two runs with two threads";
-    double scale = 0, diff = 0;
-    for (std::size_t k = 0; k < one[i].size(); ++k) {
-      scale = std::max(scale, double(std::abs(one[i][k])));
-      diff = std::max(diff, double(std::abs(one[i][k] - two_a[i][k])));
-    }
-    if (scale > 0) worst = std::max(worst, diff / scale);
-  }
-  std::cout << "threads 2 vs 1 after " << updates << " updates: worst max|diff| / max|value| " << worst << "\n";
-  return worst;
 }
 
 }  // namespace pf::testing
