@@ -1,35 +1,59 @@
 #include "agent/learner_params.h"
 
 #include "agent/learner.h"
-#include "agent/range_check.h"
 #include "common/error.h"
 
 namespace pf {
 
-std::string LearnerParams::Validate() const {
-  const std::string checks[] = {
-      CheckRange("ddpg.batch_size", batch_size, 1, 4096),
-      CheckRange("ddpg.gamma", gamma, 0.0, 1.0),
-      CheckRange("ddpg.tau", tau, 0.0, 1.0, /*open_low=*/true),
-      CheckRange("ddpg.actor_lr", actor_lr, 0.0, 1.0, true),
-      CheckRange("ddpg.critic_lr", critic_lr, 0.0, 1.0, true),
-      CheckRange("ddpg.critic_weight_decay", critic_weight_decay, 0.0, 1.0),
-      CheckRange("ddpg.hidden", hidden, 1, 4096),
-      CheckRange("train.threads", threads, 1, 2),
-      CheckRange("td3.policy_noise", td3.policy_noise, 0.0, 10.0),
-      CheckRange("td3.noise_clip", td3.noise_clip, 0.0, 10.0),
-      CheckRange("td3.policy_delay", td3.policy_delay, 1, 1000),
-      CheckRange("sac.alpha_init", sac.alpha_init, 0.0, 100.0, true),
-      CheckRange("sac.target_entropy", sac.target_entropy, -100.0, 100.0),
-      CheckRange("sac.log_std_min", sac.log_std_min, -20.0, 5.0),
-      CheckRange("sac.log_std_max", sac.log_std_max, -20.0, 5.0),
+const RangeTable<Td3Params>& Td3Params::Ranges() {
+  static const RangeTable<Td3Params> table = {
+      {"td3.policy_noise", &Td3Params::policy_noise, Range::Closed(0.0, 10.0)},
+      {"td3.noise_clip", &Td3Params::noise_clip, Range::Closed(0.0, 10.0)},
+      {"td3.policy_delay", &Td3Params::policy_delay, Range::Closed(1, 1000)},
   };
-  for (const std::string& c : checks)
-    if (!c.empty()) return c;
+  return table;
+}
+
+const RangeTable<SacParams>& SacParams::Ranges() {
+  static const RangeTable<SacParams> table = {
+      {"sac.alpha_init", &SacParams::alpha_init, Range::OpenLow(0.0, 100.0)},
+      {"sac.autotune", &SacParams::autotune, Range::Any()},
+      {"sac.target_entropy", &SacParams::target_entropy, Range::Closed(-100.0, 100.0)},
+      {"sac.log_std_min", &SacParams::log_std_min, Range::Closed(-20.0, 5.0)},  // and < log_std_max
+      {"sac.log_std_max", &SacParams::log_std_max, Range::Closed(-20.0, 5.0)},
+  };
+  return table;
+}
+
+const RangeTable<LearnerParams>& LearnerParams::Ranges() {
+  using P = LearnerParams;
+  static const RangeTable<P> table = {
+      {"agent.algorithm", &P::algorithm, Range::Registered(IsLearnerName, LearnerNames)},
+      {"ddpg.batch_size", &P::batch_size, Range::Closed(1, 4096)},
+      {"ddpg.gamma", &P::gamma, Range::Closed(0.0, 1.0)},
+      {"ddpg.tau", &P::tau, Range::OpenLow(0.0, 1.0)},
+      {"ddpg.actor_lr", &P::actor_lr, Range::OpenLow(0.0, 1.0)},
+      {"ddpg.critic_lr", &P::critic_lr, Range::OpenLow(0.0, 1.0)},
+      {"ddpg.critic_weight_decay", &P::critic_weight_decay, Range::Closed(0.0, 1.0)},
+      {"ddpg.hidden", &P::hidden, Range::Closed(1, 4096)},
+      {"ddpg.batch_norm", &P::batch_norm, Range::Any()},
+      {"train.threads", &P::threads, Range::Closed(1, 2)},
+  };
+  return table;
+}
+
+std::string LearnerParams::CheckRules() const {
   if (batch_norm && batch_size < 2)
-    return "ddpg.batch_size = " + std::to_string(batch_size) + ": must be >= 2 with ddpg.batch_norm (batch statistics)";
-  if (!(sac.log_std_min < sac.log_std_max)) return "sac.log_std_min must be < sac.log_std_max";
-  if (!IsLearnerName(algorithm)) return "agent.algorithm = \"" + algorithm + "\": must be one of " + LearnerNames();
+    return ValueError("ddpg.batch_size", batch_size, "must be >= 2 with ddpg.batch_norm (batch statistics)");
+  if (!(sac.log_std_min < sac.log_std_max))
+    return ValueError("sac.log_std_min", sac.log_std_min, "must be < sac.log_std_max");
+  return {};
+}
+
+std::string LearnerParams::Validate() const {
+  for (const std::string& err : {CheckRanges(*this, Ranges()), CheckRanges(td3, Td3Params::Ranges()),
+                                 CheckRanges(sac, SacParams::Ranges()), CheckRules()})
+    if (!err.empty()) return err;
   return {};
 }
 
@@ -55,7 +79,7 @@ std::string NetworkShape::Validate() const {
                           {"network.actor_hidden", actor_hidden},
                           {"network.actor_head_hidden", actor_head_hidden},
                           {"network.critic_hidden", critic_hidden}})
-    if (const std::string e = CheckRange(field, v, 1, 65536); !e.empty()) return e;
+    if (const std::string e = Range::Closed(1, 65536).Check(field, v); !e.empty()) return e;
   return {};
 }
 

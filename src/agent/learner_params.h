@@ -2,7 +2,8 @@
 // settings shared by every algorithm, and each algorithm's own struct nested
 // in them. The config registry (src/config/config.cc) maps the keys
 // [agent] algorithm, [ddpg] (the shared ones, named as in the paper's DDPG),
-// [td3] and [sac] onto these fields; Validate is the one range check.
+// [td3] and [sac] onto these fields and takes their ranges from the tables
+// here (Ranges); Validate checks them.
 //
 // The networks' shape is not a hyperparameter here: NetworkShape is derived
 // from `hidden`, `batch_norm` and the observation size (tests may give each
@@ -11,6 +12,7 @@
 
 #include <string>
 
+#include "common/range_check.h"
 #include "nn/networks.h"
 
 namespace pf {
@@ -19,6 +21,8 @@ struct Td3Params {
   double policy_noise = 0.2;  // sigma of the target policy smoothing noise (Fujimoto et al.)
   double noise_clip = 0.5;    // the smoothing noise is clipped to [-this, this]
   int policy_delay = 2;       // critic steps per actor step and target update
+
+  static const RangeTable<Td3Params>& Ranges();  // "td3.<key>"
 };
 
 struct SacParams {
@@ -27,6 +31,8 @@ struct SacParams {
   double target_entropy = -2.0;    // -action_dim, the usual choice
   double log_std_min = -5.0;       // the actor's log sigma is squashed into [min, max]
   double log_std_max = 2.0;
+
+  static const RangeTable<SacParams>& Ranges();  // "sac.<key>"
 };
 
 struct LearnerParams {
@@ -49,7 +55,13 @@ struct LearnerParams {
   Td3Params td3;
   SacParams sac;
 
-  // "" if valid, else "section.key = value: must be ..." for the first bad field.
+  // Each field's range ("section.key"; td3's and sac's: their own Ranges).
+  static const RangeTable<LearnerParams>& Ranges();
+  // The rules between fields, their ranges aside: BatchNorm's batches of at
+  // least 2, log_std_min < log_std_max.
+  std::string CheckRules() const;
+  // "" if valid (the ranges, td3's and sac's too, then the rules), else
+  // "section.key = value: must be ..." for the first bad field.
   std::string Validate() const;
 };
 

@@ -141,11 +141,14 @@ std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, 
 
 }  // namespace
 
-std::string PolicyParams::Validate() const {
-  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
-    return "policy.delay_compensation = " + FormatExact(delay_compensation) + ": must be in [0, 1] s";
-  return "";
+const RangeTable<PolicyParams>& PolicyParams::Ranges() {
+  static const RangeTable<PolicyParams> table = {
+      {"policy.delay_compensation", &PolicyParams::delay_compensation, DelayCompensationRange()},
+  };
+  return table;
 }
+
+std::string PolicyParams::Validate() const { return CheckRanges(*this, Ranges()); }
 
 PolicyController::PolicyController(const std::string& policy_file, const PolicyParams& params)
     : params_(params), file_(policy_file) {

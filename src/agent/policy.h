@@ -45,8 +45,11 @@ struct PolicyParams {
   // [s] nominal dead time between the command and the wheels: the policy
   // acts on the observation of the state predicted, with the nominal model,
   // through the commands still on their way (0: off; docs/robustness.md).
-  double delay_compensation = 0.0;  // in [0, 1]
+  double delay_compensation = 0.0;
 
+  // Each field's range ("policy.<key>").
+  static const RangeTable<PolicyParams>& Ranges();
+  // "" if every field is in its range, else "policy.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

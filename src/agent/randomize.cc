@@ -1,7 +1,6 @@
 #include "agent/randomize.h"
 
 #include <cmath>
-#include "common/io.h"
 
 namespace pf {
 
@@ -42,33 +41,50 @@ PerturbParams RandomizeParams::Draw(const PerturbParams& base, double dt, std::u
   return p;
 }
 
-std::string RandomizeParams::Validate(double dt) const {
-  auto bad = [](const char* key, double v, const char* why) {
-    return std::string("train.randomize.") + key + " = " + FormatExact(v) + ": " + why;
+const RangeTable<RandomizeParams>& RandomizeParams::Ranges() {
+  // Every value drawn is one the perturbation allows.
+  using P = RandomizeParams;
+  using W = PerturbParams;
+  const RangeTable<W>& world = W::Ranges();
+  static const RangeTable<P> table = {
+      {"train.randomize.probability", &P::probability, Range::Closed(0.0, 1.0)},
+      {"train.randomize.joint", &P::joint, Range::Any()},
+      {"train.randomize.action_delay_max", &P::action_delay_max, RangeOf(world, &W::action_delay)},
+      {"train.randomize.steer_lag_max", &P::steer_lag_max, RangeOf(world, &W::steer_lag)},
+      {"train.randomize.accel_lag_max", &P::accel_lag_max, RangeOf(world, &W::accel_lag)},
+      {"train.randomize.steer_bias_deg_max", &P::steer_bias_deg_max,
+       Range::Closed(0.0, RangeOf(world, &W::steer_bias_deg).hi().value).Unit("deg")},
+      {"train.randomize.pose_noise_max", &P::pose_noise_max, RangeOf(world, &W::pose_noise)},
+      {"train.randomize.heading_noise_max", &P::heading_noise_max, RangeOf(world, &W::heading_noise)},
+      {"train.randomize.speed_noise_max", &P::speed_noise_max, RangeOf(world, &W::speed_noise)},
+      {"train.randomize.wheelbase_scale_min", &P::wheelbase_scale_min, RangeOf(world, &W::wheelbase_scale)},
+      {"train.randomize.wheelbase_scale_max", &P::wheelbase_scale_max, RangeOf(world, &W::wheelbase_scale)},
+      {"train.randomize.mass_scale_min", &P::mass_scale_min, RangeOf(world, &W::mass_scale)},
+      {"train.randomize.mass_scale_max", &P::mass_scale_max, RangeOf(world, &W::mass_scale)},
+      {"train.randomize.friction_min", &P::friction_min, RangeOf(world, &W::friction)},
+      {"train.randomize.friction_max", &P::friction_max, RangeOf(world, &W::friction)},
+      {"train.randomize.validate", &P::validate, Range::Any()},
   };
-  if (!(probability >= 0.0 && probability <= 1.0)) return bad("probability", probability, "must be in [0, 1]");
-  if (!(action_delay_max >= 0.0 && action_delay_max <= 1.0))
-    return bad("action_delay_max", action_delay_max, "must be in [0, 1] s");
-  if (std::abs(action_delay_max / dt - std::round(action_delay_max / dt)) > 1e-6)
-    return bad("action_delay_max", action_delay_max, "must be a whole multiple of vehicle.dt");
-  if (!(steer_lag_max >= 0.0 && steer_lag_max <= 5.0)) return bad("steer_lag_max", steer_lag_max, "must be in [0, 5] s");
-  if (!(accel_lag_max >= 0.0 && accel_lag_max <= 5.0)) return bad("accel_lag_max", accel_lag_max, "must be in [0, 5] s");
-  if (!(steer_bias_deg_max >= 0.0 && steer_bias_deg_max <= 10.0))
-    return bad("steer_bias_deg_max", steer_bias_deg_max, "must be in [0, 10] deg");
-  if (!(pose_noise_max >= 0.0 && pose_noise_max <= 5.0)) return bad("pose_noise_max", pose_noise_max, "must be in [0, 5] m");
-  if (!(heading_noise_max >= 0.0 && heading_noise_max <= 0.5))
-    return bad("heading_noise_max", heading_noise_max, "must be in [0, 0.5] rad");
-  if (!(speed_noise_max >= 0.0 && speed_noise_max <= 5.0))
-    return bad("speed_noise_max", speed_noise_max, "must be in [0, 5] m/s");
-  const struct { const char* lo_key; double lo; const char* hi_key; double hi; double min, max; } ranges[] = {
-      {"wheelbase_scale_min", wheelbase_scale_min, "wheelbase_scale_max", wheelbase_scale_max, 0.5, 2.0},
-      {"mass_scale_min", mass_scale_min, "mass_scale_max", mass_scale_max, 0.5, 3.0},
-      {"friction_min", friction_min, "friction_max", friction_max, 0.1, 1.5}};
-  for (const auto& r : ranges) {
-    if (!(r.lo >= r.min && r.lo <= r.max)) return bad(r.lo_key, r.lo, "out of the perturbation's range");
-    if (!(r.hi >= r.lo && r.hi <= r.max)) return bad(r.hi_key, r.hi, "must be in [min, the perturbation's maximum]");
-  }
+  return table;
+}
+
+std::string RandomizeParams::CheckRules(double dt) const {
+  if (std::string err = CheckWholeSteps("train.randomize.action_delay_max", action_delay_max, dt); !err.empty())
+    return err;
+  const struct { const char* lo_key; double lo; const char* hi_key; double hi; } pairs[] = {
+      {"wheelbase_scale_min", wheelbase_scale_min, "wheelbase_scale_max", wheelbase_scale_max},
+      {"mass_scale_min", mass_scale_min, "mass_scale_max", mass_scale_max},
+      {"friction_min", friction_min, "friction_max", friction_max}};
+  for (const auto& p : pairs)
+    if (!(p.hi >= p.lo))
+      return ValueError(std::string("train.randomize.") + p.hi_key, p.hi,
+                        std::string("must be >= train.randomize.") + p.lo_key);
   return {};
+}
+
+std::string RandomizeParams::Validate(double dt) const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return CheckRules(dt);
 }
 
 }  // namespace pf

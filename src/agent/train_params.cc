@@ -2,51 +2,55 @@
 
 #include <cstdint>
 
-#include "agent/range_check.h"
 
 namespace pf {
 
-std::string TrainParams::Validate() const {
-  const std::string checks[] = {
-      seed < 1'000'000ULL ? std::string() : "train.seed = " + std::to_string(seed) + ": must be < 1000000",
-      CheckRange("train.epochs", epochs, 1, 1000),
-      CheckRange("train.episodes_per_epoch", episodes_per_epoch, 1, 1000000),
-      CheckRange("train.checkpoint_every", checkpoint_every, 0, 1000000),
-      CheckRange("train.initial_explore_episodes", initial_explore_episodes, 0, 100000000),
-      CheckRange("train.noise_sigma_scale", noise_sigma_scale, 0.0, 10.0),
-      CheckRange("train.noise_amp_scale", noise_amp_scale, 0.0, 10.0),
-      CheckRange("train.noise_omega_scale", noise_omega_scale, 0.0, 100.0),
-      CheckRange("train.noise_decay", noise_decay, 0.0, 1.0),
-      CheckRange("train.gaussian_sigma", gaussian_sigma, 0.0, 10.0),
-      CheckRange("train.validate_every", validate_every, 0, 1000000),
-      CheckRange("train.validation_tracks", validation_tracks, 1, 10000),
-      learner.Validate(),
-      CheckRange("ddpg.replay_capacity", replay_capacity, 1, 10000000),
-      CheckRange("ddpg.learning_starts", learning_starts, 1, 100000000),
-      CheckRange("ddpg.update_every", update_every, 1, 1000),
-      CheckRange("ddpg.updates_per_step", updates_per_step, 0, 100),
-      CheckRange("ddpg.lr_decay", lr_decay, 0.0, 1.0),
-      CheckRange("ddpg.lr_decay_start_epoch", lr_decay_start_epoch, 0, 1000),
-      CheckRange("ddpg.obs_scale_position", obs_scale_position, 1e-6, 1e3),
-      CheckRange("ddpg.obs_scale_speed", obs_scale_speed, 1e-6, 1e3),
-      CheckRange("ddpg.obs_scale_v", obs_scale_v, 1e-6, 1e3),
+const RangeTable<TrainParams>& TrainParams::Ranges() {
+  using P = TrainParams;
+  static const RangeTable<P> table = {
+      {"train.seed", &P::seed, Range::Below(1e6)},
+      {"train.epochs", &P::epochs, Range::Closed(1, 1000)},
+      {"train.episodes_per_epoch", &P::episodes_per_epoch, Range::Closed(1, 1000000)},
+      {"train.checkpoint_every", &P::checkpoint_every, Range::Closed(0, 1000000)},
+      {"train.initial_explore_episodes", &P::initial_explore_episodes, Range::Closed(0, 100000000)},
+      {"train.noise_sigma_scale", &P::noise_sigma_scale, Range::Closed(0.0, 10.0)},
+      {"train.noise_amp_scale", &P::noise_amp_scale, Range::Closed(0.0, 10.0)},
+      {"train.noise_omega_scale", &P::noise_omega_scale, Range::Closed(0.0, 100.0)},
+      {"train.noise_decay", &P::noise_decay, Range::Closed(0.0, 1.0)},
+      {"train.exploration", &P::exploration, Range::OneOf({"sinusoidal", "gaussian"})},
+      {"train.gaussian_sigma", &P::gaussian_sigma, Range::Closed(0.0, 10.0)},
+      {"train.validate_every", &P::validate_every, Range::Closed(0, 1000000)},
+      {"train.validation_tracks", &P::validation_tracks, Range::Closed(1, 10000)},
+      {"train.select_metric", &P::select_metric, Range::OneOf({"reward", "table1"})},
+      {"train.keep_validated_policies", &P::keep_validated_policies, Range::Any()},
+      {"train.select_policy", &P::select_policy, Range::OneOf({"best", "last"})},
+      {"ddpg.replay_capacity", &P::replay_capacity, Range::Closed(1, 10000000)},
+      {"ddpg.learning_starts", &P::learning_starts, Range::Closed(1, 100000000)},
+      {"ddpg.update_every", &P::update_every, Range::Closed(1, 1000)},
+      {"ddpg.updates_per_step", &P::updates_per_step, Range::Closed(0, 100)},
+      {"ddpg.lr_decay", &P::lr_decay, Range::Closed(0.0, 1.0)},
+      {"ddpg.lr_decay_start_epoch", &P::lr_decay_start_epoch, Range::Closed(0, 1000)},
+      {"ddpg.end_bootstrap", &P::end_bootstrap, Range::OneOf({"next", "last"})},
+      {"ddpg.obs_scale_position", &P::obs_scale_position, Range::Closed(1e-6, 1e3)},
+      {"ddpg.obs_scale_speed", &P::obs_scale_speed, Range::Closed(1e-6, 1e3)},
+      {"ddpg.obs_scale_v", &P::obs_scale_v, Range::Closed(1e-6, 1e3)},
   };
-  for (const std::string& c : checks)
-    if (!c.empty()) return c;
-  if (exploration != "sinusoidal" && exploration != "gaussian")
-    return "train.exploration = \"" + exploration + "\": must be \"sinusoidal\" or \"gaussian\"";
-  if (end_bootstrap != "next" && end_bootstrap != "last")
-    return "ddpg.end_bootstrap = \"" + end_bootstrap + "\": must be \"next\" or \"last\"";
-  if (select_policy != "best" && select_policy != "last")
-    return "train.select_policy = \"" + select_policy + "\": must be \"best\" or \"last\"";
-  if (select_metric != "reward" && select_metric != "table1")
-    return "train.select_metric = \"" + select_metric + "\": must be \"reward\" or \"table1\"";
+  return table;
+}
+
+std::string TrainParams::CheckRules() const {
   if (select_policy == "best" && validate_every == 0)
     return "train.select_policy = \"best\" needs validations: train.validate_every must be > 0";
   if (learning_starts < learner.batch_size)
-    return "ddpg.learning_starts = " + std::to_string(learning_starts) + ": must be >= ddpg.batch_size";
+    return ValueError("ddpg.learning_starts", learning_starts, "must be >= ddpg.batch_size");
   if (replay_capacity < learner.batch_size)
-    return "ddpg.replay_capacity = " + std::to_string(replay_capacity) + ": must be >= ddpg.batch_size";
+    return ValueError("ddpg.replay_capacity", replay_capacity, "must be >= ddpg.batch_size");
+  return {};
+}
+
+std::string TrainParams::Validate() const {
+  for (const std::string& err : {CheckRanges(*this, Ranges()), learner.Validate(), CheckRules()})
+    if (!err.empty()) return err;
   return {};
 }
 

@@ -9,12 +9,13 @@
 
 #include "agent/learner_params.h"
 #include "agent/randomize.h"
+#include "common/range_check.h"
 
 namespace pf {
 
 struct TrainParams {
   // --- schedule -----------------------------------------------------------
-  std::uint64_t seed = 1;          // run seed: networks, episode paths, noise; < 1e6
+  std::uint64_t seed = 1;          // run seed: networks, episode paths, noise
   int epochs = 10;                 // paper: 10 epochs ...
   int episodes_per_epoch = 500;    // ... of 500 episodes
   int checkpoint_every = 100;      // episodes between atomic checkpoints (0: only at the end)
@@ -92,6 +93,15 @@ struct TrainParams {
   double obs_scale_v = 0.05;        // v [m/s] multiplied by this
   // delta is divided by vehicle.max_steer (so it lies in [-1, 1])
 
+  // Each field's range ("section.key"; the learner's: LearnerParams::Ranges,
+  // the randomisation's: RandomizeParams::Ranges).
+  static const RangeTable<TrainParams>& Ranges();
+  // The rules between fields, their ranges aside (the learner's:
+  // LearnerParams::CheckRules): "best" needs validations, the buffer and its
+  // warm-up hold a batch.
+  std::string CheckRules() const;
+  // "" if valid: the ranges, the learner's Validate, then the rules. The
+  // randomisation needs vehicle.dt: Config::Validate checks it.
   std::string Validate() const;
 };
 

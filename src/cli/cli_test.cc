@@ -14,6 +14,7 @@
 
 #include "common/arithmetic.h"
 #include "common/shell_test_support.h"
+#include "config/config.h"
 
 namespace {
 
@@ -356,6 +357,20 @@ TEST(Cli, ConfigFileAndSetAreSavedResolved) {
   const CliRun bad = Cli("config --config " + cfg + " --set pure_pursuit.kk=1");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("unknown key 'pure_pursuit.kk'"), std::string::npos);
+}
+
+// `pathfollow config` lists every setting with its help and its range; the
+// config.toml saved beside results has the help only (its hash is in them).
+TEST(Cli, ConfigListsEverySettingWithItsRange) {
+  const CliRun r = Cli("config");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, pf::ConfigToToml(pf::Config{}, pf::TomlComments::kHelpAndRanges));
+  EXPECT_NE(r.out.find("# [steps] prediction horizon\n# allowed: [1, 200]\nhorizon = 30\n"), std::string::npos);
+  EXPECT_NE(r.out.find("# allowed: \"best\" or \"last\"\nselect_policy = \"best\"\n"), std::string::npos);
+  const std::string out = Tmp("eval_listing");
+  ASSERT_EQ(Shell("rm -rf " + out).status, 0);
+  ASSERT_EQ(Cli("eval --controller pure_pursuit --tracks 1 --quiet --out " + out).status, 0);
+  EXPECT_EQ(Slurp(out + "/config.toml"), pf::ConfigToToml(pf::ResolveConfig("", {"eval.tracks=1"})));
 }
 
 TEST(Cli, FalsifyAndDomainRejectBadCombinationsAsUsageErrors) {

@@ -392,13 +392,13 @@ Command AddSummarizeCommand(CLI::App& root) {
 // ---- config ----
 
 int RunConfig(const ConfigOptions& o) {
-  std::fputs(ConfigToToml(o.Resolve()).c_str(), stdout);
+  std::fputs(ConfigToToml(o.Resolve(), TomlComments::kHelpAndRanges).c_str(), stdout);
   return 0;
 }
 
 Command AddConfigCommand(CLI::App& root) {
   auto o = std::make_shared<ConfigOptions>();
-  CLI::App* app = root.add_subcommand("config", "print the default (or resolved) configuration as TOML");
+  CLI::App* app = root.add_subcommand("config", "print the default (or resolved) configuration as TOML, each setting with its meaning and allowed values");
   AddConfigOptions(*app, *o);
   return {app, [o] { return RunConfig(*o); }};
 }

@@ -1,12 +1,14 @@
 #include "config/config.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <map>
 #include <set>
 #include <sstream>
-
+#include <stdexcept>
+#include <type_traits>
 
 #include "common/error.h"
 #include "common/one_line.h"
@@ -21,7 +23,7 @@ using Ref = ConfigField::Ref;
 
 template <typename Member>
 ConfigField F(const char* section, const char* key, const char* help, Member member) {
-  return ConfigField{section, key, help, [member](Config& c) -> Ref { return member(c); }};
+  return ConfigField{section, key, help, [member](Config& c) -> Ref { return member(c); }, Range()};
 }
 
 #define PF_FIELD(section, key, expr, help) F(section, key, help, [](Config& c) { return &(c.expr); })
@@ -35,6 +37,28 @@ void AddSpeedFields(std::vector<ConfigField>* f, const char* section, GetSpeed s
                  [speed](Config& c) { return &speed(c).preview_time; }));
   f->push_back(F(section, "speed_feedforward", "weight of the reference acceleration feed-forward",
                  [speed](Config& c) { return &speed(c).feedforward; }));
+}
+
+// Where a setting's value lives in a Config.
+const void* Address(const Ref& ref) {
+  return std::visit([](auto* value) -> const void* { return value; }, ref);
+}
+
+// Gives the settings in `table` (fields of the struct `sub` returns) their
+// ranges. Each entry must name the setting of its member (after `prefix`),
+// so that the struct's own messages and the config's agree.
+template <typename S, typename Sub>
+void AttachRanges(std::vector<ConfigField>* fields, Sub sub, const RangeTable<S>& table,
+                  const std::string& prefix = "") {
+  Config sample;
+  for (const FieldRange<S>& entry : table) {
+    const void* at = std::visit([&](auto member) -> const void* { return &(sub(sample).*member); }, entry.member);
+    auto it = std::find_if(fields->begin(), fields->end(),
+                           [&](const ConfigField& f) { return Address(f.ref(sample)) == at; });
+    if (it == fields->end() || it->name() != prefix + entry.name)
+      throw std::logic_error("config: the range of " + prefix + entry.name + " is not that setting's");
+    it->range = entry.range;
+  }
 }
 
 std::vector<ConfigField> MakeFields() {
@@ -269,6 +293,30 @@ std::vector<ConfigField> MakeFields() {
                "each hand-over of an episode multiplies the clean steps the next release needs by this "
                "(1: always release_steps)"),
   });
+  // Each setting's range is its module's, from the table beside its params
+  // struct (the struct checks the same ranges when built without a config).
+  using C = Config;
+  AttachRanges(&f, [](C& c) -> VehicleParams& { return c.vehicle; }, VehicleParams::Ranges());
+  AttachRanges(&f, [](C& c) -> DynamicVehicleParams& { return c.vehicle.dynamic; }, DynamicVehicleParams::Ranges());
+  AttachRanges(&f, [](C& c) -> PathGenParams& { return c.path; }, PathGenParams::Ranges());
+  AttachRanges(&f, [](C& c) -> EnvParams& { return c.env; }, EnvParams::Ranges());
+  AttachRanges(&f, [](C& c) -> RewardParams& { return c.env.reward; }, RewardParams::Ranges());
+  AttachRanges(&f, [](C& c) -> PerturbParams& { return c.perturb; }, PerturbParams::Ranges());
+  AttachRanges(&f, [](C& c) -> EvalParams& { return c.eval; }, EvalParams::Ranges());
+  AttachRanges(&f, [](C& c) -> TrainParams& { return c.train; }, TrainParams::Ranges());
+  AttachRanges(&f, [](C& c) -> RandomizeParams& { return c.train.randomize; }, RandomizeParams::Ranges());
+  AttachRanges(&f, [](C& c) -> LearnerParams& { return c.train.learner; }, LearnerParams::Ranges());
+  AttachRanges(&f, [](C& c) -> Td3Params& { return c.train.learner.td3; }, Td3Params::Ranges());
+  AttachRanges(&f, [](C& c) -> SacParams& { return c.train.learner.sac; }, SacParams::Ranges());
+  AttachRanges(&f, [](C& c) -> PurePursuitParams& { return c.pure_pursuit; }, PurePursuitParams::Ranges());
+  AttachRanges(&f, [](C& c) -> SpeedControlParams& { return c.pure_pursuit.speed; }, SpeedControlParams::Ranges(),
+               "pure_pursuit.");
+  AttachRanges(&f, [](C& c) -> StanleyParams& { return c.stanley; }, StanleyParams::Ranges());
+  AttachRanges(&f, [](C& c) -> SpeedControlParams& { return c.stanley.speed; }, SpeedControlParams::Ranges(),
+               "stanley.");
+  AttachRanges(&f, [](C& c) -> MpcParams& { return c.mpc; }, MpcParams::Ranges());
+  AttachRanges(&f, [](C& c) -> PolicyParams& { return c.policy; }, PolicyParams::Ranges());
+  AttachRanges(&f, [](C& c) -> ShieldParams& { return c.shield; }, ShieldParams::Ranges());
   return f;
 }
 
@@ -397,18 +445,35 @@ const std::vector<ConfigField>& ConfigFields() {
   return fields;
 }
 
+std::string ConfigField::Check(Config& cfg) const {
+  return std::visit([&](auto* value) { return range.Check(name(), *value); }, ref(cfg));
+}
+
+std::string ConfigField::RangeText() const {
+  if (range.kind() != Range::kAny) return range.Text();
+  Config sample;  // the setting's type is all that is asked
+  return std::visit(
+      [](auto* value) -> std::string {
+        using T = std::remove_pointer_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, double>) return "any finite number";
+        if constexpr (std::is_same_v<T, int>) return "any integer";
+        if constexpr (std::is_same_v<T, std::uint64_t>) return "any integer >= 0";
+        if constexpr (std::is_same_v<T, bool>) return "true or false";
+        return "any text";
+      },
+      ref(sample));
+}
+
 std::string Config::Validate() const {
-  // In order, each only once those before it passed: the perturbation and
-  // randomisation checks divide by vehicle.dt.
-  const std::function<std::string()> checks[] = {
-      [&] { return vehicle.Validate(); },       [&] { return path.Validate(); },
-      [&] { return env.Validate(); },           [&] { return perturb.Validate(vehicle.dt); },
-      [&] { return train.randomize.Validate(vehicle.dt); }, [&] { return eval.Validate(); },
-      [&] { return train.Validate(); },         [&] { return pure_pursuit.Validate(); },
-      [&] { return stanley.Validate(); },       [&] { return mpc.Validate(); },
-      [&] { return policy.Validate(); },       [&] { return shield.Validate(); }};
-  for (const auto& check : checks)
-    if (std::string e = check(); !e.empty()) return e;
+  Config copy = *this;  // ConfigField::ref reads through a mutable Config; nothing is changed
+  for (const ConfigField& f : ConfigFields())
+    if (std::string err = f.Check(copy); !err.empty()) return err;
+  // The rules between settings, once every setting is in its range (the
+  // whole steps divide by vehicle.dt).
+  for (const std::string& err :
+       {vehicle.CheckRules(), path.CheckRules(), perturb.CheckRules(vehicle.dt), train.randomize.CheckRules(vehicle.dt),
+        train.CheckRules(), train.learner.CheckRules(), shield.CheckRules()})
+    if (!err.empty()) return err;
   return {};
 }
 
@@ -462,7 +527,7 @@ void ApplyOverride(const std::string& assignment, Config* cfg) {
   SetFromText(*f, cfg, value, where);
 }
 
-std::string ConfigToToml(const Config& cfg_in) {
+std::string ConfigToToml(const Config& cfg_in, TomlComments comments) {
   Config cfg = cfg_in;  // refs need a mutable Config; nothing is changed
   std::string out = "# pathfollow resolved configuration: every setting with its value.\n";
   std::string section;
@@ -471,7 +536,9 @@ std::string ConfigToToml(const Config& cfg_in) {
       section = f.section;
       out += "\n[" + section + "]\n";
     }
-    out += "# " + f.help + "\n" + f.key + " = " + ValueToToml(f.ref(cfg)) + "\n";
+    out += "# " + f.help + "\n";
+    if (comments == TomlComments::kHelpAndRanges) out += "# allowed: " + f.RangeText() + "\n";
+    out += f.key + " = " + ValueToToml(f.ref(cfg)) + "\n";
   }
   return out;
 }

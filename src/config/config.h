@@ -4,7 +4,9 @@
 // Files are TOML, one table per section:
 //   [vehicle]  dt = 0.05
 // Every key is known: an unknown section or key, a value of the wrong type,
-// or a value out of range is an error naming the file, line and key.
+// or a value out of range is an error naming the file, line and key. Each
+// setting's range is its module's (the params structs' Ranges tables);
+// `pathfollow config` lists them.
 // Command-line overrides use the same names: --set vehicle.dt=0.05.
 // Every run writes its resolved config (all keys, with their help text) next
 // to its results, so a result always says how it was obtained.
@@ -19,6 +21,7 @@
 
 #include "agent/policy.h"
 #include "agent/train_params.h"
+#include "common/range_check.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
 #include "control/shield_params.h"
@@ -44,7 +47,9 @@ struct Config {
   PolicyParams policy;             // [policy]: how a learned policy is deployed
   ShieldParams shield;             // [shield]: the runtime monitor of --shield (docs/safety.md)
 
-  // Empty if valid, else the first problem, naming section.key.
+  // Empty if valid, else the first problem, naming section.key: every
+  // setting in its range (ConfigField::range), then the rules between
+  // settings (a < b, whole steps of vehicle.dt, conditional requirements).
   std::string Validate() const;
 };
 
@@ -53,7 +58,14 @@ struct ConfigField {
   using Ref = std::variant<double*, int*, std::uint64_t*, bool*, std::string*>;
   std::string section, key, help;
   std::function<Ref(Config&)> ref;
+  Range range;  // the allowed values: the module's own (its params struct's Ranges)
   std::string name() const { return section + "." + key; }
+  // "" if the setting's value in `cfg` is in its range, else
+  // "section.key = value: must be ...".
+  std::string Check(Config& cfg) const;
+  // The allowed values as `pathfollow config` lists them ("[1, 200]",
+  // "\"kinematic\" or \"dynamic\"", "true or false").
+  std::string RangeText() const;
 };
 
 // Every setting, in the order the resolved config lists them.
@@ -71,9 +83,11 @@ void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins
 // Applies "section.key=value". Throws pf::Error naming the override.
 void ApplyOverride(const std::string& assignment, Config* cfg);
 
-// The whole config as TOML, each key preceded by its help text; loading it
-// back gives the same Config.
-std::string ConfigToToml(const Config& cfg);
+// The whole config as TOML, each key preceded by its help text (and with
+// kHelpAndRanges, by its allowed values); loading it back gives the same
+// Config. The files written beside results use kHelp.
+enum class TomlComments { kHelp, kHelpAndRanges };
+std::string ConfigToToml(const Config& cfg, TomlComments comments = TomlComments::kHelp);
 
 // The environment a config describes: its nominal vehicle, episode rules,
 // path generator and perturbation. Every front end builds it here.

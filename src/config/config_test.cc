@@ -1,10 +1,14 @@
 #include "config/config.h"
 
+#include <cfloat>
+#include <climits>
+#include <cmath>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/io.h"
 
 namespace pf {
 namespace {
@@ -116,6 +120,161 @@ TEST(Config, ResolvedTomlRoundTrips) {
     EXPECT_NE(text.find("\n" + field.key + " = "), std::string::npos) << field.name();
     EXPECT_NE(text.find("# " + field.help), std::string::npos) << field.name();
   }
+}
+
+// ---- ranges: every setting's, from the one table --------------------------
+
+bool IsInteger(const ConfigField::Ref& ref) {
+  return std::holds_alternative<int*>(ref) || std::holds_alternative<std::uint64_t*>(ref);
+}
+
+// `v` as --set writes it for the setting's type; "" if the type cannot hold it.
+std::string NumberText(const ConfigField::Ref& ref, double v) {
+  if (std::holds_alternative<double*>(ref)) return FormatExact(v);
+  if (std::holds_alternative<int*>(ref))
+    return v >= -2147483647.0 && v <= 2147483647.0 ? std::to_string(static_cast<long long>(v)) : "";
+  return v >= 0.0 && v < 1.8e19 ? std::to_string(static_cast<unsigned long long>(v)) : "";
+}
+
+// The next double from v towards `to`, kept out of the subnormals (which
+// --set refuses as out of a double's range).
+double Next(double v, double to) {
+  const double n = std::nextafter(v, to);
+  return n != 0.0 && std::abs(n) < DBL_MIN ? std::copysign(DBL_MIN, n) : n;
+}
+
+// The nearest value beyond a bound (the bound itself if it is exclusive),
+// and the nearest one within it (the bound itself if it is inclusive).
+double Outside(const Bound& b, bool low, bool integer) {
+  if (b.kind == Bound::kExclusive) return b.value;
+  if (integer) return low ? b.value - 1 : b.value + 1;
+  return Next(b.value, low ? -INFINITY : INFINITY);
+}
+double Inside(const Bound& b, bool low, bool integer) {
+  if (b.kind == Bound::kInclusive) return b.value;
+  if (integer) return low ? b.value + 1 : b.value - 1;
+  return Next(b.value, low ? INFINITY : -INFINITY);
+}
+
+// The setting set to `text` on the defaults: "" if accepted, else the
+// message. An accepted value leaves every setting in range; a refused one
+// is what Validate and ResolveConfig report, naming the setting and --set.
+std::string Verdict(const ConfigField& f, const std::string& text) {
+  Config cfg;
+  ApplyOverride(f.name() + "=" + text, &cfg);
+  const std::string err = f.Check(cfg);
+  if (err.empty()) {
+    for (const ConfigField& g : ConfigFields()) EXPECT_EQ(g.Check(cfg), "") << f.name() << "=" << text;
+    return err;
+  }
+  EXPECT_EQ(err.rfind(f.name() + " = ", 0), 0u) << err;
+  EXPECT_EQ(cfg.Validate(), err);
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig("", {f.name() + "=" + text}); }), "--set " + f.name() + "=" + text + ": " + err);
+  return err;
+}
+
+TEST(ConfigRanges, EverySettingHasARangeOfItsTypeOrIsExplicitlyUnbounded) {
+  for (const ConfigField& f : ConfigFields()) {
+    Config cfg;
+    const ConfigField::Ref ref = f.ref(cfg);
+    const Range& r = f.range;
+    ASSERT_NE(r.kind(), Range::kUndeclared) << f.name();
+    if (std::holds_alternative<bool*>(ref)) {
+      EXPECT_EQ(r.kind(), Range::kAny) << f.name();
+    } else if (std::holds_alternative<std::string*>(ref)) {
+      EXPECT_EQ(r.kind(), Range::kStrings) << f.name();
+    } else if (r.kind() == Range::kNumbers) {
+      EXPECT_TRUE(r.lo().kind != Bound::kUnbounded || r.hi().kind != Bound::kUnbounded) << f.name();
+      for (const Bound* b : {&r.lo(), &r.hi()})  // integer settings have integer bounds
+        if (IsInteger(ref) && b->kind != Bound::kUnbounded) {
+          EXPECT_EQ(b->value, std::floor(b->value)) << f.name();
+        }
+    } else {
+      EXPECT_EQ(r.kind(), Range::kAny) << f.name();
+    }
+    EXPECT_EQ(f.Check(cfg), "") << f.name();  // every default is in its range
+  }
+}
+
+TEST(ConfigRanges, EachBoundRefusesTheValueJustBeyondItAndAcceptsTheOneJustWithin) {
+  int bounds = 0;
+  for (const ConfigField& f : ConfigFields()) {
+    Config cfg;
+    const ConfigField::Ref ref = f.ref(cfg);
+    const Range& r = f.range;
+    if (r.kind() == Range::kNumbers) {
+      const bool integer = IsInteger(ref);
+      for (bool low : {true, false}) {
+        const Bound& b = low ? r.lo() : r.hi();
+        if (b.kind == Bound::kUnbounded) {  // far out on an open side is accepted
+          const std::string far = NumberText(ref, low ? -1e300 : 1e300);
+          if (!far.empty()) {
+            EXPECT_EQ(Verdict(f, far), "") << f.name() << "=" << far;
+          }
+          continue;
+        }
+        ++bounds;
+        const std::string out = NumberText(ref, Outside(b, low, integer));
+        const std::string in = NumberText(ref, Inside(b, low, integer));
+        if (!out.empty()) {
+          const std::string err = Verdict(f, out);
+          EXPECT_NE(err, "") << f.name() << "=" << out;
+          EXPECT_NE(err.find(": must be "), std::string::npos) << err;
+        }
+        EXPECT_EQ(Verdict(f, in), "") << f.name() << "=" << in;
+      }
+      if (r.has_off()) {
+        EXPECT_EQ(Verdict(f, NumberText(ref, r.off())), "") << f.name();
+      }
+    } else if (r.kind() == Range::kStrings) {
+      for (const std::string& v : r.values()) EXPECT_EQ(Verdict(f, v), "") << f.name() << "=" << v;
+      EXPECT_EQ(Verdict(f, *std::get<std::string*>(ref)), "") << f.name();  // the default (a registry's name)
+      EXPECT_NE(Verdict(f, "no-such-value"), "") << f.name();
+    } else if (std::holds_alternative<bool*>(ref)) {
+      EXPECT_EQ(Verdict(f, "true"), "") << f.name();
+      EXPECT_EQ(Verdict(f, "false"), "") << f.name();
+    } else {  // any number of the type
+      for (double v : {-1e300, 0.0, 1e300})
+        if (const std::string t = NumberText(ref, v); !t.empty()) {
+          EXPECT_EQ(Verdict(f, t), "") << f.name() << "=" << t;
+        }
+    }
+  }
+  EXPECT_GT(bounds, 200) << bounds;  // the loop reached every bounded setting (258 sides)
+}
+
+TEST(ConfigRanges, MessagesSayTheKeyTheValueAndTheRange) {
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"mpc.horizon=201"}); }), "--set mpc.horizon=201: mpc.horizon = 201: must be in [1, 200]");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"vehicle.model=bicycle"}); }),
+            "--set vehicle.model=bicycle: vehicle.model = \"bicycle\": must be \"kinematic\" or \"dynamic\"");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"path.max_lateral_accel=0.4"}); }),
+            "--set path.max_lateral_accel=0.4: path.max_lateral_accel = 0.4: must be 0 (off) or in [0.5, 30] m/s^2");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"reward.w_cte=-1"}); }), "--set reward.w_cte=-1: reward.w_cte = -1: must be >= 0");
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"shield.fallback=autopilot"}); }),
+            "--set shield.fallback=autopilot: shield.fallback = \"autopilot\": must be one of pure_pursuit, stanley, mpc "
+            "(a registered controller)");
+  // A range shared by two settings (the randomisation draws within the perturbation's).
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"train.randomize.friction_max=2"}); }),
+            "--set train.randomize.friction_max=2: train.randomize.friction_max = 2: must be in [0.1, 1.5]");
+  // A rule between settings is Validate's, after the ranges.
+  EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"shield.hold_time=2"}); }),
+            "--set shield.hold_time=2: shield.hold_time = 2: must be <= shield.horizon");
+}
+
+TEST(ConfigRanges, TheListingShowsEveryRange) {
+  const std::string text = ConfigToToml(Config{}, TomlComments::kHelpAndRanges);
+  for (const ConfigField& f : ConfigFields())
+    EXPECT_NE(text.find("# " + f.help + "\n# allowed: " + f.RangeText() + "\n" + f.key + " = "), std::string::npos)
+        << f.name();
+  for (const char* shown : {"# allowed: [1, 200]\nhorizon = 30\n", "# allowed: [0.001, 1] s\ndt = 0.1\n",
+                            "# allowed: \"kinematic\" or \"dynamic\"\nmodel = \"kinematic\"\n",
+                            "# allowed: >= 1000000000000\nfirst_seed = 1000000000000\n",
+                            "# allowed: true or false\nbatch_norm = true\n", "# allowed: any integer >= 0\nseed = 0\n"})
+    EXPECT_NE(text.find(shown), std::string::npos) << shown;
+  // It loads back as the same config, and the saved files stay without ranges.
+  const Config back = ResolveConfig(Write("listing.toml", text), {});
+  EXPECT_EQ(ConfigToToml(back), ConfigToToml(Config{}));
+  EXPECT_EQ(ConfigToToml(Config{}).find("# allowed: "), std::string::npos);
 }
 
 }  // namespace

@@ -25,12 +25,22 @@ std::vector<std::string> ControllerNames() {
   return names;
 }
 
+bool IsControllerName(const std::string& name) {
+  for (const ControllerEntry& e : ControllerRegistry())
+    if (e.name == name) return true;
+  return false;
+}
+
+std::string ControllerNameList() {
+  std::string known;
+  for (const std::string& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
+  return known;
+}
+
 std::unique_ptr<Controller> MakeController(const std::string& name, const Config& cfg) {
   for (const ControllerEntry& e : ControllerRegistry())
     if (e.name == name) return e.make(cfg);
-  std::string known;
-  for (const std::string& n : ControllerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown controller '" + name + "' (known: " + known + ")");
+  throw Error("unknown controller '" + name + "' (known: " + ControllerNameList() + ")");
 }
 
 }  // namespace pf

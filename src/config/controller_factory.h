@@ -26,6 +26,9 @@ const std::vector<ControllerEntry>& ControllerRegistry();
 
 // Names of the registered controllers, in registry order.
 std::vector<std::string> ControllerNames();
+// Whether `name` is registered, and all names ("pure_pursuit, stanley, mpc").
+bool IsControllerName(const std::string& name);
+std::string ControllerNameList();
 
 // Throws pf::Error for an unknown name (listing the known ones).
 std::unique_ptr<Controller> MakeController(const std::string& name, const Config& cfg);

@@ -10,10 +10,15 @@
 #include <cmath>
 #include <vector>
 
+#include "common/range_check.h"
 #include "control/mpc_path.h"
 #include "env/env.h"
 
 namespace pf {
+
+// The nominal dead times a controller may predict through [s]: the range of
+// every delay_compensation setting (stanley, mpc, policy).
+inline Range DelayCompensationRange() { return Range::Closed(0.0, 1.0).Unit("s"); }
 
 class DelayPredictor {
  public:

@@ -12,38 +12,33 @@
 
 namespace pf {
 
-std::string MpcParams::Validate() const {
-  auto bad = [](const char* key, double v, const char* why) {
-    return std::string("mpc.") + key + " = " + FormatExact(v) + ": " + why;
+const RangeTable<MpcParams>& MpcParams::Ranges() {
+  using P = MpcParams;
+  const Range weight = Range::Closed(0.0, 1e6);
+  static const RangeTable<P> table = {
+      {"mpc.horizon", &P::horizon, Range::Closed(1, 200)},
+      {"mpc.max_iterations", &P::max_iterations, Range::Closed(1, 1000)},
+      {"mpc.cold_iterations", &P::cold_iterations, Range::Closed(1, 10000)},
+      {"mpc.tolerance", &P::tolerance, Range::Closed(0.0, 1.0)},
+      {"mpc.w_cte", &P::w_cte,
+       Range::OpenLow(0.0, weight.hi().value).Note("the cross-track error is what the MPC tracks")},
+      {"mpc.w_speed", &P::w_speed, weight},
+      {"mpc.w_heading", &P::w_heading, weight},
+      {"mpc.w_steer_rate", &P::w_steer_rate, weight},
+      {"mpc.w_accel", &P::w_accel, weight},
+      {"mpc.terminal_weight", &P::terminal_weight, weight},
+      {"mpc.delay_compensation", &P::delay_compensation, DelayCompensationRange()},
+      {"mpc.plan_past_end", &P::plan_past_end, Range::Closed(0.0, 20.0).Unit("s")},
+      {"mpc.model", &P::model, RangeOf(VehicleParams::Ranges(), &VehicleParams::model)},
+      {"mpc.steer_lag", &P::steer_lag, Range::Closed(0.0, 2.0).Unit("s")},
+      {"mpc.accel_lag", &P::accel_lag, Range::Closed(0.0, 2.0).Unit("s")},
+      {"mpc.friction", &P::friction, Range::OpenLow(0.0, 2.0)},
+      {"mpc.estimate_gain", &P::estimate_gain, Range::OpenLow(0.0, 1.0)},
   };
-  auto badi = [](const char* key, int v, const char* why) {
-    return std::string("mpc.") + key + " = " + std::to_string(v) + ": " + why;
-  };
-  if (!(horizon >= 1 && horizon <= 200)) return badi("horizon", horizon, "must be in [1, 200]");
-  if (!(max_iterations >= 1 && max_iterations <= 1000))
-    return badi("max_iterations", max_iterations, "must be in [1, 1000]");
-  if (!(cold_iterations >= 1 && cold_iterations <= 10000))
-    return badi("cold_iterations", cold_iterations, "must be in [1, 10000]");
-  if (!(tolerance >= 0.0 && tolerance <= 1.0)) return bad("tolerance", tolerance, "must be in [0, 1]");
-  const struct { const char* key; double v; } weights[] = {
-      {"w_cte", w_cte}, {"w_speed", w_speed}, {"w_heading", w_heading},
-      {"w_steer_rate", w_steer_rate}, {"w_accel", w_accel}, {"terminal_weight", terminal_weight}};
-  for (const auto& w : weights)
-    if (!(w.v >= 0.0 && w.v <= 1e6)) return bad(w.key, w.v, "must be in [0, 1e6]");
-  if (!(w_cte > 0.0)) return bad("w_cte", w_cte, "must be > 0 (the cross-track error is what the MPC tracks)");
-  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
-    return bad("delay_compensation", delay_compensation, "must be in [0, 1] s");
-  if (!(plan_past_end >= 0.0 && plan_past_end <= 20.0))
-    return bad("plan_past_end", plan_past_end, "must be in [0, 20] s");
-  if (model != "kinematic" && model != "dynamic")
-    return "mpc.model = \"" + model + "\": must be \"kinematic\" or \"dynamic\"";
-  if (!(steer_lag >= 0.0 && steer_lag <= 2.0)) return bad("steer_lag", steer_lag, "must be in [0, 2] s");
-  if (!(accel_lag >= 0.0 && accel_lag <= 2.0)) return bad("accel_lag", accel_lag, "must be in [0, 2] s");
-  if (!(friction > 0.0 && friction <= 2.0)) return bad("friction", friction, "must be in (0, 2]");
-  if (!(estimate_gain > 0.0 && estimate_gain <= 1.0))
-    return bad("estimate_gain", estimate_gain, "must be in (0, 1]");
-  return {};
+  return table;
 }
+
+std::string MpcParams::Validate() const { return CheckRanges(*this, Ranges()); }
 
 IlqrSettings IlqrSettingsOf(const MpcParams& p) {
   IlqrSettings s;

@@ -51,6 +51,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range_check.h"
 #include "control/controller.h"
 #include "control/ilqr.h"
 #include "control/mpc_kinematic.h"
@@ -61,20 +62,20 @@ struct MpcParams {
   // Weights from scripts/tune_controllers.sh on training seeds 0..49, horizon
   // and iterations checked on 0..99 (docs/controllers.md). Only the ratios
   // of the weights matter.
-  int horizon = 30;              // [steps] prediction horizon (x dt = 3 s), in [1, 200]
-  int max_iterations = 10;       // iLQR iterations per control step (warm start), in [1, 1000]
-  int cold_iterations = 50;      // iLQR iterations of the first step of an episode, in [1, 10000]
-  double tolerance = 1e-7;       // stop when the relative cost decrease is below this, in [0, 1]
-  double w_cte = 100.0;          // [1/m^2] squared cross-track error, in (0, 1e6]
-  double w_speed = 1.0;          // [s^2/m^2] squared speed error, in [0, 1e6]
-  double w_heading = 0.1;        // [1/rad^2] squared heading error, in [0, 1e6]
-  double w_steer_rate = 1e-5;    // per (rate / max_steer_rate)^2, in [0, 1e6]
-  double w_accel = 0.002;        // per (a / max_accel)^2, in [0, 1e6]
-  double terminal_weight = 1.0;  // multiplies the state cost of the last step, in [0, 1e6]
+  int horizon = 30;              // [steps] prediction horizon (x dt = 3 s)
+  int max_iterations = 10;       // iLQR iterations per control step (warm start)
+  int cold_iterations = 50;      // iLQR iterations of the first step of an episode
+  double tolerance = 1e-7;       // stop when the relative cost decrease is below this
+  double w_cte = 100.0;          // [1/m^2] squared cross-track error
+  double w_speed = 1.0;          // [s^2/m^2] squared speed error
+  double w_heading = 0.1;        // [1/rad^2] squared heading error
+  double w_steer_rate = 1e-5;    // per (rate / max_steer_rate)^2
+  double w_accel = 0.002;        // per (a / max_accel)^2
+  double terminal_weight = 1.0;  // multiplies the state cost of the last step
   // [s] nominal actuator dead time: the plan starts from the state predicted
   // through the commands already sent, on the prediction model (through
   // its lag states too); 0: off.
-  double delay_compensation = 0.0;  // in [0, 1]
+  double delay_compensation = 0.0;
   // [s] how far the plan reaches past the time the car, at its current
   // speed, gets to the path's end: near the end the horizon shrinks to that
   // (at least one step). Beyond the end there is no road to track, and a
@@ -82,22 +83,24 @@ struct MpcParams {
   // the last segment turns out of a tight last curve too early
   // (docs/controllers.md). horizon x dt (3 s) or more: the full horizon
   // always, as in earlier versions.
-  double plan_past_end = 0.0;  // in [0, 20]
+  double plan_past_end = 0.0;
   // The prediction model: "kinematic" (instant actuators unless lags are
   // given) or "dynamic" (the single-track tire model, nominal parameters).
   std::string model = "kinematic";
   // [s] nominal first-order time constants of the steering angle and of the
   // acceleration behind their commands (docs/robustness.md); 0: not modelled.
-  double steer_lag = 0.0;  // in [0, 2]
-  double accel_lag = 0.0;  // in [0, 2]
+  double steer_lag = 0.0;
+  double accel_lag = 0.0;
   // Nominal road friction coefficient of the dynamic model.
-  double friction = 1.0;  // in (0, 2]
+  double friction = 1.0;
   // Gain of a constant-gain observer on the estimated pose and speed: each
   // step the state planned from is the model's prediction of it moved by
   // this share of the way to the estimate (1: the estimate as it is, the
   // default; smaller values smooth sensor noise and lag behind model error).
-  double estimate_gain = 1.0;  // in (0, 1]
+  double estimate_gain = 1.0;
 
+  // Each field's range ("mpc.<key>").
+  static const RangeTable<MpcParams>& Ranges();
   // Empty if valid, else "mpc.<key> = <value>: <why>".
   std::string Validate() const;
 };

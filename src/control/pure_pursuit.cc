@@ -7,9 +7,16 @@
 
 namespace pf {
 
+const RangeTable<PurePursuitParams>& PurePursuitParams::Ranges() {
+  static const RangeTable<PurePursuitParams> table = {
+      {"pure_pursuit.k", &PurePursuitParams::k, Range::Closed(0.0, 10.0).Unit("s")},
+      {"pure_pursuit.lfc", &PurePursuitParams::lfc, Range::OpenLow(0.0, 100.0).Unit("m")},
+  };
+  return table;
+}
+
 std::string PurePursuitParams::Validate() const {
-  if (!(k >= 0.0 && k <= 10.0)) return "pure_pursuit.k = " + std::to_string(k) + ": must be in [0, 10] s";
-  if (!(lfc > 0.0 && lfc <= 100.0)) return "pure_pursuit.lfc = " + std::to_string(lfc) + ": must be in (0, 100] m";
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
   return speed.Validate("pure_pursuit");
 }
 

@@ -24,6 +24,9 @@ struct PurePursuitParams {
   // forward exactly (|dv| 0.14 -> 0.002 m/s on the training tracks).
   SpeedControlParams speed{2.0, 0.0, 1.0};
 
+  // Each field's range ("pure_pursuit.<key>"; the speed controller's: its own).
+  static const RangeTable<PurePursuitParams>& Ranges();
+  // "" if every field is in its range, else "pure_pursuit.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

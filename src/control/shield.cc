@@ -12,36 +12,36 @@
 
 namespace pf {
 
-std::string ShieldParams::Validate() const {
-  auto bad = [](const char* key, const std::string& value, const char* why) {
-    return std::string("shield.") + key + " = " + value + ": " + why;
+const RangeTable<ShieldParams>& ShieldParams::Ranges() {
+  using P = ShieldParams;
+  const Range controller = Range::Registered(IsControllerName, ControllerNameList).Note("a registered controller");
+  const Range horizon_range = Range::Closed(0.0, 10.0).Unit("s");
+  static const RangeTable<P> table = {
+      {"shield.fallback", &P::fallback, controller},
+      {"shield.horizon", &P::horizon, horizon_range},
+      {"shield.hold_time", &P::hold_time, horizon_range},  // and <= shield.horizon
+      {"shield.predict_with", &P::predict_with, controller},
+      {"shield.cte_envelope", &P::cte_envelope, Range::OpenLow(0.0, 100.0).Unit("m")},
+      {"shield.heading_envelope_deg", &P::heading_envelope_deg, Range::OpenLow(0.0, 180.0).Unit("deg")},
+      {"shield.out_of_distribution", &P::out_of_distribution, Range::Any()},
+      {"shield.ood_margin", &P::ood_margin, Range::Closed(0.0, 100.0)},
+      {"shield.ood_distance", &P::ood_distance, Range::OpenLow(0.0, 1000.0)},
+      {"shield.hot_standby", &P::hot_standby, Range::Any()},
+      {"shield.release_steps", &P::release_steps, Range::Closed(1, 100000)},
+      {"shield.release_fraction", &P::release_fraction, Range::OpenLow(0.0, 1.0)},
+      {"shield.release_backoff", &P::release_backoff, Range::Closed(1.0, 100.0)},
   };
-  const std::vector<std::string> names = ControllerNames();
-  std::string known;
-  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  const std::string registered = "must be a registered controller: " + known;
-  if (std::find(names.begin(), names.end(), fallback) == names.end())
-    return bad("fallback", "\"" + fallback + "\"", registered.c_str());
-  if (std::find(names.begin(), names.end(), predict_with) == names.end())
-    return bad("predict_with", "\"" + predict_with + "\"", registered.c_str());
-  if (!(horizon >= 0.0 && horizon <= 10.0)) return bad("horizon", FormatExact(horizon), "must be in [0, 10] s");
-  if (!(hold_time >= 0.0 && hold_time <= horizon))
-    return bad("hold_time", FormatExact(hold_time), "must be in [0, shield.horizon] s");
-  if (!(cte_envelope > 0.0 && cte_envelope <= 100.0))
-    return bad("cte_envelope", FormatExact(cte_envelope), "must be in (0, 100] m");
-  if (!(heading_envelope_deg > 0.0 && heading_envelope_deg <= 180.0))
-    return bad("heading_envelope_deg", FormatExact(heading_envelope_deg), "must be in (0, 180] deg");
-  if (!(ood_margin >= 0.0 && ood_margin <= 100.0))
-    return bad("ood_margin", FormatExact(ood_margin), "must be in [0, 100]");
-  if (!(ood_distance > 0.0 && ood_distance <= 1000.0))
-    return bad("ood_distance", FormatExact(ood_distance), "must be in (0, 1000]");
-  if (!(release_steps >= 1 && release_steps <= 100000))
-    return bad("release_steps", std::to_string(release_steps), "must be in [1, 100000]");
-  if (!(release_fraction > 0.0 && release_fraction <= 1.0))
-    return bad("release_fraction", FormatExact(release_fraction), "must be in (0, 1]");
-  if (!(release_backoff >= 1.0 && release_backoff <= 100.0))
-    return bad("release_backoff", FormatExact(release_backoff), "must be in [1, 100]");
+  return table;
+}
+
+std::string ShieldParams::CheckRules() const {
+  if (!(hold_time <= horizon)) return ValueError("shield.hold_time", hold_time, "must be <= shield.horizon");
   return {};
+}
+
+std::string ShieldParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return CheckRules();
 }
 
 ShieldMonitor::ShieldMonitor(const ShieldParams& p, std::optional<ObsStats> stats,

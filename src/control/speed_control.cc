@@ -5,13 +5,18 @@
 
 namespace pf {
 
+const RangeTable<SpeedControlParams>& SpeedControlParams::Ranges() {
+  using P = SpeedControlParams;
+  static const RangeTable<P> table = {
+      {"speed_kp", &P::kp, Range::Closed(0.0, 100.0)},
+      {"speed_preview_time", &P::preview_time, Range::Closed(0.0, 10.0).Unit("s")},
+      {"speed_feedforward", &P::feedforward, Range::Closed(0.0, 2.0)},
+  };
+  return table;
+}
+
 std::string SpeedControlParams::Validate(const std::string& section) const {
-  if (!(kp >= 0.0 && kp <= 100.0)) return section + ".speed_kp = " + std::to_string(kp) + ": must be in [0, 100]";
-  if (!(preview_time >= 0.0 && preview_time <= 10.0))
-    return section + ".speed_preview_time = " + std::to_string(preview_time) + ": must be in [0, 10] s";
-  if (!(feedforward >= 0.0 && feedforward <= 2.0))
-    return section + ".speed_feedforward = " + std::to_string(feedforward) + ": must be in [0, 2]";
-  return {};
+  return CheckRanges(*this, Ranges(), section + ".");
 }
 
 double SpeedCommand(const SpeedControlParams& p, const ControlInput& in) {

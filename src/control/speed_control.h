@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "common/range_check.h"
 #include "env/env.h"
 
 namespace pf {
@@ -15,6 +16,10 @@ struct SpeedControlParams {
   double preview_time = 0.3; // [s] v_ref is read at s + v * preview_time
   double feedforward = 1.0;  // weight of the reference's acceleration (dv_ref/ds * v)
 
+  // Each field's range, by key ("speed_kp") after the section of the
+  // controller that holds it.
+  static const RangeTable<SpeedControlParams>& Ranges();
+  // "" if every field is in its range, else "<section>.<key> = <value>: <why>".
   std::string Validate(const std::string& section) const;
 };
 

@@ -1,7 +1,6 @@
 #include "control/stanley.h"
 
 #include <algorithm>
-#include "common/io.h"
 #include <cmath>
 
 #include "common/error.h"
@@ -9,24 +8,24 @@
 
 namespace pf {
 
-std::string StanleyParams::Validate() const {
-  auto bad = [](const char* key, double v, const char* why) {
-    return std::string("stanley.") + key + " = " + FormatExact(v) + ": " + why;
+const RangeTable<StanleyParams>& StanleyParams::Ranges() {
+  using P = StanleyParams;
+  static const RangeTable<P> table = {
+      {"stanley.k", &P::k, Range::Closed(0.0, 100.0).Unit("1/s")},
+      {"stanley.k_soft", &P::k_soft, Range::Closed(0.0, 100.0).Unit("m/s")},
+      {"stanley.k_heading", &P::k_heading, Range::Closed(0.0, 10.0)},
+      {"stanley.offset_compensation", &P::offset_compensation, Range::Closed(0.0, 2.0)},
+      {"stanley.k_ff", &P::k_ff, Range::Closed(0.0, 5.0)},
+      {"stanley.preview_time", &P::preview_time, Range::Closed(0.0, 5.0).Unit("s")},
+      {"stanley.curvature_window", &P::curvature_window, Range::Closed(0.5, 20.0).Unit("m")},
+      {"stanley.discrete_heading", &P::discrete_heading, Range::Closed(0.0, 1.0)},
+      {"stanley.delay_compensation", &P::delay_compensation, DelayCompensationRange()},
   };
-  if (!(k >= 0.0 && k <= 100.0)) return bad("k", k, "must be in [0, 100] 1/s");
-  if (!(k_soft >= 0.0 && k_soft <= 100.0)) return bad("k_soft", k_soft, "must be in [0, 100] m/s");
-  if (!(k_heading >= 0.0 && k_heading <= 10.0)) return bad("k_heading", k_heading, "must be in [0, 10]");
-  if (!(offset_compensation >= 0.0 && offset_compensation <= 2.0))
-    return bad("offset_compensation", offset_compensation, "must be in [0, 2]");
-  if (!(k_ff >= 0.0 && k_ff <= 5.0)) return bad("k_ff", k_ff, "must be in [0, 5]");
-  if (!(preview_time >= 0.0 && preview_time <= 5.0))
-    return bad("preview_time", preview_time, "must be in [0, 5] s");
-  if (!(discrete_heading >= 0.0 && discrete_heading <= 1.0))
-    return bad("discrete_heading", discrete_heading, "must be in [0, 1]");
-  if (!(curvature_window >= 0.5 && curvature_window <= 20.0))
-    return bad("curvature_window", curvature_window, "must be in [0.5, 20] m");
-  if (!(delay_compensation >= 0.0 && delay_compensation <= 1.0))
-    return bad("delay_compensation", delay_compensation, "must be in [0, 1] s");
+  return table;
+}
+
+std::string StanleyParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
   return speed.Validate("stanley");
 }
 

@@ -44,24 +44,26 @@ namespace pf {
 struct StanleyParams {
   // Defaults from scripts/tune_controllers.sh on training seeds 0..99,
   // checked on 0..399 (docs/controllers.md).
-  double k = 0.7;                  // [1/s] cross-track gain, in [0, 100]
-  double k_soft = 4.4;             // [m/s] softening speed, in [0, 100]
-  double k_heading = 0.4;          // heading-error gain about the steady state, in [0, 10]
-  double offset_compensation = 0.9;  // weight of e_ss, in [0, 2] (0 = textbook)
-  double k_ff = 0.5;               // weight of the previewed curvature feed-forward, in [0, 5]
-  double preview_time = 0.28;      // [s] preview of the feed-forward, in [0, 5]
-  double curvature_window = 2.3;   // [m] half window of the curvature estimate, in [0.5, 20]
+  double k = 0.7;                  // [1/s] cross-track gain
+  double k_soft = 4.4;             // [m/s] softening speed
+  double k_heading = 0.4;          // heading-error gain about the steady state
+  double offset_compensation = 0.9;  // weight of e_ss (0 = textbook)
+  double k_ff = 0.5;               // weight of the previewed curvature feed-forward
+  double preview_time = 0.28;      // [s] preview of the feed-forward
+  double curvature_window = 2.3;   // [m] half window of the curvature estimate
   // Weight of the discrete-time heading correction: the Euler model's theta
   // is the direction of the next step, the direction of travel at the sample
   // is theta - v tan(delta) dt / (2 L); 0 = textbook (continuous time).
-  double discrete_heading = 1.0;   // in [0, 1]
+  double discrete_heading = 1.0;
   // Shared speed controller (speed_kp, speed_preview_time, speed_feedforward):
   // no preview, the reference's acceleration fed forward exactly.
   SpeedControlParams speed{2.0, 0.0, 1.0};
   // [s] nominal actuator dead time the controller predicts through with its
   // own model before applying the law (control/delay_predictor.h); 0: off.
-  double delay_compensation = 0.0;  // in [0, 1]
+  double delay_compensation = 0.0;
 
+  // Each field's range ("stanley.<key>"; the speed controller's: its own).
+  static const RangeTable<StanleyParams>& Ranges();
   // Empty if valid, else "stanley.<key> = <value>: <why>".
   std::string Validate() const;
 };

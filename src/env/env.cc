@@ -1,7 +1,6 @@
 #include "env/env.h"
 
 #include <algorithm>
-#include "common/io.h"
 #include <cmath>
 
 #include "common/error.h"
@@ -19,30 +18,36 @@ const char* EndReasonName(EndReason r) {
   return "unknown";
 }
 
-std::string RewardParams::Validate() const {
-  auto bad = [](const char* f, double v, const char* why) {
-    return std::string("reward.") + f + " = " + FormatExact(v) + ": " + why;
+const RangeTable<RewardParams>& RewardParams::Ranges() {
+  using P = RewardParams;
+  static const RangeTable<P> table = {
+      {"reward.cte_max", &P::cte_max, Range::Above(0.0).Unit("m")},
+      {"reward.base", &P::base, Range::Any()},
+      {"reward.w_cte", &P::w_cte, Range::AtLeast(0.0)},
+      {"reward.w_steer", &P::w_steer, Range::AtLeast(0.0)},
+      {"reward.w_speed", &P::w_speed, Range::AtLeast(0.0)},
+      {"reward.w_accel", &P::w_accel, Range::AtLeast(0.0)},
+      {"reward.speed_err_max", &P::speed_err_max, Range::Above(0.0)},
+      {"reward.speed_err_penalty", &P::speed_err_penalty, Range::AtLeast(0.0)},
   };
-  const double all[] = {cte_max, base, w_cte, w_steer, w_speed, w_accel, speed_err_max, speed_err_penalty};
-  for (double v : all)
-    if (!std::isfinite(v)) return "env.reward: all values must be finite";
-  if (!(cte_max > 0.0)) return bad("cte_max", cte_max, "must be > 0 m");
-  if (w_cte < 0 || w_steer < 0 || w_speed < 0 || w_accel < 0) return "env.reward: penalty weights must be >= 0";
-  if (!(speed_err_max > 0.0)) return bad("speed_err_max", speed_err_max, "must be > 0");
-  if (speed_err_penalty < 0.0) return bad("speed_err_penalty", speed_err_penalty, "must be >= 0");
-  return {};
+  return table;
+}
+
+std::string RewardParams::Validate() const { return CheckRanges(*this, Ranges()); }
+
+const RangeTable<EnvParams>& EnvParams::Ranges() {
+  using P = EnvParams;
+  static const RangeTable<P> table = {
+      {"env.cte_terminate", &P::cte_terminate, Range::OpenLow(0.0, 100.0).Unit("m")},
+      {"env.time_limit_factor", &P::time_limit_factor, Range::Closed(1.0, 100.0)},
+      {"env.action_history", &P::action_history, Range::Closed(0, kMaxActionHistory)},
+      {"env.lookahead_past_end", &P::lookahead_past_end, Range::OneOf({"repeat", "extend"})},
+  };
+  return table;
 }
 
 std::string EnvParams::Validate() const {
-  if (!(cte_terminate > 0.0 && cte_terminate <= 100.0))
-    return "env.cte_terminate = " + std::to_string(cte_terminate) + ": must be in (0, 100] m";
-  if (!(time_limit_factor >= 1.0 && time_limit_factor <= 100.0))
-    return "env.time_limit_factor = " + std::to_string(time_limit_factor) + ": must be in [1, 100]";
-  if (!(action_history >= 0 && action_history <= kMaxActionHistory))
-    return "env.action_history = " + std::to_string(action_history) + ": must be in [0, " +
-           std::to_string(kMaxActionHistory) + "]";
-  if (lookahead_past_end != "repeat" && lookahead_past_end != "extend")
-    return "env.lookahead_past_end = \"" + lookahead_past_end + "\": must be \"repeat\" or \"extend\"";
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
   return reward.Validate();
 }
 

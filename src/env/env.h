@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/range_check.h"
 #include "env/episode_path.h"
 #include "sense/sensors.h"
 #include "sim/actuators.h"
@@ -43,6 +44,9 @@ struct RewardParams {
   double speed_err_max = 0.25; // |v - v_ref| / v_ref above this costs an extra...
   double speed_err_penalty = 1.0;  // ...this much
 
+  // Each field's range ("reward.<key>").
+  static const RangeTable<RewardParams>& Ranges();
+  // "" if every field is in its range, else "reward.<key> = <value>: <why>".
   std::string Validate() const;
 };
 
@@ -52,7 +56,7 @@ struct EnvParams {
   // Past actions appended to the agent's observation (0: the paper's 77
   // numbers). A delayed or lagging car is not Markov in the 77 numbers: the
   // commands still on their way to the wheels matter.
-  int action_history = 0;         // in [0, kMaxActionHistory]
+  int action_history = 0;         // at most kMaxActionHistory
   // Look-ahead waypoints beyond the path's last one (docs/environment.md):
   // "repeat" (the last waypoint, the paper's layout) or "extend" (a straight
   // continuation of the last segment at the path's mean spacing, so that the
@@ -62,6 +66,10 @@ struct EnvParams {
 
   bool extend_lookahead() const { return lookahead_past_end == "extend"; }
 
+  // Each field's range ("env.<key>"; the reward's: RewardParams::Ranges).
+  static const RangeTable<EnvParams>& Ranges();
+  // "" if every field (the reward's too) is in its range, else
+  // "env.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

@@ -8,13 +8,16 @@
 
 namespace pf {
 
-std::string EvalParams::Validate() const {
-  if (tracks < 1 || tracks > 10000) return "eval.tracks = " + std::to_string(tracks) + ": must be in [1, 10000]";
-  if (first_seed < kTestSeedBase)
-    return "eval.first_seed = " + std::to_string(first_seed) + ": test seeds must be >= " +
-           std::to_string(kTestSeedBase) + " (seeds below are training seeds)";
-  return {};
+const RangeTable<EvalParams>& EvalParams::Ranges() {
+  static const RangeTable<EvalParams> table = {
+      {"eval.tracks", &EvalParams::tracks, Range::Closed(1, 10000)},
+      {"eval.first_seed", &EvalParams::first_seed,
+       Range::AtLeast(static_cast<double>(kTestSeedBase)).Note("test seeds: the seeds below are training seeds")},
+  };
+  return table;
 }
+
+std::string EvalParams::Validate() const { return CheckRanges(*this, Ranges()); }
 
 TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<double>& abs_dv,
                             double final_progress, EndReason reason) {

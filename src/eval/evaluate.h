@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range_check.h"
 #include "control/controller.h"
 #include "env/env.h"
 #include "eval/provenance.h"
@@ -21,9 +22,12 @@ namespace pf {
 constexpr std::uint64_t kTestSeedBase = 1'000'000'000'000ULL;
 
 struct EvalParams {
-  int tracks = 10;                            // number of test tracks, 1..10000
+  int tracks = 10;                            // number of test tracks
   std::uint64_t first_seed = kTestSeedBase;   // seed of the first test track
 
+  // Each field's range ("eval.<key>").
+  static const RangeTable<EvalParams>& Ranges();
+  // "" if every field is in its range, else "eval.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

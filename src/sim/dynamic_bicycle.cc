@@ -1,7 +1,6 @@
 #include "sim/dynamic_bicycle.h"
 
 #include <algorithm>
-#include "common/io.h"
 #include <cmath>
 
 namespace pf {
@@ -13,8 +12,9 @@ namespace {
 // the yaw mode (about 1-2 Hz for a passenger car) up to highway speed.
 constexpr double kMaxSubStep = 0.02;
 
-std::string Bad(const char* key, double value, const char* why) {
-  return std::string("vehicle.") + key + " = " + FormatExact(value) + ": " + why;
+std::string BlendSpeedRule(const DynamicVehicleParams& p) {
+  if (p.blend_speed_high > p.blend_speed_low) return {};
+  return ValueError("vehicle.blend_speed_high", p.blend_speed_high, "must be > vehicle.blend_speed_low");
 }
 
 // Weight of the dynamic model at speed v: 0 below blend_speed_low, 1 above
@@ -194,28 +194,35 @@ double Lerp(double a, double b, double w) { return a + w * (b - a); }
 
 }  // namespace
 
-std::string DynamicVehicleParams::Validate() const {
-  if (!(mass >= 100.0 && mass <= 50000.0)) return Bad("mass", mass, "must be in [100, 50000] kg");
-  if (!(yaw_inertia >= 10.0 && yaw_inertia <= 1e6))
-    return Bad("yaw_inertia", yaw_inertia, "must be in [10, 1e6] kg m^2");
-  if (!(cg_to_front > 0.0 && cg_to_front < 20.0))
-    return Bad("cg_to_front", cg_to_front, "must be in (0, 20) m and less than vehicle.wheelbase");
-  if (!(cornering_stiffness_front >= 1e3 && cornering_stiffness_front <= 1e7))
-    return Bad("cornering_stiffness_front", cornering_stiffness_front, "must be in [1e3, 1e7] N/rad");
-  if (!(cornering_stiffness_rear >= 1e3 && cornering_stiffness_rear <= 1e7))
-    return Bad("cornering_stiffness_rear", cornering_stiffness_rear, "must be in [1e3, 1e7] N/rad");
-  if (!(blend_speed_low >= 0.1 && blend_speed_low <= 10.0))
-    return Bad("blend_speed_low", blend_speed_low, "must be in [0.1, 10] m/s");
-  if (!(blend_speed_high > blend_speed_low && blend_speed_high <= 30.0))
-    return Bad("blend_speed_high", blend_speed_high, "must be in (vehicle.blend_speed_low, 30] m/s");
+const RangeTable<DynamicVehicleParams>& DynamicVehicleParams::Ranges() {
+  using P = DynamicVehicleParams;
+  static const RangeTable<P> table = {
+      {"vehicle.mass", &P::mass, Range::Closed(100.0, 50000.0).Unit("kg")},
+      {"vehicle.yaw_inertia", &P::yaw_inertia, Range::Closed(10.0, 1e6).Unit("kg m^2")},
+      {"vehicle.cg_to_front", &P::cg_to_front, Range::Open(0.0, 20.0).Unit("m")},  // and < vehicle.wheelbase
+      {"vehicle.cornering_stiffness_front", &P::cornering_stiffness_front, Range::Closed(1e3, 1e7).Unit("N/rad")},
+      {"vehicle.cornering_stiffness_rear", &P::cornering_stiffness_rear, Range::Closed(1e3, 1e7).Unit("N/rad")},
+      {"vehicle.blend_speed_low", &P::blend_speed_low, Range::Closed(0.1, 10.0).Unit("m/s")},
+      {"vehicle.blend_speed_high", &P::blend_speed_high, Range::OpenLow(0.0, 30.0).Unit("m/s")},  // and > low
+  };
+  return table;
+}
+
+std::string DynamicVehicleParams::CheckRules(double wheelbase) const {
+  if (std::string err = BlendSpeedRule(*this); !err.empty()) return err;
+  if (!(cg_to_front < wheelbase))
+    return ValueError("vehicle.cg_to_front", cg_to_front, "must be in (0, vehicle.wheelbase) m");
   return {};
 }
 
+std::string DynamicVehicleParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return BlendSpeedRule(*this);
+}
+
 std::string DynamicVehicleParams::Validate(double wheelbase) const {
-  std::string err = Validate();
-  if (err.empty() && !(cg_to_front < wheelbase))
-    err = Bad("cg_to_front", cg_to_front, "must be in (0, vehicle.wheelbase) m");
-  return err;
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return CheckRules(wheelbase);
 }
 
 double BrushTireForce(double c, double max_force, double tan_slip, double* slope) {

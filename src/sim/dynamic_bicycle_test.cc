@@ -266,7 +266,7 @@ TEST(DynamicBicycle, ValidateRejectsBadValues) {
   auto expect_bad = [](DynamicVehicleParams p, const char* key) {
     const std::string err = p.Validate(kWheelbase);
     EXPECT_EQ(err.rfind(std::string("vehicle.") + key + " = ", 0), 0u) << err;
-    EXPECT_NE(err.find("must be in"), std::string::npos) << err;
+    EXPECT_NE(err.find(": must be "), std::string::npos) << err;
   };
   DynamicVehicleParams p;
   p.mass = 10.0;                              expect_bad(p, "mass");

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "common/range_check.h"
+
 namespace pf {
 
 // A mid-size passenger car. Mass, yaw inertia, CG position and cornering
@@ -29,7 +31,14 @@ struct DynamicVehicleParams {
   double blend_speed_low = 1.5;   // [m/s]
   double blend_speed_high = 3.0;  // [m/s]
 
-  // "" if valid, else "vehicle.<key> = <value>: must be in [..]".
+  // Each field's range ("vehicle.<key>").
+  static const RangeTable<DynamicVehicleParams>& Ranges();
+  // The rules between fields, their ranges aside: blend_speed_high above
+  // blend_speed_low, and the CG between the axles of a car of this
+  // wheelbase [m].
+  std::string CheckRules(double wheelbase) const;
+  // "" if valid, else "vehicle.<key> = <value>: must be in [..]": the
+  // ranges and the blend speeds' order.
   std::string Validate() const;
   // Validate() plus the CG between the axles of a car of this wheelbase [m].
   std::string Validate(double wheelbase) const;

@@ -1,7 +1,6 @@
 #include "sim/perturb.h"
 
 #include <cmath>
-#include "common/io.h"
 
 namespace pf {
 
@@ -9,26 +8,36 @@ int PerturbParams::DelaySteps(double dt) const {
   return static_cast<int>(std::lround(action_delay / dt));
 }
 
-std::string PerturbParams::Validate(double dt) const {
-  auto bad = [](const char* key, double v, const char* why) {
-    return std::string("perturb.") + key + " = " + FormatExact(v) + ": " + why;
+std::string CheckWholeSteps(const std::string& name, double seconds, double dt) {
+  if (std::abs(seconds / dt - std::round(seconds / dt)) <= 1e-6) return {};
+  return ValueError(name, seconds, "must be a whole multiple of vehicle.dt");
+}
+
+const RangeTable<PerturbParams>& PerturbParams::Ranges() {
+  using P = PerturbParams;
+  static const RangeTable<P> table = {
+      {"perturb.action_delay", &P::action_delay, Range::Closed(0.0, 1.0).Unit("s")},  // and whole steps
+      {"perturb.steer_lag", &P::steer_lag, Range::Closed(0.0, 5.0).Unit("s")},
+      {"perturb.accel_lag", &P::accel_lag, Range::Closed(0.0, 5.0).Unit("s")},
+      {"perturb.steer_bias_deg", &P::steer_bias_deg, Range::Closed(-10.0, 10.0).Unit("deg")},
+      {"perturb.pose_noise", &P::pose_noise, Range::Closed(0.0, 5.0).Unit("m")},
+      {"perturb.heading_noise", &P::heading_noise, Range::Closed(0.0, 0.5).Unit("rad")},
+      {"perturb.speed_noise", &P::speed_noise, Range::Closed(0.0, 5.0).Unit("m/s")},
+      {"perturb.wheelbase_scale", &P::wheelbase_scale, Range::Closed(0.5, 2.0)},
+      {"perturb.mass_scale", &P::mass_scale, Range::Closed(0.5, 3.0)},
+      {"perturb.friction", &P::friction, Range::Closed(0.1, 1.5)},
+      {"perturb.seed", &P::seed, Range::Any()},
   };
-  if (!(action_delay >= 0.0 && action_delay <= 1.0)) return bad("action_delay", action_delay, "must be in [0, 1] s");
-  if (std::abs(action_delay / dt - std::round(action_delay / dt)) > 1e-6)
-    return bad("action_delay", action_delay, "must be a whole multiple of vehicle.dt");
-  if (!(steer_lag >= 0.0 && steer_lag <= 5.0)) return bad("steer_lag", steer_lag, "must be in [0, 5] s");
-  if (!(accel_lag >= 0.0 && accel_lag <= 5.0)) return bad("accel_lag", accel_lag, "must be in [0, 5] s");
-  if (!(steer_bias_deg >= -10.0 && steer_bias_deg <= 10.0))
-    return bad("steer_bias_deg", steer_bias_deg, "must be in [-10, 10] deg");
-  if (!(pose_noise >= 0.0 && pose_noise <= 5.0)) return bad("pose_noise", pose_noise, "must be in [0, 5] m");
-  if (!(heading_noise >= 0.0 && heading_noise <= 0.5))
-    return bad("heading_noise", heading_noise, "must be in [0, 0.5] rad");
-  if (!(speed_noise >= 0.0 && speed_noise <= 5.0)) return bad("speed_noise", speed_noise, "must be in [0, 5] m/s");
-  if (!(wheelbase_scale >= 0.5 && wheelbase_scale <= 2.0))
-    return bad("wheelbase_scale", wheelbase_scale, "must be in [0.5, 2]");
-  if (!(mass_scale >= 0.5 && mass_scale <= 3.0)) return bad("mass_scale", mass_scale, "must be in [0.5, 3]");
-  if (!(friction >= 0.1 && friction <= 1.5)) return bad("friction", friction, "must be in [0.1, 1.5]");
-  return {};
+  return table;
+}
+
+std::string PerturbParams::CheckRules(double dt) const {
+  return CheckWholeSteps("perturb.action_delay", action_delay, dt);
+}
+
+std::string PerturbParams::Validate(double dt) const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return CheckRules(dt);
 }
 
 }  // namespace pf

@@ -8,19 +8,21 @@
 #include <cstdint>
 #include <string>
 
+#include "common/range_check.h"
+
 namespace pf {
 
 struct PerturbParams {
-  double action_delay = 0.0;     // [s] dead time, a multiple of vehicle.dt, in [0, 1]
-  double steer_lag = 0.0;        // [s] first-order time constant of the steering angle, in [0, 5]
-  double accel_lag = 0.0;        // [s] first-order time constant of the acceleration, in [0, 5]
-  double steer_bias_deg = 0.0;   // [deg] road-wheel angle minus the reported angle, in [-10, 10]
-  double pose_noise = 0.0;       // [m] sigma of the estimated x and y, in [0, 5]
-  double heading_noise = 0.0;    // [rad] sigma of the estimated heading, in [0, 0.5]
-  double speed_noise = 0.0;      // [m/s] sigma of the estimated speed, in [0, 5]
-  double wheelbase_scale = 1.0;  // true wheelbase / nominal, in [0.5, 2]
-  double mass_scale = 1.0;       // true mass and yaw inertia / nominal (dynamic model), in [0.5, 3]
-  double friction = 1.0;         // road friction coefficient mu (dynamic model), in [0.1, 1.5]
+  double action_delay = 0.0;     // [s] dead time, a multiple of vehicle.dt
+  double steer_lag = 0.0;        // [s] first-order time constant of the steering angle
+  double accel_lag = 0.0;        // [s] first-order time constant of the acceleration
+  double steer_bias_deg = 0.0;   // [deg] road-wheel angle minus the reported angle
+  double pose_noise = 0.0;       // [m] sigma of the estimated x and y
+  double heading_noise = 0.0;    // [rad] sigma of the estimated heading
+  double speed_noise = 0.0;      // [m/s] sigma of the estimated speed
+  double wheelbase_scale = 1.0;  // true wheelbase / nominal
+  double mass_scale = 1.0;       // true mass and yaw inertia / nominal (dynamic model)
+  double friction = 1.0;         // road friction coefficient mu (dynamic model)
   std::uint64_t seed = 0;        // noise seed, mixed with the track seed
 
   // Dead time in whole steps of length dt (Validate checks it is whole).
@@ -30,8 +32,18 @@ struct PerturbParams {
   // integrates its own actuator states instead of the paper's model step.
   bool HasActuatorDynamics() const { return steer_lag > 0.0 || accel_lag > 0.0 || steer_bias_deg != 0.0; }
 
-  // Empty if valid, else "perturb.<key> = <value>: <why>".
+  // Each field's range ("perturb.<key>").
+  static const RangeTable<PerturbParams>& Ranges();
+  // The rules between fields, their ranges aside: the dead time in whole
+  // steps of dt.
+  std::string CheckRules(double dt) const;
+  // Empty if valid (the ranges, then the rules), else
+  // "perturb.<key> = <value>: <why>".
   std::string Validate(double dt) const;
 };
+
+// "" if `seconds` is a whole multiple of dt, else
+// "NAME = seconds: must be a whole multiple of vehicle.dt".
+std::string CheckWholeSteps(const std::string& name, double seconds, double dt);
 
 }  // namespace pf

@@ -1,27 +1,29 @@
 #include "sim/vehicle.h"
 
 #include <algorithm>
-#include "common/io.h"
 
 namespace pf {
 
-std::string VehicleParams::Validate() const {
-  auto bad = [](const char* field, double v, const char* why) {
-    return std::string("vehicle.") + field + " = " + FormatExact(v) + ": " + why;
+const RangeTable<VehicleParams>& VehicleParams::Ranges() {
+  static const RangeTable<VehicleParams> table = {
+      // A millisecond at least: finer steps only multiply the work (an
+      // episode of a 400 m path would take millions of steps).
+      {"vehicle.dt", &VehicleParams::dt, Range::Closed(1e-3, 1.0).Unit("s")},
+      {"vehicle.wheelbase", &VehicleParams::wheelbase, Range::OpenLow(0.0, 20.0).Unit("m")},
+      {"vehicle.max_steer_deg", &VehicleParams::max_steer_deg, Range::Open(0.0, 90.0).Unit("deg")},
+      {"vehicle.max_steer_rate_deg", &VehicleParams::max_steer_rate_deg, Range::OpenLow(0.0, 1000.0).Unit("deg/s")},
+      {"vehicle.max_accel", &VehicleParams::max_accel, Range::OpenLow(0.0, 100.0).Unit("m/s^2")},
+      {"vehicle.model", &VehicleParams::model, Range::OneOf({"kinematic", "dynamic"})},
   };
-  // A millisecond at least: finer steps only multiply the work (an episode
-  // of a 400 m path would take millions of steps).
-  if (!(dt >= 1e-3 && dt <= 1.0)) return bad("dt", dt, "must be in [0.001, 1] s");
-  if (!(wheelbase > 0.0 && wheelbase <= 20.0)) return bad("wheelbase", wheelbase, "must be in (0, 20] m");
-  if (!(max_steer_deg > 0.0 && max_steer_deg < 90.0))
-    return bad("max_steer_deg", max_steer_deg, "must be in (0, 90) deg");
-  if (!(max_steer_rate_deg > 0.0 && max_steer_rate_deg <= 1000.0))
-    return bad("max_steer_rate_deg", max_steer_rate_deg, "must be in (0, 1000] deg/s");
-  if (!(max_accel > 0.0 && max_accel <= 100.0)) return bad("max_accel", max_accel, "must be in (0, 100] m/s^2");
-  if (model != "kinematic" && model != "dynamic")
-    return "vehicle.model = \"" + model + "\": must be \"kinematic\" or \"dynamic\"";
-  if (model == "dynamic") return dynamic.Validate(wheelbase);
-  return {};
+  return table;
+}
+
+std::string VehicleParams::CheckRules() const { return model == "dynamic" ? dynamic.CheckRules(wheelbase) : ""; }
+
+std::string VehicleParams::Validate() const {
+  for (const std::string& err : {CheckRanges(*this, Ranges()), CheckRanges(dynamic, DynamicVehicleParams::Ranges())})
+    if (!err.empty()) return err;
+  return CheckRules();
 }
 
 VehicleState StepVehicle(const VehicleParams& p, const VehicleState& s, double delta_req,

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/range_check.h"
 #include "sim/dynamic_params.h"
 
 namespace pf {
@@ -17,8 +18,8 @@ namespace pf {
 constexpr double kDegToRad = M_PI / 180.0;
 
 struct VehicleParams {
-  double dt = 0.1;                   // [s] control and integration step, > 0
-  double wheelbase = 2.7;            // [m] rear axle to front axle, > 0
+  double dt = 0.1;                   // [s] control and integration step
+  double wheelbase = 2.7;            // [m] rear axle to front axle
   double max_steer_deg = 30.0;       // [deg] steering limit; also the action scale
   double max_steer_rate_deg = 40.0;  // [deg/s] steering-rate limit (paper: delta-delta_max)
   double max_accel = 5.0;            // [m/s^2] acceleration limit; also the action scale
@@ -31,7 +32,13 @@ struct VehicleParams {
   double max_steer() const { return max_steer_deg * kDegToRad; }
   double max_steer_rate() const { return max_steer_rate_deg * kDegToRad; }
 
-  // Empty if valid, else a message naming the bad field and why.
+  // Each field's range (its dynamic model's: DynamicVehicleParams::Ranges).
+  static const RangeTable<VehicleParams>& Ranges();
+  // The rules between fields, their ranges aside: with model "dynamic", the
+  // dynamic model's (DynamicVehicleParams::CheckRules).
+  std::string CheckRules() const;
+  // Empty if valid (every range, the dynamic model's too, then the rules),
+  // else "vehicle.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

@@ -13,26 +13,33 @@
 
 namespace pf {
 
-std::string PathGenParams::Validate() const {
-  auto bad = [](const char* field, double v, const char* why) {
-    return std::string("path.") + field + " = " + FormatExact(v) + ": " + why;
+const RangeTable<PathGenParams>& PathGenParams::Ranges() {
+  using P = PathGenParams;
+  static const RangeTable<P> table = {
+      {"path.length", &P::length, Range::OpenLow(0.0, 1e6).Unit("m")},
+      {"path.waypoint_spacing", &P::waypoint_spacing, Range::AtLeast(0.01).Unit("m")},  // and <= path.length
+      {"path.v_avg_min", &P::v_avg_min, Range::OpenLow(0.0, kMaxVRef).Unit("m/s")},
+      {"path.v_avg_max", &P::v_avg_max, Range::OpenLow(0.0, kMaxVRef).Unit("m/s")},  // and >= path.v_avg_min
+      {"path.steer_req_max_deg", &P::steer_req_max_deg, Range::OpenHigh(0.0, 90.0).Unit("deg")},
+      {"path.accel_req_max", &P::accel_req_max, Range::Closed(0.0, 100.0).Unit("m/s^2")},
+      {"path.max_lateral_accel", &P::max_lateral_accel, Range::Closed(0.5, 30.0).OrOff(0.0).Unit("m/s^2")},
   };
-  if (!(length > 0.0 && length <= 1e6)) return bad("length", length, "must be in (0, 1e6] m");
-  if (!(waypoint_spacing >= 0.01 && waypoint_spacing <= length))
-    return bad("waypoint_spacing", waypoint_spacing, "must be in [0.01, path.length] m");
+  return table;
+}
+
+std::string PathGenParams::CheckRules() const {
+  if (!(waypoint_spacing <= length))
+    return ValueError("path.waypoint_spacing", waypoint_spacing, "must be <= path.length");
   // A million waypoints (32 MB) at most.
   if (!(length / waypoint_spacing <= 1e6))
-    return bad("waypoint_spacing", waypoint_spacing, "gives more than 1e6 waypoints over path.length");
-  if (!(v_avg_min > 0.0 && v_avg_min <= 100.0)) return bad("v_avg_min", v_avg_min, "must be in (0, 100] m/s");
-  if (!(v_avg_max >= v_avg_min && v_avg_max <= 100.0))
-    return bad("v_avg_max", v_avg_max, "must be in [path.v_avg_min, 100] m/s");
-  if (!(steer_req_max_deg >= 0.0 && steer_req_max_deg < 90.0))
-    return bad("steer_req_max_deg", steer_req_max_deg, "must be in [0, 90) deg");
-  if (!(accel_req_max >= 0.0 && accel_req_max <= 100.0))
-    return bad("accel_req_max", accel_req_max, "must be in [0, 100] m/s^2");
-  if (!(max_lateral_accel == 0.0 || (max_lateral_accel >= 0.5 && max_lateral_accel <= 30.0)))
-    return bad("max_lateral_accel", max_lateral_accel, "must be 0 (off) or in [0.5, 30] m/s^2");
+    return ValueError("path.waypoint_spacing", waypoint_spacing, "gives more than 1e6 waypoints over path.length");
+  if (!(v_avg_max >= v_avg_min)) return ValueError("path.v_avg_max", v_avg_max, "must be >= path.v_avg_min");
   return {};
+}
+
+std::string PathGenParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return CheckRules();
 }
 
 void Path::ComputeArcLength() {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range_check.h"
 #include "common/rng.h"
 #include "sim/vehicle.h"
 
@@ -28,8 +29,8 @@ constexpr double kMaxVRef = 100.0;         // [m/s]
 constexpr double kMaxCoordinate = 1e6;     // [m]
 
 struct PathGenParams {
-  double length = 400.0;           // [m] driven length of a generated path, > 0
-  double waypoint_spacing = 1.0;   // [m] arc-length spacing of the waypoints, > 0
+  double length = 400.0;           // [m] driven length of a generated path
+  double waypoint_spacing = 1.0;   // [m] arc-length spacing of the waypoints
   double v_avg_min = 3.0;          // [m/s] v_avg ~ U(v_avg_min, v_avg_max), sampled once per path
   double v_avg_max = 20.0;         // [m/s]
   double steer_req_max_deg = 30.0; // [deg] delta_req ~ U(-this, this) every step
@@ -39,6 +40,12 @@ struct PathGenParams {
   // which ask for up to ~60 m/s^2 of lateral acceleration).
   double max_lateral_accel = 0.0;
 
+  // Each field's range ("path.<key>").
+  static const RangeTable<PathGenParams>& Ranges();
+  // The rules between fields, their ranges aside: the spacing at most the
+  // length and 1e6 waypoints, v_avg_min <= v_avg_max.
+  std::string CheckRules() const;
+  // "" if valid (the ranges, then the rules), else "path.<key> = <value>: <why>".
   std::string Validate() const;
 };
 

@@ -125,7 +125,7 @@ def test_evaluate_errors():
         pathfollow.evaluate(boom, tracks=1)
     with pytest.raises(pathfollow.Error, match="eval.tracks = 0"):
         pathfollow.evaluate("stanley", tracks=0)
-    with pytest.raises(pathfollow.Error, match="test seeds must be"):
+    with pytest.raises(pathfollow.Error, match=r"eval.first_seed = 5: must be >= 1000000000000 \(test seeds"):
         pathfollow.evaluate("stanley", first_seed=5)
     with pytest.raises(pathfollow.Error, match="give a controller"):
         pathfollow.evaluate(42)
