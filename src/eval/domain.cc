@@ -19,16 +19,11 @@ namespace pf {
 
 namespace {
 
-// Empty if every value lies in the interval (lo or hi excluded if open).
-std::string ListProblem(const std::string& name, const std::vector<double>& values, double lo, bool lo_open,
-                        double hi, bool hi_open, const char* unit) {
+// Empty if there are 1 to 100 values, each in `range`.
+std::string ListProblem(const std::string& name, const std::vector<double>& values, const Range& range) {
   if (values.empty() || values.size() > 100) return "domain: " + name + " needs 1 to 100 values";
-  for (double v : values) {
-    const bool above = lo_open ? v > lo : v >= lo, below = hi_open ? v < hi : v <= hi;
-    if (!(above && below))
-      return "domain: " + name + " value " + FormatExact(v) + " must be in " + (lo_open ? "(" : "[") +
-             FormatExact(lo) + ", " + FormatExact(hi) + (hi_open ? ")" : "]") + " " + unit;
-  }
+  for (double v : values)
+    if (std::string err = range.Check("domain: " + name, v); !err.empty()) return err;
   return {};
 }
 
@@ -37,20 +32,22 @@ std::string Num(double v) { return FormatExact(v); }
 }  // namespace
 
 std::string DomainParams::Validate() const {
-  if (std::string e = ListProblem("v_avg", v_avg, 0.0, true, 100.0, false, "m/s"); !e.empty()) return e;
-  if (std::string e = ListProblem("steering range", steer_deg, 0.0, false, 90.0, true, "deg"); !e.empty()) return e;
+  // Each cell is a generator's world: its v_avg and steering range in the generator's ranges.
+  const RangeTable<PathGenParams>& gen = PathGenParams::Ranges();
+  if (std::string e = ListProblem("v_avg", v_avg, RangeOf(gen, &PathGenParams::v_avg_min)); !e.empty()) return e;
+  if (std::string e = ListProblem("steering range", steer_deg, RangeOf(gen, &PathGenParams::steer_req_max_deg));
+      !e.empty())
+    return e;
   if (magnitudes.empty() || magnitudes.size() > 100) return "domain: the axis needs 1 to 100 magnitudes";
   for (double m : magnitudes)
     if (!std::isfinite(m)) return "domain: magnitude " + FormatExact(m) + " is not finite";
   if (axis.empty() && magnitudes.size() != 1) return "domain: without an axis, give one magnitude";
-  if (!(tracks_per_cell >= 1 && tracks_per_cell <= 1000))
-    return "domain: tracks per cell " + std::to_string(tracks_per_cell) + " must be in [1, 1000]";
+  if (std::string e = Range::Closed(1, 1000).Check("domain: tracks per cell", tracks_per_cell); !e.empty()) return e;
   EvalParams e;
   e.tracks = tracks_per_cell;
   e.first_seed = first_seed;
   if (std::string err = e.Validate(); !err.empty()) return "domain: " + err;
-  if (!(threads >= 1 && threads <= 64)) return "domain: threads " + std::to_string(threads) + " must be in [1, 64]";
-  return {};
+  return Range::Closed(1, 64).Check("domain: threads", threads);
 }
 
 Config DomainCellConfig(const Config& base, const DomainParams& p, double v_avg, double steer_deg, double magnitude) {

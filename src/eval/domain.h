@@ -22,15 +22,16 @@
 namespace pf {
 
 struct DomainParams {
-  std::vector<double> v_avg = {5, 10, 15, 20, 25, 30};  // [m/s] each in (0, 100]
-  std::vector<double> steer_deg = {10, 20, 30, 40, 50};  // [deg] steering ranges, each in [0, 90)
+  // Each in the generator's range (of path.v_avg_min, path.steer_req_max_deg).
+  std::vector<double> v_avg = {5, 10, 15, 20, 25, 30};  // [m/s]
+  std::vector<double> steer_deg = {10, 20, 30, 40, 50};  // [deg] steering ranges
   // A "section.key" setting swept as the third axis (empty: none) and its
   // values; the nominal world is the first magnitude 0.
   std::string axis = "perturb.action_delay";
   std::vector<double> magnitudes = {0.0, 0.1};
-  int tracks_per_cell = 5;                              // in [1, 1000]
+  int tracks_per_cell = 5;
   std::uint64_t first_seed = 1'000'000'000'000ULL;      // test seeds (>= 1e12)
-  int threads = 2;                                      // in [1, 64]; the results do not depend on it
+  int threads = 2;                                      // the results do not depend on it
 
   std::string Validate() const;
 };

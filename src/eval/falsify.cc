@@ -61,28 +61,39 @@ double Severity(const TrackMetrics& m, double cte_terminate) {
 }
 
 std::string FalsifyParams::Validate() const {
-  auto bad = [](const std::string& what) { return "falsify: " + what; };
-  if (!(budget >= 10 && budget <= 1'000'000)) return bad("budget " + std::to_string(budget) + " must be in [10, 1e6]");
-  if (!(screen_fraction >= 0.05 && screen_fraction <= 1.0))
-    return bad("screen fraction " + FormatExact(screen_fraction) + " must be in [0.05, 1]");
-  if (!(local_evaluations >= 5 && local_evaluations <= 10000))
-    return bad("local evaluations " + std::to_string(local_evaluations) + " must be in [5, 10000]");
-  if (!(local_step >= 0.001 && local_step <= 0.5))
-    return bad("local step " + FormatExact(local_step) + " must be in [0.001, 0.5]");
-  if (!(local_tolerance >= 1e-9 && local_tolerance <= 0.1))
-    return bad("local tolerance " + FormatExact(local_tolerance) + " must be in [1e-9, 0.1]");
-  if (!FindAlgorithm(algorithm)) return bad("unknown algorithm '" + algorithm + "' (bobyqa, cobyla, neldermead, sbplx)");
-  if (!(v_avg_lo > 0.0 && v_avg_lo < v_avg_hi && v_avg_hi <= 100.0))
-    return bad("v_avg range [" + FormatExact(v_avg_lo) + ", " + FormatExact(v_avg_hi) +
-               "] must satisfy 0 < lo < hi <= 100 m/s");
-  if (!(steer_lo_deg >= 0.0 && steer_lo_deg < steer_hi_deg && steer_hi_deg < 90.0))
-    return bad("steering range [" + FormatExact(steer_lo_deg) + ", " + FormatExact(steer_hi_deg) +
-               "] must satisfy 0 <= lo < hi < 90 deg");
-  if (first_seed < kTestSeedBase || first_seed > ~0ULL - kSeedSpan)
-    return bad("first seed " + std::to_string(first_seed) + " must be a test seed (>= " +
-               std::to_string(kTestSeedBase) + ") with 2^40 seeds above it");
-  if (!(keep >= 1 && keep <= 1000)) return bad("keep " + std::to_string(keep) + " must be in [1, 1000]");
-  if (!(threads >= 1 && threads <= 64)) return bad("threads " + std::to_string(threads) + " must be in [1, 64]");
+  // The box holds tracks the generator can make: v_avg and the steering
+  // range within the generator's own ranges.
+  const RangeTable<PathGenParams>& gen = PathGenParams::Ranges();
+  const Range& v_avg = RangeOf(gen, &PathGenParams::v_avg_min);
+  const Range& steer = RangeOf(gen, &PathGenParams::steer_req_max_deg);
+  const auto box = [](const char* what, double lo, double hi, const char* unit) {
+    return lo < hi ? std::string()
+                   : std::string("falsify: ") + what + " [" + FormatExact(lo) + ", " + FormatExact(hi) + "] " + unit +
+                         " must have lo < hi";
+  };
+  const std::string checks[] = {
+      Range::Closed(10, 1e6).Check("falsify: budget", budget),
+      Range::Closed(0.05, 1.0).Check("falsify: screen fraction", screen_fraction),
+      Range::Closed(5, 10000).Check("falsify: local evaluations", local_evaluations),
+      Range::Closed(0.001, 0.5).Check("falsify: local step", local_step),
+      Range::Closed(1e-9, 0.1).Check("falsify: local tolerance", local_tolerance),
+      FindAlgorithm(algorithm) ? std::string()
+                               : "falsify: unknown algorithm '" + algorithm + "' (bobyqa, cobyla, neldermead, sbplx)",
+      v_avg.Check("falsify: v_avg low end", v_avg_lo),
+      v_avg.Check("falsify: v_avg high end", v_avg_hi),
+      box("v_avg range", v_avg_lo, v_avg_hi, "m/s"),
+      steer.Check("falsify: steering range low end", steer_lo_deg),
+      steer.Check("falsify: steering range high end", steer_hi_deg),
+      box("steering range", steer_lo_deg, steer_hi_deg, "deg"),
+      first_seed >= kTestSeedBase && first_seed <= ~0ULL - kSeedSpan
+          ? std::string()
+          : "falsify: first seed " + std::to_string(first_seed) + " must be a test seed (>= " +
+                std::to_string(kTestSeedBase) + ") with 2^40 seeds above it",
+      Range::Closed(1, 1000).Check("falsify: keep", keep),
+      Range::Closed(1, 64).Check("falsify: threads", threads),
+  };
+  for (const std::string& err : checks)
+    if (!err.empty()) return err;
   return {};
 }
 

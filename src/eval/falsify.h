@@ -58,24 +58,27 @@ double Severity(const TrackMetrics& m, double cte_terminate);
 bool Failed(const TrackMetrics& m);  // ended before the path's end
 
 struct FalsifyParams {
-  int budget = 2000;                // episodes of the search, in [10, 1e6]; the baseline drives as many
+  int budget = 2000;                // episodes of the search; the baseline drives as many
   std::uint64_t seed = 0;           // the search's own seed: the same seed gives the same finds
-  double screen_fraction = 0.5;     // share of the budget on random candidates, in [0.05, 1]
-  int local_evaluations = 15;       // episodes per local search, in [5, 10000]
+  double screen_fraction = 0.5;     // share of the budget on random candidates
+  int local_evaluations = 15;       // episodes per local search
   std::string algorithm = "sbplx";   // NLopt's local optimiser: bobyqa, cobyla, neldermead, sbplx
-  double local_step = 0.25;         // first step of a local search, share of the box's width, in [0.001, 0.5]
-  double local_tolerance = 1e-3;    // a local search ends when its steps are below this share of the box, in [1e-9, 0.1]
+  double local_step = 0.25;         // first step of a local search, share of the box's width
+  double local_tolerance = 1e-3;    // a local search ends when its steps are below this share of the box
   // The box searched: v_avg and the steering range (the configured
   // generator's support by default, so every candidate is a track the
-  // generator can produce).
-  double v_avg_lo = 3.0, v_avg_hi = 20.0;       // [m/s], 0 < lo <= hi <= 100
-  double steer_lo_deg = 0.0, steer_hi_deg = 30.0;  // [deg], 0 <= lo <= hi < 90
+  // generator can produce; each end within the generator's range of
+  // path.v_avg_min and path.steer_req_max_deg, lo < hi).
+  double v_avg_lo = 3.0, v_avg_hi = 20.0;       // [m/s]
+  double steer_lo_deg = 0.0, steer_hi_deg = 30.0;  // [deg]
   // Track seeds are drawn from [first_seed, first_seed + 2^40): test seeds,
   // never those of training, past the 10 000 test tracks of eval.
   std::uint64_t first_seed = 1'000'000'000'000ULL + 1'000'000'000ULL;
-  int keep = 10;                    // worst tracks (one per seed) saved, in [1, 1000]
-  int threads = 2;                  // worker threads, in [1, 64]; the results do not depend on it
+  int keep = 10;                    // worst tracks (one per seed) saved
+  int threads = 2;                  // worker threads; the results do not depend on it
 
+  // "" if valid, else "falsify: <what> = <value>: must be ..." (the ranges
+  // beside the checks, in falsify.cc).
   std::string Validate() const;
 };
 
