@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <map>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 
@@ -379,43 +378,16 @@ void SetFromText(const ConfigField& f, Config* cfg, const std::string& text, con
   }
 }
 
-// Sets a field from a TOML node; throws with `where` as the prefix.
-void SetFromToml(const ConfigField& f, Config* cfg, const toml::node& node, const std::string& where) {
+// Sets a field from the TOML value `node` of `file`; throws naming the file,
+// line and setting.
+void SetFromToml(const ConfigField& f, Config* cfg, const std::string& file, const toml::node& node) {
   const Ref ref = f.ref(*cfg);
-  auto fail = [&](const char* type) {
-    std::ostringstream got;
-    got << node.type();
-    throw Error(where + ": " + f.name() + " expects " + type + ", got a " + got.str());
-  };
-  if (auto* d = std::get_if<double*>(&ref)) {
-    if (auto v = node.as_floating_point()) {
-      if (!std::isfinite(v->get())) throw Error(where + ": " + f.name() + " must be finite");
-      **d = v->get();
-    } else if (auto iv = node.as_integer()) {
-      **d = static_cast<double>(iv->get());
-    } else {
-      fail("a number");
-    }
-  } else if (auto* i = std::get_if<int*>(&ref)) {
-    auto v = node.as_integer();
-    if (!v) fail("an integer");
-    if (v->get() < -2147483647LL || v->get() > 2147483647LL)
-      throw Error(where + ": " + f.name() + " = " + std::to_string(v->get()) + " is out of range");
-    **i = static_cast<int>(v->get());
-  } else if (auto* u = std::get_if<std::uint64_t*>(&ref)) {
-    auto v = node.as_integer();
-    if (!v) fail("an integer");
-    if (v->get() < 0) throw Error(where + ": " + f.name() + " must be >= 0");
-    **u = static_cast<std::uint64_t>(v->get());
-  } else if (auto* b = std::get_if<bool*>(&ref)) {
-    auto v = node.as_boolean();
-    if (!v) fail("true or false");
-    **b = v->get();
-  } else if (auto* s = std::get_if<std::string*>(&ref)) {
-    auto v = node.as_string();
-    if (!v) fail("a string");
-    **s = v->get();
-  }
+  const std::string key = f.name();
+  if (auto* d = std::get_if<double*>(&ref)) **d = TomlNumber(file, node, key);
+  else if (auto* i = std::get_if<int*>(&ref)) **i = TomlInt(file, node, key);
+  else if (auto* u = std::get_if<std::uint64_t*>(&ref)) **u = TomlUnsigned(file, node, key);
+  else if (auto* b = std::get_if<bool*>(&ref)) **b = TomlBool(file, node, key);
+  else if (auto* s = std::get_if<std::string*>(&ref)) **s = TomlString(file, node, key);
 }
 
 std::string ValueToToml(const Ref& ref) {
@@ -485,7 +457,7 @@ void LoadSection(const std::string& file, const std::string& section, const toml
                  ConfigOrigins* origins) {
   for (const auto& [key_key, value] : table) {
     const std::string key(key_key.str());
-    const std::string at = file + ":" + std::to_string(value.source().begin.line);
+    const std::string at = TomlWhere(file, value);
     if (const toml::table* sub = value.as_table()) {
       const std::string name = section + "." + key;
       if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "] (known: " + SectionList() + ")");
@@ -494,7 +466,7 @@ void LoadSection(const std::string& file, const std::string& section, const toml
     }
     const ConfigField* f = FindField(section, key);
     if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
-    SetFromToml(*f, cfg, value, at);
+    SetFromToml(*f, cfg, file, value);
     if (origins) (*origins)[f->name()] = at;
   }
 }
@@ -505,7 +477,7 @@ void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins
   const toml::table root = ParseTomlFile(file);
   for (const auto& [section_key, section_node] : root) {
     const std::string section(section_key.str());
-    const std::string where = file + ":" + std::to_string(section_node.source().begin.line);
+    const std::string where = TomlWhere(file, section_node);
     if (!KnownSection(section))
       throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
     const toml::table* table = section_node.as_table();

@@ -72,28 +72,22 @@ std::vector<Condition> LoadConditions(const std::string& file) {
   if (!list || list->empty()) throw Error(file + ": expected [[condition]] tables");
   std::vector<Condition> out;
   for (const toml::node& node : *list) {
-    const std::string at = file + ":" + std::to_string(node.source().begin.line);
+    const std::string at = TomlWhere(file, node);
     const toml::table* t = node.as_table();
     if (!t) throw Error(at + ": a condition must be a table");
     Condition c;
     for (const auto& [key, value] : *t) {
       const std::string k(key.str());
-      const std::string where = file + ":" + std::to_string(value.source().begin.line);
-      if (k == "name" && value.is_string()) {
-        c.name = value.as_string()->get();
-      } else if (k == "group" && value.is_string()) {
-        c.group = value.as_string()->get();
-      } else if (k == "magnitude" && (value.is_floating_point() || value.is_integer())) {
-        c.magnitude = value.is_integer() ? static_cast<double>(value.as_integer()->get())
-                                         : value.as_floating_point()->get();
-        if (!std::isfinite(c.magnitude)) throw Error(where + ": magnitude must be finite");
-      } else if (k == "set" && value.is_array()) {
-        for (const toml::node& s : *value.as_array()) {
-          if (!s.is_string()) throw Error(where + ": set must hold \"section.key=value\" strings");
-          c.overrides.push_back(s.as_string()->get());
-        }
+      if (k == "name") {
+        c.name = TomlString(file, value, "condition.name");
+      } else if (k == "group") {
+        c.group = TomlString(file, value, "condition.group");
+      } else if (k == "magnitude") {
+        c.magnitude = TomlNumber(file, value, "condition.magnitude");
+      } else if (k == "set") {
+        c.overrides = TomlStrings(file, value, "condition.set");
       } else {
-        throw Error(where + ": unknown or mistyped key '" + k +
+        throw Error(TomlWhere(file, value) + ": unknown key 'condition." + k +
                     "' (a condition has name and group strings, a magnitude number and a set array of strings)");
       }
     }

@@ -83,6 +83,18 @@ TEST(Robustness, ConditionsFileErrorsNameFileAndLine) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(file + ":3"), std::string::npos) << e.what();
   }
+  for (const auto& [text, message] : {std::pair{"[[condition]]\nname = \"d\"\n\nmagnitude = \"big\"\n",
+                                                 ":4: condition.magnitude expects a number, got a string"},
+                                       {"[[condition]]\nname = \"d\"\nset = [\"a=1\", 2]\n",
+                                        ":3: condition.set entry expects a string, got an integer"}}) {
+    write(text);
+    try {
+      LoadConditions(file);
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()), file + message);
+    }
+  }
   write("[[condition]]\nname = \"d\"\nset = [\"perturb.action_delay=0.05\"]\n");
   EXPECT_THROW(ApplyCondition(Config{}, LoadConditions(file)[0]), Error);
   std::remove(file.c_str());

@@ -18,6 +18,7 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
+#include "common/range_check.h"
 #include "config/toml_file.h"
 
 namespace pf {
@@ -26,44 +27,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Where(const std::string& file, const toml::node& n) {
-  return file + ":" + std::to_string(n.source().begin.line);
-}
-
-std::string String(const std::string& file, const toml::node& n, const std::string& key) {
-  if (!n.is_string()) throw Error(Where(file, n) + ": " + key + " must be a string");
-  return n.as_string()->get();
-}
-
-bool Bool(const std::string& file, const toml::node& n, const std::string& key) {
-  if (!n.is_boolean()) throw Error(Where(file, n) + ": " + key + " must be true or false");
-  return n.as_boolean()->get();
-}
-
-std::int64_t Integer(const std::string& file, const toml::node& n, const std::string& key) {
-  if (!n.is_integer()) throw Error(Where(file, n) + ": " + key + " must be an integer");
-  return n.as_integer()->get();
-}
-
-std::vector<std::string> Strings(const std::string& file, const toml::node& n, const std::string& key) {
-  if (!n.is_array()) throw Error(Where(file, n) + ": " + key + " must be an array of strings");
-  std::vector<std::string> out;
-  for (const toml::node& s : *n.as_array()) out.push_back(String(file, s, key + " entry"));
-  return out;
-}
-
 // A grid value as override text: what --set would be given.
 std::string OverrideText(const std::string& file, const toml::node& n, const std::string& key) {
   if (n.is_string()) return n.as_string()->get();
   if (n.is_integer()) return std::to_string(n.as_integer()->get());
   if (n.is_boolean()) return n.as_boolean()->get() ? "true" : "false";
-  if (n.is_floating_point()) {
-    const double v = n.as_floating_point()->get();
-    if (!std::isfinite(v)) throw Error(Where(file, n) + ": " + key + ": values must be finite");
-    return FormatExact(v);
-  }
-  throw Error(Where(file, n) + ": " + key + ": values must be numbers, strings or booleans");
+  if (n.is_floating_point()) return FormatExact(TomlNumber(file, n, key));
+  TomlWrongType(file, n, key, "numbers, strings or booleans");
 }
+
+// The runs' validation tracks (0: none), checked where they are read and by
+// SweepSteps::Validate.
+Range ValidationTracksRange() { return Range::Closed(0, 10000); }
 
 // Run names become folder names: letters, digits and . _ = + - only.
 bool IsSafeName(const std::string& s) {
@@ -78,18 +53,19 @@ void ReadSteps(const std::string& file, const toml::table& t, SweepSteps* steps,
   for (const auto& [key, value] : t) {
     const std::string k(key.str());
     if (k == "eval_last") {
-      steps->eval_last = Bool(file, value, "run.eval_last");
+      steps->eval_last = TomlBool(file, value, "run.eval_last");
     } else if (k == "validation_tracks") {
-      const std::int64_t n = Integer(file, value, "run.validation_tracks");
-      if (n < 0 || n > 10000) throw Error(Where(file, value) + ": run.validation_tracks must be 0..10000");
-      steps->validation_tracks = static_cast<int>(n);
+      steps->validation_tracks = TomlInt(file, value, "run.validation_tracks");
+      if (const std::string err = ValidationTracksRange().Check("run.validation_tracks", steps->validation_tracks);
+          !err.empty())
+        throw Error(TomlWhere(file, value) + ": " + err);
     } else if (k == "robustness") {
-      steps->robustness = Bool(file, value, "run.robustness");
+      steps->robustness = TomlBool(file, value, "run.robustness");
     } else if (k == "robustness_conditions") {
-      const std::string c = String(file, value, "run.robustness_conditions");
+      const std::string c = TomlString(file, value, "run.robustness_conditions");
       steps->robustness_conditions = c.empty() ? c : fs::absolute(folder / c).lexically_normal().string();
     } else {
-      throw Error(Where(file, value) + ": unknown key 'run." + k +
+      throw Error(TomlWhere(file, value) + ": unknown key 'run." + k +
                   "' (known: eval_last, validation_tracks, robustness, robustness_conditions)");
     }
   }
@@ -99,25 +75,25 @@ void ReadSlurm(const std::string& file, const toml::table& t, SlurmOptions* s) {
   for (const auto& [key, value] : t) {
     const std::string k(key.str());
     if (k == "time") {
-      s->time = String(file, value, "slurm.time");
+      s->time = TomlString(file, value, "slurm.time");
     } else if (k == "partition") {
-      s->partition = String(file, value, "slurm.partition");
+      s->partition = TomlString(file, value, "slurm.partition");
     } else if (k == "mem") {
-      s->mem = String(file, value, "slurm.mem");
+      s->mem = TomlString(file, value, "slurm.mem");
     } else if (k == "cpus_per_task") {
-      s->cpus_per_task = static_cast<int>(std::min<std::int64_t>(Integer(file, value, "slurm.cpus_per_task"), 1 << 20));
+      s->cpus_per_task = TomlInt(file, value, "slurm.cpus_per_task");
     } else if (k == "max_parallel") {
-      s->max_parallel = static_cast<int>(std::min<std::int64_t>(Integer(file, value, "slurm.max_parallel"), 1 << 20));
+      s->max_parallel = TomlInt(file, value, "slurm.max_parallel");
     } else if (k == "signal_seconds") {
-      s->signal_seconds = static_cast<int>(std::min<std::int64_t>(Integer(file, value, "slurm.signal_seconds"), 1 << 20));
+      s->signal_seconds = TomlInt(file, value, "slurm.signal_seconds");
     } else if (k == "extra") {
-      s->extra = Strings(file, value, "slurm.extra");
+      s->extra = TomlStrings(file, value, "slurm.extra");
     } else {
-      throw Error(Where(file, value) + ": unknown key 'slurm." + k +
+      throw Error(TomlWhere(file, value) + ": unknown key 'slurm." + k +
                   "' (known: time, partition, cpus_per_task, mem, max_parallel, signal_seconds, extra)");
     }
   }
-  if (const std::string err = s->Validate(); !err.empty()) throw Error(Where(file, t) + ": [slurm]: " + err);
+  if (const std::string err = s->Validate(); !err.empty()) throw Error(TomlWhere(file, t) + ": [slurm]: " + err);
 }
 
 // A time limit as sbatch takes it: minutes, MM:SS, HH:MM:SS or D-HH[:MM[:SS]].
@@ -224,7 +200,8 @@ nlohmann::ordered_json PlanJson(const SweepPlan& plan) {
 }  // namespace
 
 std::string SweepSteps::Validate() const {
-  if (validation_tracks < 0 || validation_tracks > 10000) return "run.validation_tracks must be 0..10000";
+  if (std::string err = ValidationTracksRange().Check("run.validation_tracks", validation_tracks); !err.empty())
+    return err;
   if (!robustness_conditions.empty() && !robustness) return "run.robustness_conditions needs run.robustness = true";
   return {};
 }
@@ -234,9 +211,10 @@ std::string SlurmOptions::Validate() const {
   if (SlurmTimeSeconds(time) <= 0) return "slurm.time '" + time + "' must be positive";
   if (signal_seconds >= SlurmTimeSeconds(time))
     return "slurm.signal_seconds (" + std::to_string(signal_seconds) + ") must be less than the time limit " + time;
-  if (cpus_per_task < 1 || cpus_per_task > 1024) return "slurm.cpus_per_task must be 1..1024";
-  if (max_parallel < 0) return "slurm.max_parallel must be >= 0";
-  if (signal_seconds < 0 || signal_seconds > 65535) return "slurm.signal_seconds must be 0..65535";
+  for (const std::string& err : {Range::Closed(1, 1024).Check("slurm.cpus_per_task", cpus_per_task),
+                                 Range::AtLeast(0).Check("slurm.max_parallel", max_parallel),
+                                 Range::Closed(0, 65535).Check("slurm.signal_seconds", signal_seconds)})
+    if (!err.empty()) return err;
   for (const std::string* s : {&partition, &mem})
     if (!IsSbatchWord(*s) || s->find(' ') != std::string::npos) return "slurm: '" + *s + "' cannot be an sbatch value";
   for (const std::string& e : extra)
@@ -254,60 +232,62 @@ SweepSpec LoadSweepFile(const std::string& file) {
   for (const auto& [key, value] : root) {
     const std::string k(key.str());
     if (k == "name") {
-      spec.name = String(file, value, "name");
+      spec.name = TomlString(file, value, "name");
     } else if (k == "base_config") {
-      const std::string c = String(file, value, "base_config");
+      const std::string c = TomlString(file, value, "base_config");
       if (!c.empty()) {
         spec.base_config = fs::absolute(folder / c).lexically_normal().string();
-        if (!FileExists(spec.base_config)) throw Error(Where(file, value) + ": base_config " + spec.base_config + " does not exist");
+        if (!FileExists(spec.base_config)) throw Error(TomlWhere(file, value) + ": base_config " + spec.base_config + " does not exist");
       }
     } else if (k == "set") {
-      spec.common = Strings(file, value, "set");
+      spec.common = TomlStrings(file, value, "set");
     } else if (k == "seeds") {
       if (!value.is_array() || value.as_array()->empty())
-        throw Error(Where(file, value) + ": seeds must be a non-empty array of integers");
+        throw Error(TomlWhere(file, value) + ": seeds must be a non-empty array of integers");
       for (const toml::node& s : *value.as_array()) {
-        const std::int64_t seed = Integer(file, s, "seeds entry");
-        if (seed < 0 || seed >= 1'000'000) throw Error(Where(file, s) + ": a seed must be 0..999999 (train.seed)");
+        const std::uint64_t seed = TomlUnsigned(file, s, "seeds entry");
+        if (const std::string err = RangeOf(TrainParams::Ranges(), &TrainParams::seed).Check("seeds entry", seed);
+            !err.empty())
+          throw Error(TomlWhere(file, s) + ": " + err + " (a train.seed)");
         for (std::uint64_t o : spec.seeds)
-          if (o == static_cast<std::uint64_t>(seed)) throw Error(Where(file, s) + ": seed " + std::to_string(seed) + " is listed twice");
-        spec.seeds.push_back(static_cast<std::uint64_t>(seed));
+          if (o == seed) throw Error(TomlWhere(file, s) + ": seed " + std::to_string(seed) + " is listed twice");
+        spec.seeds.push_back(seed);
       }
       have_seeds = true;
     } else if (k == "setting") {
-      if (!value.is_array_of_tables()) throw Error(Where(file, value) + ": settings are [[setting]] tables");
+      if (!value.is_array_of_tables()) throw Error(TomlWhere(file, value) + ": settings are [[setting]] tables");
       for (const toml::node& n : *value.as_array()) {
         SweepSetting s;
         for (const auto& [sk, sv] : *n.as_table()) {
           const std::string skey(sk.str());
-          if (skey == "name") s.name = String(file, sv, "setting.name");
-          else if (skey == "set") s.overrides = Strings(file, sv, "setting.set");
-          else throw Error(Where(file, sv) + ": unknown key 'setting." + skey + "' (known: name, set)");
+          if (skey == "name") s.name = TomlString(file, sv, "setting.name");
+          else if (skey == "set") s.overrides = TomlStrings(file, sv, "setting.set");
+          else throw Error(TomlWhere(file, sv) + ": unknown key 'setting." + skey + "' (known: name, set)");
         }
         if (!IsSafeName(s.name))
-          throw Error(Where(file, n) + ": a setting needs a name of letters, digits and . _ = + - (it names folders)");
+          throw Error(TomlWhere(file, n) + ": a setting needs a name of letters, digits and . _ = + - (it names folders)");
         for (const SweepSetting& o : spec.settings)
-          if (o.name == s.name) throw Error(Where(file, n) + ": setting '" + s.name + "' is defined twice");
+          if (o.name == s.name) throw Error(TomlWhere(file, n) + ": setting '" + s.name + "' is defined twice");
         spec.settings.push_back(std::move(s));
       }
     } else if (k == "grid") {
-      if (!value.is_table()) throw Error(Where(file, value) + ": grid must be a table of key = [values]");
+      if (!value.is_table()) throw Error(TomlWhere(file, value) + ": grid must be a table of key = [values]");
       for (const auto& [gk, gv] : *value.as_table()) {
         const std::string gkey(gk.str());
         if (!gv.is_array() || gv.as_array()->empty())
-          throw Error(Where(file, gv) + ": grid." + gkey + " must be a non-empty array of values");
+          throw Error(TomlWhere(file, gv) + ": grid." + gkey + " must be a non-empty array of values");
         std::vector<std::string> values;
         for (const toml::node& v : *gv.as_array()) values.push_back(OverrideText(file, v, "grid." + gkey));
         spec.grid.push_back({gkey, values});
       }
     } else if (k == "run") {
-      if (!value.is_table()) throw Error(Where(file, value) + ": run must be a table");
+      if (!value.is_table()) throw Error(TomlWhere(file, value) + ": run must be a table");
       ReadSteps(file, *value.as_table(), &spec.steps, folder);
     } else if (k == "slurm") {
-      if (!value.is_table()) throw Error(Where(file, value) + ": slurm must be a table");
+      if (!value.is_table()) throw Error(TomlWhere(file, value) + ": slurm must be a table");
       ReadSlurm(file, *value.as_table(), &spec.slurm);
     } else {
-      throw Error(Where(file, value) + ": unknown key '" + k +
+      throw Error(TomlWhere(file, value) + ": unknown key '" + k +
                   "' (known: name, base_config, set, seeds, [[setting]], [grid], [run], [slurm])");
     }
   }

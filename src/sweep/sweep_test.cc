@@ -95,7 +95,14 @@ TEST(SweepExpansion, BadSweepFilesNameFileLineAndKey) {
   EXPECT_NE(error("").find("no seeds"), std::string::npos);
   EXPECT_NE(error("seeds = [1]\nsede = 2\n").find("bad.toml:2: unknown key 'sede'"), std::string::npos);
   EXPECT_NE(error("seeds = [1, 1]\n").find("listed twice"), std::string::npos);
-  EXPECT_NE(error("seeds = [-1]\n").find("0..999999"), std::string::npos);
+  EXPECT_NE(error("seeds = [-1]\n").find("bad.toml:1: seeds entry must be >= 0"), std::string::npos);
+  EXPECT_NE(error("seeds = [2,\n 1000000]\n").find("bad.toml:2: seeds entry = 1000000: must be < 1000000 (a train.seed)"),
+            std::string::npos);
+  EXPECT_NE(error("seeds = [1]\nname = 3\n").find("bad.toml:2: name expects a string, got an integer"), std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[run]\nvalidation_tracks = 10001\n").find("bad.toml:3: run.validation_tracks = 10001: must be in [0, 10000]"),
+            std::string::npos);
+  EXPECT_NE(error("seeds = [1]\n[slurm]\ncpus_per_task = 99999999999\n").find("bad.toml:3: slurm.cpus_per_task = 99999999999 is out of range"),
+            std::string::npos);
   EXPECT_NE(error("seeds = [1]\n[[setting]]\nname = \"a/b\"\n").find("it names folders"), std::string::npos);
   EXPECT_NE(error("seeds = [1]\n[[setting]]\nname = \"a\"\n[[setting]]\nname = \"a\"\n").find("defined twice"),
             std::string::npos);
