@@ -15,22 +15,12 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "report/csv.h"
+#include "report/html_escape.h"
 #include "report/svg_plot.h"
 
 namespace pf {
 
 namespace {
-
-std::string Esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
 
 std::string F(double v, int d) { return FormatFixed(v, d); }
 
@@ -59,7 +49,7 @@ std::string MarkdownTableToHtml(const std::string& md) {
     for (std::string c : cells) {
       while (!c.empty() && c.front() == ' ') c.erase(c.begin());
       while (!c.empty() && c.back() == ' ') c.pop_back();
-      out += (header ? "<th>" : "<td>") + Esc(c) + (header ? "</th>" : "</td>");
+      out += (header ? "<th>" : "<td>") + HtmlEscape(c) + (header ? "</th>" : "</td>");
     }
     out += "</tr>\n";
     header = false;
@@ -197,8 +187,8 @@ std::string EvalTrackSection(const std::string& eval_dir, int k, const std::stri
   const std::string path_file = eval_dir + "/" + TrackName(k) + "_path.csv";
   std::string html = "<h2>Test track " + std::to_string(k) + " (Figure 4)</h2>\n";
   if (!FileExists(log_file) || !FileExists(path_file))
-    return html + "<p class=\"note\">" + Esc(eval_dir) + " holds no track logs (" + TrackName(k) +
-           ".csv); <code>pathfollow eval --out " + Esc(eval_dir) + "</code> writes them.</p>\n";
+    return html + "<p class=\"note\">" + HtmlEscape(eval_dir) + " holds no track logs (" + TrackName(k) +
+           ".csv); <code>pathfollow eval --out " + HtmlEscape(eval_dir) + "</code> writes them.</p>\n";
   const Csv ref = ReadCsv(path_file);
   return html + TrackFigures("Test track " + std::to_string(k), TrackName(k), ref, path_file,
                              {ReadTrackLog(log_file, controller)}, out);
@@ -276,7 +266,7 @@ std::string RobustnessSection(const std::string& dir) {
   for (std::size_t i = 0; i < md.size(); ++i)
     if (!(md[i] == '*' && i + 1 < md.size() && md[i + 1] == '*')) plain += md[i]; else ++i;
   std::string html = "<h2>Robustness: tracks completed · average cte [m] per condition</h2>\n<p>" +
-                     Esc(plain.substr(0, plain.find('\n'))) + "</p>\n" + MarkdownTableToHtml(plain);
+                     HtmlEscape(plain.substr(0, plain.find('\n'))) + "</p>\n" + MarkdownTableToHtml(plain);
   std::vector<std::string> figures;
   if (std::filesystem::is_directory(dir + "/figures"))
     for (const auto& e : std::filesystem::directory_iterator(dir + "/figures"))
@@ -292,9 +282,9 @@ std::string RobustnessSection(const std::string& dir) {
 }
 
 std::string Page(const std::string& title, const std::string& body, const std::string& config) {
-  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + Esc(title) + "</title>\n" +
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + HtmlEscape(title) + "</title>\n" +
          kStyle + "</head><body>\n" + body +
-         (config.empty() ? "" : "<h2>Configuration</h2>\n<pre id=\"config\">" + Esc(config) + "</pre>\n") +
+         (config.empty() ? "" : "<h2>Configuration</h2>\n<pre id=\"config\">" + HtmlEscape(config) + "</pre>\n") +
          "</body></html>\n";
 }
 
@@ -379,7 +369,7 @@ std::string TrainingSections(const std::string& run, const ReportOptions& opts, 
     if (selection.rfind("best", 0) == 0 && selected >= 0) p.markers.push_back({selected, "selected policy"});
     html += out->Figure(c.file, p);
   }
-  return (selection.empty() ? "" : "<p id=\"selection\">Policy: " + Esc(selection) + ".</p>\n") + html;
+  return (selection.empty() ? "" : "<p id=\"selection\">Policy: " + HtmlEscape(selection) + ".</p>\n") + html;
 }
 
 std::string TrainingRunPage(const ReportOptions& opts, ReportFiles* out) {
@@ -395,8 +385,8 @@ std::string TrainingRunPage(const ReportOptions& opts, ReportFiles* out) {
     const int k = std::min<int>(opts.figure_track, static_cast<int>(results.at("tracks").size()));
     if (k >= 1) track_html = EvalTrackSection(run + "/eval", k, "ddpg", out);
   } else {
-    results_html = "<p class=\"note\">No evaluation yet: <code>pathfollow eval --policy " + Esc(run) +
-                   "/policy.safetensors --out " + Esc(run) + "/eval</code> writes it.</p>\n";
+    results_html = "<p class=\"note\">No evaluation yet: <code>pathfollow eval --policy " + HtmlEscape(run) +
+                   "/policy.safetensors --out " + HtmlEscape(run) + "/eval</code> writes it.</p>\n";
   }
   std::string comparison;
   for (const std::string& d : {run + "/compare", run})
@@ -407,8 +397,8 @@ std::string TrainingRunPage(const ReportOptions& opts, ReportFiles* out) {
   if (FileExists(run + "/robustness/robustness.json")) comparison += RobustnessSection(run + "/robustness");
   const std::string last_wall = progress.rows.empty() || progress.rows.back().empty() ? "" : progress.rows.back().back();
   const std::string body =
-      "<h1>Deep Deterministic Path Following: reproduction report</h1>\n<p>Run <code>" + Esc(run) + "</code>: " +
-      std::to_string(progress.rows.size()) + " training episodes, wall time " + Esc(last_wall) +
+      "<h1>Deep Deterministic Path Following: reproduction report</h1>\n<p>Run <code>" + HtmlEscape(run) + "</code>: " +
+      std::to_string(progress.rows.size()) + " training episodes, wall time " + HtmlEscape(last_wall) +
       " s. Paper: Hess &amp; Ljungbergh, arXiv 2104.06014.</p>\n"
       "<h2>Results on the test tracks (Table I), policy without noise</h2>\n" + results_html + comparison + training +
       track_html;
@@ -427,23 +417,23 @@ std::string EvalPage(const ReportOptions& opts, ReportFiles* out) {
   const std::string track = k >= 1 ? EvalTrackSection(dir, k, controller, out) : "";
   std::string provenance;
   if (results.contains("provenance"))
-    provenance = "<h2>What was evaluated</h2>\n<pre id=\"provenance\">" + Esc(results.at("provenance").dump(2)) +
+    provenance = "<h2>What was evaluated</h2>\n<pre id=\"provenance\">" + HtmlEscape(results.at("provenance").dump(2)) +
                  "</pre>\n";
-  const std::string body = "<h1>Evaluation of " + Esc(controller) + "</h1>\n<p>Folder <code>" + Esc(dir) +
+  const std::string body = "<h1>Evaluation of " + HtmlEscape(controller) + "</h1>\n<p>Folder <code>" + HtmlEscape(dir) +
                            "</code>.</p>\n<h2>Results per track (Table I layout)</h2>\n" + table + track + provenance;
   return Page("pathfollow evaluation: " + dir, body, ConfigOf(dir));
 }
 
 std::string ComparePage(const ReportOptions& opts, ReportFiles* out) {
   const std::string& dir = opts.run_dir;
-  const std::string body = "<h1>Controllers compared</h1>\n<p>Folder <code>" + Esc(dir) + "</code>.</p>\n" +
+  const std::string body = "<h1>Controllers compared</h1>\n<p>Folder <code>" + HtmlEscape(dir) + "</code>.</p>\n" +
                            ComparisonSection(dir, opts.figure_track, out);
   return Page("pathfollow comparison: " + dir, body, ConfigOf(dir));
 }
 
 std::string RobustnessPage(const ReportOptions& opts) {
   const std::string& dir = opts.run_dir;
-  const std::string body = "<h1>Robustness study</h1>\n<p>Folder <code>" + Esc(dir) +
+  const std::string body = "<h1>Robustness study</h1>\n<p>Folder <code>" + HtmlEscape(dir) +
                            "</code>; docs/robustness.md explains the conditions.</p>\n" + RobustnessSection(dir);
   return Page("pathfollow robustness: " + dir, body, ConfigOf(dir));
 }

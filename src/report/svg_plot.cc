@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "report/html_escape.h"
 #include "report/seed_stats.h"
 
 namespace pf {
@@ -18,18 +19,6 @@ std::string SvgNumber(double v) {
 namespace {
 
 const auto& N = SvgNumber;
-
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
-  return o;
-}
 
 // Tick step of 1, 2 or 5 x 10^k giving about `target` ticks.
 double NiceStep(double span, int target) {
@@ -152,7 +141,7 @@ std::string RenderSvg(const PlotSpec& p) {
                   std::to_string(p.height) + "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"11\">\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!p.title.empty())
-    o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + Escape(p.title) + "</text>\n";
+    o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + HtmlEscape(p.title) + "</text>\n";
   // Grid and ticks.
   const double xs = NiceStep(x1 - x0, 8), ys = NiceStep(y1 - y0, 5);
   for (double t = std::ceil(x0 / xs) * xs; t <= x1 + 1e-9 * xs; t += xs) {
@@ -170,9 +159,9 @@ std::string RenderSvg(const PlotSpec& p) {
   o += "<rect x=\"" + N(ml) + "\" y=\"" + N(mt) + "\" width=\"" + N(pw) + "\" height=\"" + N(ph) +
        "\" fill=\"none\" stroke=\"#333\"/>\n";
   o += "<text x=\"" + N(ml + pw / 2) + "\" y=\"" + N(p.height - 8) + "\" text-anchor=\"middle\">" +
-       Escape(p.x_label) + "</text>\n";
+       HtmlEscape(p.x_label) + "</text>\n";
   o += "<text transform=\"translate(14," + N(mt + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
-       Escape(p.y_label) + "</text>\n";
+       HtmlEscape(p.y_label) + "</text>\n";
   // Series, clipped to the plot area.
   o += ClipPath(id, ml, mt, pw, ph);
   for (const Series& s : p.series) o += Polyline(s, X, Y, id, 1.0);
@@ -185,7 +174,7 @@ std::string RenderSvg(const PlotSpec& p) {
     // (a marker on the last episode).
     const bool left = X(m.x) + 4 + TextWidth(m.label) > ml + pw;
     o += "<text x=\"" + N(left ? X(m.x) - 4 : X(m.x) + 4) + "\" y=\"" + N(mt + 0.55 * ph) + "\"" +
-         (left ? " text-anchor=\"end\"" : "") + " fill=\"#d62728\">" + Escape(m.label) + "</text>\n";
+         (left ? " text-anchor=\"end\"" : "") + " fill=\"#d62728\">" + HtmlEscape(m.label) + "</text>\n";
   }
   if (p.inset.active()) {
     // The corner of the plot area with the fewest points gets the inset.
@@ -221,7 +210,7 @@ std::string RenderSvg(const PlotSpec& p) {
     o += ClipPath(id + "i", b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0);
     for (const Series& s : p.series) o += Polyline(s, IX, IY, id + "i", 1.3);
     if (!w.label.empty())
-      o += "<text x=\"" + N(b.x0 + 4) + "\" y=\"" + N(b.y0 + 12) + "\">" + Escape(w.label) + "</text>\n";
+      o += "<text x=\"" + N(b.x0 + 4) + "\" y=\"" + N(b.y0 + 12) + "\">" + HtmlEscape(w.label) + "</text>\n";
   }
   if (p.legend) {
     int entries = 0;
@@ -235,7 +224,7 @@ std::string RenderSvg(const PlotSpec& p) {
       const double lx = p.legend_outside ? ml + pw + 10 : ml + pw - legend_width;
       o += "<line x1=\"" + N(lx) + "\" y1=\"" + N(ly) + "\" x2=\"" + N(lx + 18) + "\" y2=\"" + N(ly) +
            "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" + (s.dashed ? " stroke-dasharray=\"5,3\"" : "") +
-           "/>\n<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + Escape(s.label) + "</text>\n";
+           "/>\n<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + HtmlEscape(s.label) + "</text>\n";
       ly += 14;
     }
   }
@@ -280,7 +269,7 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
                   "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"11\">\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!p.title.empty())
-    o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + Escape(p.title) + "</text>\n";
+    o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + HtmlEscape(p.title) + "</text>\n";
   auto t_of = [&](double v) {
     const double t = p.hi > p.lo ? (v - p.lo) / (p.hi - p.lo) : 1.0;
     return p.high_is_good ? t : 1.0 - t;
@@ -289,7 +278,7 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
     const HeatmapPanel& panel = p.panels[k];
     const double x0 = ml + static_cast<double>(k) * (panel_width + gap);
     o += "<text x=\"" + N(x0 + pw / 2) + "\" y=\"" + N(mt - 8) + "\" text-anchor=\"middle\" font-weight=\"bold\">" +
-         Escape(panel.title) + "</text>\n";
+         HtmlEscape(panel.title) + "</text>\n";
     for (std::size_t r = 0; r < rows; ++r)
       for (std::size_t c = 0; c < cols; ++c) {
         const double v = r < panel.values.size() && c < panel.values[r].size()
@@ -302,19 +291,19 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
              "\" stroke=\"white\"/>\n";
         if (r < panel.labels.size() && c < panel.labels[r].size() && !panel.labels[r][c].empty())
           o += "<text x=\"" + N(cx + p.cell_width / 2.0) + "\" y=\"" + N(cy + p.cell_height / 2.0 + 4) +
-               "\" text-anchor=\"middle\">" + Escape(panel.labels[r][c]) + "</text>\n";
+               "\" text-anchor=\"middle\">" + HtmlEscape(panel.labels[r][c]) + "</text>\n";
       }
     for (std::size_t c = 0; c < cols; ++c)
       o += "<text x=\"" + N(x0 + (static_cast<double>(c) + 0.5) * p.cell_width) + "\" y=\"" + N(mt + ph + 14) +
-           "\" text-anchor=\"middle\">" + Escape(p.x_ticks[c]) + "</text>\n";
+           "\" text-anchor=\"middle\">" + HtmlEscape(p.x_ticks[c]) + "</text>\n";
     o += "<text x=\"" + N(x0 + pw / 2) + "\" y=\"" + N(mt + ph + 32) + "\" text-anchor=\"middle\">" +
-         Escape(p.x_label) + "</text>\n";
+         HtmlEscape(p.x_label) + "</text>\n";
   }
   for (std::size_t r = 0; r < rows; ++r)
     o += "<text x=\"" + N(ml - 5) + "\" y=\"" + N(mt + ph - (static_cast<double>(r) + 0.5) * p.cell_height + 4) +
-         "\" text-anchor=\"end\">" + Escape(p.y_ticks[r]) + "</text>\n";
+         "\" text-anchor=\"end\">" + HtmlEscape(p.y_ticks[r]) + "</text>\n";
   o += "<text transform=\"translate(14," + N(mt + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
-       Escape(p.y_label) + "</text>\n";
+       HtmlEscape(p.y_label) + "</text>\n";
   // The colour scale: best at the top.
   const double bx = ml + n * panel_width + (n - 1) * gap + 10;
   const int steps = 10;
@@ -328,7 +317,7 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + 8) + "\">" + TickLabel(best, label_step) + "</text>\n";
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + ph) + "\">" + TickLabel(worst, label_step) + "</text>\n";
   if (!p.scale_label.empty())
-    o += "<text x=\"" + N(ml) + "\" y=\"" + N(height - 6.0) + "\" fill=\"#555\">" + Escape(p.scale_label) + "</text>\n";
+    o += "<text x=\"" + N(ml) + "\" y=\"" + N(height - 6.0) + "\" fill=\"#555\">" + HtmlEscape(p.scale_label) + "</text>\n";
   o += "</svg>\n";
   return o;
 }
