@@ -10,10 +10,15 @@
 #include <cmath>
 #include <vector>
 
-#include "track/local_projection.h"
+#include "common/range_check.h"
 #include "control/observation.h"
+#include "track/local_projection.h"
 
 namespace pf {
+
+// The nominal dead times a controller may predict through [s]: the range of
+// every delay_compensation setting (stanley, mpc, policy).
+inline Range DelayCompensationRange() { return Range::Closed(0.0, 1.0).Unit("s"); }
 
 class DelayPredictor {
  public:
