@@ -20,7 +20,7 @@
 #include "report/render.h"
 #include "report/report.h"
 #include "report/summary.h"
-#include "sweep/sweep.h"
+#include "sweep/plan.h"
 #include "track/path.h"
 
 namespace pf::cli {

@@ -17,7 +17,7 @@
 #include "common/run_lock.h"
 #include "report/summary.h"
 #include "sweep/launch.h"
-#include "sweep/sweep.h"
+#include "sweep/run_state.h"
 
 namespace pf::cli {
 

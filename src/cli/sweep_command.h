@@ -1,7 +1,7 @@
 // `pathfollow sweep`: a seed study or a grid of settings from one sweep
 // file, run locally or as a Slurm array job; `sweep status DIR`; and
 // `sweep task DIR RUN`, one run of a sweep (what the launchers start).
-// See sweep/sweep.h, sweep/launch.h and docs/sweeps.md.
+// See sweep/plan.h, sweep/launch.h and docs/sweeps.md.
 #pragma once
 
 #include "cli/commands.h"

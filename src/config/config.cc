@@ -315,6 +315,9 @@ std::vector<ConfigField> MakeFields() {
   AttachRanges(&f, [](C& c) -> MpcParams& { return c.mpc; }, MpcParams::Ranges());
   AttachRanges(&f, [](C& c) -> PolicyParams& { return c.policy; }, PolicyParams::Ranges());
   AttachRanges(&f, [](C& c) -> ShieldParams& { return c.shield; }, ShieldParams::Ranges());
+  for (ConfigField& field : f)
+    if (field.section == "shield" && (field.key == "fallback" || field.key == "predict_with"))
+      field.range = ControllerNameRange();
   return f;
 }
 
@@ -443,8 +446,7 @@ std::string Config::Validate() const {
   // whole steps divide by vehicle.dt).
   for (const std::string& err :
        {vehicle.CheckRules(), path.CheckRules(), perturb.CheckRules(vehicle.dt), train.randomize.CheckRules(vehicle.dt),
-        train.CheckRules(), train.learner.CheckRules(), shield.CheckRules(),
-        ShieldControllersRegistered(shield)})
+        train.CheckRules(), train.learner.CheckRules(), shield.CheckRules()})
     if (!err.empty()) return err;
   return {};
 }

@@ -48,14 +48,14 @@ std::unique_ptr<Controller> MakeController(const std::string& name, const Config
 }
 
 
+Range ControllerNameRange() {
+  return Range::Registered(IsControllerName, ControllerNameList).Note("a registered controller");
+}
+
 std::string ShieldControllersRegistered(const ShieldParams& shield) {
-  const std::vector<std::string> names = ControllerNames();
-  std::string known;
-  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  for (const auto& [key, name] : {std::pair<const char*, const std::string&>{"fallback", shield.fallback},
-                                  std::pair<const char*, const std::string&>{"predict_with", shield.predict_with}})
-    if (std::find(names.begin(), names.end(), name) == names.end())
-      return std::string("shield.") + key + " = \"" + name + "\": must be a registered controller: " + known;
+  for (const std::string& err : {ControllerNameRange().Check("shield.fallback", shield.fallback),
+                                 ControllerNameRange().Check("shield.predict_with", shield.predict_with)})
+    if (!err.empty()) return err;
   return {};
 }
 

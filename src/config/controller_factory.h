@@ -50,6 +50,11 @@ std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, co
 // statistics the file holds (if any).
 std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg);
 
+// The range of a setting that names a controller: the registered names.
+// The shield's two such settings (shield.fallback, shield.predict_with) get
+// it here, where the registry is, not in control/shield.h.
+Range ControllerNameRange();
+
 // Empty if shield.fallback and shield.predict_with name registered
 // controllers; otherwise the message saying which does not.
 std::string ShieldControllersRegistered(const ShieldParams& shield);

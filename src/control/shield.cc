@@ -11,15 +11,10 @@ namespace pf {
 
 const RangeTable<ShieldParams>& ShieldParams::Ranges() {
   using P = ShieldParams;
-  // The names are checked against the controller registry by the config
-  // (config/controller_factory.h, ShieldControllersRegistered).
-  const Range controller = Range::Any().Note("a registered controller");
   const Range horizon_range = Range::Closed(0.0, 10.0).Unit("s");
   static const RangeTable<P> table = {
-      {"shield.fallback", &P::fallback, controller},
       {"shield.horizon", &P::horizon, horizon_range},
       {"shield.hold_time", &P::hold_time, horizon_range},  // and <= shield.horizon
-      {"shield.predict_with", &P::predict_with, controller},
       {"shield.cte_envelope", &P::cte_envelope, Range::OpenLow(0.0, 100.0).Unit("m")},
       {"shield.heading_envelope_deg", &P::heading_envelope_deg, Range::OpenLow(0.0, 180.0).Unit("deg")},
       {"shield.out_of_distribution", &P::out_of_distribution, Range::Any()},

@@ -18,6 +18,7 @@
 #include "train/trainer.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "sweep/run_state.h"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-// Running a sweep's plan (sweep/sweep.h, docs/sweeps.md).
+// Running a sweep's plan (sweep/plan.h, docs/sweeps.md).
 //
 // A task runs one run to the end: the `pathfollow` subcommands a user would
 // type (train --out or train --resume, then eval / robustness for the
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "sweep/sweep.h"
+#include "sweep/plan.h"
 
 namespace pf {
 

@@ -1,6 +1,6 @@
 // Sweep files, their expansion into runs, the plan on disk and the Slurm
-// array script (sweep/sweep.h, sweep/launch.h, docs/sweeps.md).
-#include "sweep/sweep.h"
+// array script (sweep/plan.h, sweep/launch.h, docs/sweeps.md).
+#include "sweep/run_state.h"
 
 #include <filesystem>
 #include <fstream>
