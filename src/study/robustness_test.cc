@@ -1,6 +1,7 @@
 #include "study/robustness.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -67,6 +68,33 @@ TEST(Robustness, DefaultGridHasTheNamedConditions) {
   }
   for (const char* want : {"nominal", "delay 0.1 s", "realistic", "autoware", "wheelbase x1.2", "pose noise 0.2 m"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+}
+
+TEST(Robustness, ShippedConditionFilesLoad) {
+  const std::string dir = std::string(PATHFOLLOW_SOURCE_DIR) + "/configs/conditions";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++files;
+    for (const Condition& c : LoadConditions(entry.path().string()))
+      EXPECT_NO_THROW(ApplyCondition(Config{}, c)) << entry.path() << ": " << c.name;
+  }
+  EXPECT_GE(files, 2);
+  // The mismatch group: eight true cars, every controller told the same
+  // nominal actuator (Autoware's) whatever the true car is.
+  const std::vector<Condition> mismatch = LoadConditions(dir + "/mismatch.toml");
+  ASSERT_EQ(mismatch.size(), 8u);
+  for (const Condition& c : mismatch) {
+    const Config told = ApplyCondition(Config{}, c);
+    EXPECT_EQ(c.group, "mismatch");
+    EXPECT_EQ(told.stanley.delay_compensation, 0.2) << c.name;
+    EXPECT_EQ(told.policy.delay_compensation, 0.2) << c.name;
+    EXPECT_EQ(told.mpc.delay_compensation, 0.2) << c.name;
+    EXPECT_EQ(told.mpc.steer_lag, 0.27) << c.name;
+    EXPECT_EQ(told.mpc.accel_lag, 0.1) << c.name;
+  }
+  EXPECT_EQ(ApplyCondition(Config{}, mismatch[3]).perturb.action_delay, 0.3);
+  EXPECT_EQ(ApplyCondition(Config{}, mismatch[3]).perturb.steer_lag, 0.4);
 }
 
 TEST(Robustness, ConditionsFileErrorsNameFileAndLine) {
