@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <vector>
 
 #include "report/html_escape.h"
 #include "report/seed_stats.h"
@@ -20,10 +21,14 @@ namespace {
 
 const auto& N = SvgNumber;
 
-// Tick step of 1, 2 or 5 x 10^k giving about `target` ticks.
+// Tick step of 1, 2 or 5 x 10^k giving about `target` ticks; 0 (no ticks)
+// where the span is no positive finite number or too small to step through
+// at its magnitude (an axis of equal huge values).
 double NiceStep(double span, int target) {
   const double raw = span / std::max(target, 1);
+  if (!(raw > 0.0) || !std::isfinite(raw)) return 0.0;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  if (!(mag > 0.0) || !std::isfinite(mag)) return 0.0;
   const double f = raw / mag;
   return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * mag;
 }
@@ -113,6 +118,9 @@ std::string RenderSvg(const PlotSpec& p) {
   if (std::isfinite(p.y_lo) && std::isfinite(p.y_hi) && p.y_hi > p.y_lo) y0 = p.y_lo, y1 = p.y_hi;
   if (x1 - x0 < 1e-12) x1 = x0 + 1;
   if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+  // Values so large that 1 is below their resolution: a relative width.
+  if (!(x1 > x0)) x0 -= 1e-6 * std::abs(x0), x1 += 1e-6 * std::abs(x1);
+  if (!(y1 > y0)) y0 -= 1e-6 * std::abs(y0), y1 += 1e-6 * std::abs(y1);
   double legend_width = 0;
   for (const Series& s : p.series)
     if (!s.label.empty()) legend_width = std::max(legend_width, 40.0 + TextWidth(s.label));
@@ -144,13 +152,23 @@ std::string RenderSvg(const PlotSpec& p) {
     o += "<text x=\"" + N(ml) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + HtmlEscape(p.title) + "</text>\n";
   // Grid and ticks.
   const double xs = NiceStep(x1 - x0, 8), ys = NiceStep(y1 - y0, 5);
-  for (double t = std::ceil(x0 / xs) * xs; t <= x1 + 1e-9 * xs; t += xs) {
+  // At most 100 ticks an axis: a step that cannot advance (huge values) draws none.
+  const auto ticks = [](double lo, double hi, double step) {
+    std::vector<double> out;
+    if (!(step > 0.0)) return out;
+    for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step && out.size() < 100; t += step) {
+      if (!out.empty() && !(t > out.back())) return std::vector<double>{};
+      out.push_back(t);
+    }
+    return out;
+  };
+  for (double t : ticks(x0, x1, xs)) {
     o += "<line x1=\"" + N(X(t)) + "\" y1=\"" + N(mt) + "\" x2=\"" + N(X(t)) + "\" y2=\"" + N(mt + ph) +
          "\" stroke=\"#e5e5e5\"/>\n";
     o += "<text x=\"" + N(X(t)) + "\" y=\"" + N(mt + ph + 14) + "\" text-anchor=\"middle\">" + TickLabel(t, xs) +
          "</text>\n";
   }
-  for (double t = std::ceil(y0 / ys) * ys; t <= y1 + 1e-9 * ys; t += ys) {
+  for (double t : ticks(y0, y1, ys)) {
     o += "<line x1=\"" + N(ml) + "\" y1=\"" + N(Y(t)) + "\" x2=\"" + N(ml + pw) + "\" y2=\"" + N(Y(t)) +
          "\" stroke=\"#e5e5e5\"/>\n";
     o += "<text x=\"" + N(ml - 5) + "\" y=\"" + N(Y(t) + 4) + "\" text-anchor=\"end\">" + TickLabel(t, ys) +
@@ -313,7 +331,8 @@ std::string HeatmapSvgFile(const HeatmapSpec& p) {
          "\" fill=\"" + ScaleColour(t) + "\"/>\n";
   }
   const double best = p.high_is_good ? p.hi : p.lo, worst = p.high_is_good ? p.lo : p.hi;
-  const double label_step = p.hi > p.lo ? NiceStep(p.hi - p.lo, 5) : 1.0;
+  const double nice = p.hi > p.lo ? NiceStep(p.hi - p.lo, 5) : 0.0;
+  const double label_step = nice > 0.0 ? nice : 1.0;
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + 8) + "\">" + TickLabel(best, label_step) + "</text>\n";
   o += "<text x=\"" + N(bx + 13) + "\" y=\"" + N(mt + ph) + "\">" + TickLabel(worst, label_step) + "</text>\n";
   if (!p.scale_label.empty())
