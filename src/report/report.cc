@@ -249,22 +249,18 @@ std::string ComparisonSection(const std::string& dir, int k, ReportFiles* out) {
   std::string html = "<h2>Comparison of the controllers on the same tracks</h2>\n";
   if (!FileExists(dir + "/comparison.json")) return html;
   const std::string file = dir + "/comparison.json";
-  html += HtmlTable(ComparisonTable(ParseComparisonRows(ReadFile(file), file)));
-  const nlohmann::json entries = ReadJson(file);
-  if (!entries.is_array()) throw Error(file + ": expected an array of controllers");
+  const std::vector<ComparisonRow> rows = ParseComparisonRows(ReadFile(file), file);
+  html += HtmlTable(ComparisonTable(rows));
   std::vector<TrackLog> logs;
   std::string ref_file;
   int tracks = 0;
-  for (const auto& e : entries) {
-    if (!e.is_object() || !e.contains("controller") || !e.at("controller").is_string())
-      throw Error(file + ": an entry without a 'controller' name");
-    const std::string name = e.at("controller").get<std::string>();
-    tracks = static_cast<int>(JsonNumber(e, "tracks", file));
+  for (const ComparisonRow& row : rows) {
+    tracks = row.tracks;
     const int shown = std::clamp(k, 1, std::max(tracks, 1));
-    const std::string log_file = dir + "/" + name + "/" + TrackName(shown) + ".csv";
+    const std::string log_file = dir + "/" + row.controller + "/" + TrackName(shown) + ".csv";
     if (!FileExists(log_file)) continue;
-    logs.push_back(ReadTrackLog(log_file, name));
-    ref_file = dir + "/" + name + "/" + TrackName(shown) + "_path.csv";
+    logs.push_back(ReadTrackLog(log_file, row.controller));
+    ref_file = dir + "/" + row.controller + "/" + TrackName(shown) + "_path.csv";
   }
   if (logs.empty() || !FileExists(ref_file)) return html;
   const int shown = std::clamp(k, 1, std::max(tracks, 1));
