@@ -108,15 +108,20 @@ include(GNUInstallDirs)
 set(PF_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/pathfollow)
 
 # The policy runtime: what a deployment links to load a policy file and run
-# the actor (pf::PolicyController, agent/policy.h) without the trainer, the
-# simulator or the controllers. Its sources are the networks, the policy file
-# and its observation statistics, the observation, and the path geometry and
-# nominal vehicle model its dead-time compensation predicts with;
+# the actor (pf::PolicyController, agent/policy.h) without the trainer or the
+# simulator. Its sources are the networks, the policy file and its
+# observation statistics, the observation, the path geometry and nominal
+# vehicle model its dead-time compensation predicts with, and the classical
+# controllers a residual policy corrects (agent/residual.h);
 # pathfollow_core builds on it.
 file(GLOB PF_NN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/nn/*.cc)
 list(FILTER PF_NN_SOURCES EXCLUDE REGEX "_test\\.cc$")
 set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
     ${CMAKE_SOURCE_DIR}/src/agent/policy.cc ${CMAKE_SOURCE_DIR}/src/agent/policy_file.cc
+    ${CMAKE_SOURCE_DIR}/src/agent/residual.cc
+    ${CMAKE_SOURCE_DIR}/src/control/stanley.cc ${CMAKE_SOURCE_DIR}/src/control/pure_pursuit.cc
+    ${CMAKE_SOURCE_DIR}/src/control/mpc.cc ${CMAKE_SOURCE_DIR}/src/control/ilqr.cc
+    ${CMAKE_SOURCE_DIR}/src/control/speed_control.cc
     ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
     ${CMAKE_SOURCE_DIR}/src/common/safetensors.cc ${CMAKE_SOURCE_DIR}/src/common/rng.cc
     ${CMAKE_SOURCE_DIR}/src/control/obs_stats.cc ${CMAKE_SOURCE_DIR}/src/control/observation.cc

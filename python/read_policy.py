@@ -18,6 +18,14 @@ that history itself, so the rows must be consecutive steps of one episode
 from its start (docs/environment.md has the layout). A policy trained with
 "env": {"lookahead_past_end": "extend"} expects observations built that way
 (an environment with env.lookahead_past_end = "extend").
+
+A residual policy (settings "residual": {"base": ..., "steer": s, "accel": a,
+...}, docs/training.md) corrects a classical controller's action: each row
+of OBS.csv then holds the 77 observations followed by the base controller's
+action (steer, accel) for the same step, as the C++ base computes it
+(pathfollow.Policy's base_action); the network sees it after the history,
+and the printed action is clip(base + (s, a) * network, -1, 1), the command
+sent (which the history remembers).
 """
 import json
 import sys
@@ -92,10 +100,22 @@ def main():
         return 0
     obs_rows = np.loadtxt(sys.argv[2], delimiter=",", ndmin=2)
     history = np.zeros(2 * settings.get("env", {}).get("action_history", 0))
+    residual = settings.get("residual")
+    width = 77 + (2 if residual else 0)
+    if obs_rows.shape[1] != width:
+        print(f"{sys.argv[2]}: rows of {obs_rows.shape[1]} numbers; this policy needs {width}"
+              + (" (77 observations and its base's action)" if residual else ""), file=sys.stderr)
+        return 2
     for row in obs_rows:
-        x = np.concatenate([scale_observation(row, settings["obs_scaling"]),
-                            history.astype(np.float32)])
-        a = actor_forward(tensors, x, settings["actor"]["batch_norm"])
+        parts = [scale_observation(row[:77], settings["obs_scaling"]), history.astype(np.float32)]
+        if residual:
+            base = row[77:79]
+            parts.append(base.astype(np.float32))
+        x = np.concatenate(parts)
+        a = actor_forward(tensors, x, settings["actor"]["batch_norm"]).astype(np.float64)
+        if residual:
+            scale = np.array([residual["steer"], residual["accel"]])
+            a = np.clip(base + scale * np.clip(a, -1.0, 1.0), -1.0, 1.0)
         history = shift_history(history, a)
         print(f"{a[0]:.9g},{a[1]:.9g}")
     return 0

@@ -13,8 +13,9 @@
 
 namespace pf {
 
-// Room for the largest agent input.
-constexpr int kMaxAgentObsSize = kObsSize + 2 * kMaxActionHistory;
+// Room for the largest agent input (a residual policy's has its base's
+// action after the history, agent/residual.h).
+constexpr int kMaxAgentObsSize = kObsSize + 2 * kMaxActionHistory + 2;
 using AgentObservation = std::array<float, kMaxAgentObsSize>;
 
 struct ObsScaling {

@@ -29,6 +29,7 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
   // Settings at the paper's values are not recorded: such files stay as before.
   if (s.action_history > 0) j["env"]["action_history"] = s.action_history;
   if (s.extend_lookahead) j["env"]["lookahead_past_end"] = "extend";
+  if (s.residual) j["residual"] = ResidualToJson(*s.residual);
   j["vehicle"] = {{"dt", s.vehicle.dt},
                   {"wheelbase", s.vehicle.wheelbase},
                   {"max_steer_deg", s.vehicle.max_steer_deg},
@@ -103,11 +104,17 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
       s.extend_lookahead = mode == "extend";
     }
   }
-  const int expected = kObsSize + 2 * s.action_history;
+  if (j.contains("residual")) s.residual = ResidualFromJson(j["residual"], at);
+  for (const auto& item : j.items())
+    if (item.key() != "actor" && item.key() != "obs_scaling" && item.key() != "vehicle" && item.key() != "env" &&
+        item.key() != "residual")
+      throw Error(at + ": unknown setting '" + item.key() + "'");
+  const int expected = s.input_size();
   if (s.actor.obs_dim != expected)
     throw Error(where + ": policy expects " + std::to_string(s.actor.obs_dim) + " inputs, but " +
                 std::to_string(kObsSize) + " observations and an action history of " +
-                std::to_string(s.action_history) + " give " + std::to_string(expected));
+                std::to_string(s.action_history) + (s.residual ? " and its base's action" : "") + " give " +
+                std::to_string(expected));
   if (const std::string err = s.actor.Validate("policy actor."); !err.empty()) throw Error(where + ": " + err);
   if (const std::string err = s.vehicle.Validate(); !err.empty()) throw Error(where + ": " + err);
   if (const auto it = f.metadata.find("obs_stats"); it != f.metadata.end())
@@ -144,6 +151,8 @@ std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, 
 const RangeTable<PolicyParams>& PolicyParams::Ranges() {
   static const RangeTable<PolicyParams> table = {
       {"policy.delay_compensation", &PolicyParams::delay_compensation, DelayCompensationRange()},
+      {"policy.steer_lag", &PolicyParams::steer_lag, RangeOf(MpcParams::Ranges(), &MpcParams::steer_lag)},
+      {"policy.accel_lag", &PolicyParams::accel_lag, RangeOf(MpcParams::Ranges(), &MpcParams::accel_lag)},
   };
   return table;
 }
@@ -164,27 +173,49 @@ PolicyController::PolicyController(const std::string& policy_file, const PolicyP
         throw Error(policy_file + ": tensor '" + t.name + "' holds " + FormatExact(t.data[k]) + " at index " +
                     std::to_string(k) + ", beyond the +-" + FormatExact(kMaxPolicyValue) + " of any trained policy");
   policy_ = BuildPolicy(f.tensors, settings_, policy_file);
+  if (settings_.residual) base_ = std::make_unique<ResidualBase>(TellActuator(*settings_.residual, params_));
 }
 
 PolicyController::PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
                                    const PolicyParams& params)
     : settings_(settings), params_(params), policy_(BuildPolicy(actor_tensors, settings, "policy")) {
   if (const std::string err = params.Validate(); !err.empty()) throw Error(err);
+  if (settings_.residual) base_ = std::make_unique<ResidualBase>(TellActuator(*settings_.residual, params_));
+}
+
+ResidualSettings TellActuator(ResidualSettings s, const PolicyParams& p) {
+  s.stanley.delay_compensation = p.delay_compensation;
+  s.mpc.delay_compensation = p.delay_compensation;
+  s.mpc.steer_lag = p.steer_lag;
+  s.mpc.accel_lag = p.accel_lag;
+  return s;
 }
 
 void PolicyController::Reset(const ControlInput& in) {
   history_.fill(0.0);
-  predictor_.Configure(params_.delay_compensation, in.vehicle.dt);
+  // A residual policy's dead time is its base's (TellActuator).
+  predictor_.Configure(base_ ? 0.0 : params_.delay_compensation, in.vehicle.dt);
+  if (base_) base_->Reset(in);
+  base_action_ = correction_ = Action{0.0, 0.0};
 }
 
-Action PolicyController::ActOnObservation(const Observation& obs) {
+Action PolicyController::ActOnObservation(const Observation& obs, const Action& base) {
   const int history_len = 2 * settings_.action_history;
   settings_.scaling.Apply(obs, history_.data(), history_len, obs_.data());
+  if (base_) {
+    obs_[kObsSize + history_len] = static_cast<float>(base[0]);
+    obs_[kObsSize + history_len + 1] = static_cast<float>(base[1]);
+  }
   float out[kActionSize];
   policy_->Act(obs_.data(), out);
   if (!std::isfinite(out[0]) || !std::isfinite(out[1]))
     throw Error("policy: the action for this observation is not finite (the network overflows float32)");
-  const Action a{static_cast<double>(out[0]), static_cast<double>(out[1])};
+  Action a{static_cast<double>(out[0]), static_cast<double>(out[1])};
+  if (base_) {
+    base_action_ = base;
+    correction_ = a;
+    a = base_->Combine(base, a);
+  }
   if (history_len > 0) {
     // The environment's history holds the clipped actions, newest first.
     std::copy_backward(history_.begin(), history_.begin() + history_len - 2, history_.begin() + history_len);
@@ -195,23 +226,32 @@ Action PolicyController::ActOnObservation(const Observation& obs) {
 }
 
 Action PolicyController::Act(const ControlInput& in) {
+  // A residual policy's base acts on the same input (with its own dead-time
+  // compensation, if its settings have one) and is told the combined command.
+  const Action base = base_ ? base_->Act(in) : Action{0.0, 0.0};
+  const Action a = ActOnInput(in, base);
+  if (base_) base_->Sent(a);
+  return a;
+}
+
+Action PolicyController::ActOnInput(const ControlInput& in, const Action& base) {
   if (!predictor_.active() && !settings_.extend_lookahead) {
     acted_on_ = &in.observation;
-    return ActOnObservation(in.observation);
+    return ActOnObservation(in.observation, base);
   }
   if (!predictor_.active()) {
     // The input's observation follows the environment's settings; this
     // policy was trained on the extended look-ahead, so it builds its own.
     acted_on_ = &own_obs_;
     BuildObservation(in.path, in.projection, in.state, &own_obs_, true);
-    return ActOnObservation(own_obs_);
+    return ActOnObservation(own_obs_, base);
   }
   acted_on_ = &own_obs_;
   // The policy sees the car as it will be when this command reaches it.
   const VehicleState ahead = predictor_.Predict(in.state, in.vehicle);
   BuildObservation(in.path, ProjectPredicted(in, ahead, predictor_.steps()), ahead, &own_obs_,
                    settings_.extend_lookahead);
-  const Action a = ActOnObservation(own_obs_);
+  const Action a = ActOnObservation(own_obs_, base);
   predictor_.Record({std::clamp(a[0], -1.0, 1.0), std::clamp(a[1], -1.0, 1.0)});
   return a;
 }

@@ -12,6 +12,7 @@
 #include "agent/obs_scaling.h"
 #include "control/obs_stats.h"
 #include "agent/policy_file.h"
+#include "agent/residual.h"
 #include "control/controller.h"
 #include "control/delay_predictor.h"
 #include "nn/networks.h"
@@ -30,6 +31,13 @@ struct PolicySettings {
   // What it saw in training (control/obs_stats.h; metadata "obs_stats"), if
   // the file records it.
   std::optional<ObsStats> obs_stats;
+  // A residual policy's base and scales (agent/residual.h; metadata
+  // settings "residual"); none: the network drives alone.
+  std::optional<ResidualSettings> residual;
+
+  // The network's input size: the 77 observations, the action history and,
+  // for a residual policy, the base's action.
+  int input_size() const { return kObsSize + 2 * action_history + (residual ? 2 : 0); }
 };
 
 // Packs an actor's tensors (parameters and BatchNorm buffers, e.g. from
@@ -45,13 +53,24 @@ struct PolicyParams {
   // [s] nominal dead time between the command and the wheels: the policy
   // acts on the observation of the state predicted, with the nominal model,
   // through the commands still on their way (0: off; docs/robustness.md).
+  // A residual policy (agent/residual.h) acts on the observation as it was
+  // trained to; this dead time is the one its base controller is told.
   double delay_compensation = 0.0;
+  // [s] the nominal steering and acceleration lags a residual policy's MPC
+  // base is told (its prediction model's, mpc.steer_lag / accel_lag); 0: none.
+  double steer_lag = 0.0;
+  double accel_lag = 0.0;
 
   // Each field's range ("policy.<key>").
   static const RangeTable<PolicyParams>& Ranges();
   // "" if every field is in its range, else "policy.<key> = <value>: <why>".
   std::string Validate() const;
 };
+
+// A residual policy's base settings told the deployment's nominal actuator:
+// the dead time (Stanley, MPC) and the lags (MPC) of `p`. Pure pursuit has
+// no compensation.
+ResidualSettings TellActuator(ResidualSettings s, const PolicyParams& p);
 
 class PolicyController : public Controller {
  public:
@@ -70,15 +89,23 @@ class PolicyController : public Controller {
 
   // The policy's action for a raw (unscaled) observation. A policy with an
   // action history remembers its own clipped actions since the last Reset,
-  // exactly the history the environment appends in training.
-  Action ActOnObservation(const Observation& obs);
+  // exactly the history the environment appends in training. A residual
+  // policy needs its base's action for the same input: `base` (ignored
+  // otherwise), and returns the combined action.
+  Action ActOnObservation(const Observation& obs, const Action& base = Action{0.0, 0.0});
   const PolicySettings& settings() const { return settings_; }
   // The raw observation the last Act acted on: the input's, or with delay
   // compensation the one of the predicted state.
   const Observation& acted_on() const { return *acted_on_; }
   const Observation* acted_on_observation() const override { return acted_on_; }
+  // A residual policy: its base's action in the last Act (what the network
+  // saw besides the observation) and the network's correction.
+  const Action& base_action() const { return base_action_; }
+  const Action& correction() const { return correction_; }
 
  private:
+  Action ActOnInput(const ControlInput& input, const Action& base);
+
   PolicySettings settings_;
   PolicyParams params_;
   std::string file_;
@@ -88,6 +115,9 @@ class PolicyController : public Controller {
   const Observation* acted_on_ = &own_obs_;
   AgentObservation obs_{};
   ActionHistory history_{};
+  std::unique_ptr<ResidualBase> base_;  // a residual policy's base
+  Action base_action_{0.0, 0.0};
+  Action correction_{0.0, 0.0};
 };
 
 }  // namespace pf

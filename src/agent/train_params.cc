@@ -49,7 +49,7 @@ std::string TrainParams::CheckRules() const {
 }
 
 std::string TrainParams::Validate() const {
-  for (const std::string& err : {CheckRanges(*this, Ranges()), learner.Validate(), CheckRules()})
+  for (const std::string& err : {CheckRanges(*this, Ranges()), learner.Validate(), residual.Validate(), CheckRules()})
     if (!err.empty()) return err;
   return {};
 }

@@ -9,6 +9,7 @@
 
 #include "agent/learner_params.h"
 #include "agent/randomize.h"
+#include "agent/residual.h"
 #include "common/range_check.h"
 
 namespace pf {
@@ -59,6 +60,8 @@ struct TrainParams {
   // --- learner ------------------------------------------------------------
   // The algorithm and its hyperparameters ([agent], [ddpg], [td3], [sac]).
   LearnerParams learner;
+  // Residual learning on a classical base ([agent] residual_*; agent/residual.h).
+  ResidualParams residual;
   int replay_capacity = 100000;    // transitions (paper: 100,000)
   int learning_starts = 1000;      // transitions in the buffer before updates start
   // One gradient step per 2 environment steps: on seed 1 the same quality

@@ -181,6 +181,16 @@ std::vector<ConfigField> MakeFields() {
 
       PF_FIELD("agent", "algorithm", train.learner.algorithm,
                "learning algorithm: \"ddpg\" (the paper's), \"td3\" or \"sac\" (docs/algorithms.md)"),
+      PF_FIELD("agent", "residual_base", train.residual.base,
+               "residual learning: the policy corrects this controller's action (\"none\": it drives alone; "
+               "\"stanley\", \"pure_pursuit\", \"mpc\": with that section's settings; docs/training.md)"),
+      PF_FIELD("agent", "residual_steer", train.residual.steer,
+               "largest correction of the normalised steering command by a residual policy"),
+      PF_FIELD("agent", "residual_accel", train.residual.accel,
+               "largest correction of the normalised acceleration command by a residual policy"),
+      PF_FIELD("agent", "residual_told_true", train.residual.told_true,
+               "share of training episodes whose residual base is told the true car's dead time and lags "
+               "instead of [policy]'s nominal ones"),
       PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
       PF_FIELD("ddpg", "batch_size", train.learner.batch_size, "minibatch size"),
       PF_FIELD("ddpg", "learning_starts", train.learning_starts, "transitions stored before updates start"),
@@ -261,7 +271,11 @@ std::vector<ConfigField> MakeFields() {
                "estimate (1: the estimate as it is)"),
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
                "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
-               "(0: off)"),
+               "(0: off); a residual policy's base is told it instead"),
+      PF_FIELD("policy", "steer_lag", policy.steer_lag,
+               "[s] nominal steering lag told to a residual policy's MPC base (0: none)"),
+      PF_FIELD("policy", "accel_lag", policy.accel_lag,
+               "[s] nominal acceleration lag told to a residual policy's MPC base (0: none)"),
 
       PF_FIELD("shield", "fallback", shield.fallback,
                "registered controller that takes over under --shield"),
@@ -304,6 +318,7 @@ std::vector<ConfigField> MakeFields() {
   AttachRanges(&f, [](C& c) -> TrainParams& { return c.train; }, TrainParams::Ranges());
   AttachRanges(&f, [](C& c) -> RandomizeParams& { return c.train.randomize; }, RandomizeParams::Ranges());
   AttachRanges(&f, [](C& c) -> LearnerParams& { return c.train.learner; }, LearnerParams::Ranges());
+  AttachRanges(&f, [](C& c) -> ResidualParams& { return c.train.residual; }, ResidualParams::Ranges());
   AttachRanges(&f, [](C& c) -> Td3Params& { return c.train.learner.td3; }, Td3Params::Ranges());
   AttachRanges(&f, [](C& c) -> SacParams& { return c.train.learner.sac; }, SacParams::Ranges());
   AttachRanges(&f, [](C& c) -> PurePursuitParams& { return c.pure_pursuit; }, PurePursuitParams::Ranges());

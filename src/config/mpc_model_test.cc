@@ -2,6 +2,7 @@
 // true car, Jacobians that match finite differences, a solve that allocates
 // nothing after the first, and the actuator-aware MPC on the conditions it
 // was built for.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -72,6 +73,34 @@ TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
     const Action a = mpc.Act(env.control_input());
     const VehicleState predicted = mpc.planner().predicted_next();
     env.Step(a);
+    const VehicleState& s = env.state();
+    for (const auto& [got, want] : {std::pair{predicted.x, s.x}, {predicted.y, s.y}, {predicted.theta, s.theta},
+                                     {predicted.v, s.v}, {predicted.delta, s.delta}})
+      worst = std::max(worst, std::abs(got - want));
+  }
+  EXPECT_GT(steps, 100);
+  EXPECT_LE(worst, 1e-12) << GetParam().name << ": worst one-step prediction error over " << steps << " steps";
+}
+
+// When something between the MPC and the car changes its command (a
+// residual policy's correction, agent/residual.h) and the MPC is told the
+// command sent (Controller::Sent), its tracking and dead-time prediction
+// follow the sent commands: the one-step prediction is still exact.
+TEST_P(TrueModel, PredictsThroughTheCommandsSentInstead) {
+  const Config cfg = ConfigOf(GetParam());
+  PathFollowEnv env = MakeEnv(cfg);
+  env.Reset(cfg.eval.first_seed);
+  MpcController mpc(cfg.mpc);
+  mpc.Reset(env.control_input());
+  double worst = 0.0;
+  int steps = 0;
+  for (; steps < 300 && !env.done(); ++steps) {
+    const Action own = mpc.Act(env.control_input());
+    const Action sent{std::clamp(own[0] + 0.1 * std::sin(0.3 * steps), -1.0, 1.0),
+                      std::clamp(own[1] - 0.1 * std::cos(0.2 * steps), -1.0, 1.0)};
+    mpc.Sent(sent);
+    const VehicleState predicted = mpc.planner().predicted_next();
+    env.Step(sent);
     const VehicleState& s = env.state();
     for (const auto& [got, want] : {std::pair{predicted.x, s.x}, {predicted.y, s.y}, {predicted.theta, s.theta},
                                      {predicted.v, s.v}, {predicted.delta, s.delta}})

@@ -30,6 +30,13 @@ class Controller {
   // The normalised action [steer, accel] in [-1, 1]^2.
   virtual Action Act(const ControlInput& input) = 0;
 
+  // The command actually sent after the last Act, when something between
+  // this controller and the car changed it (a residual policy's correction,
+  // agent/residual.h): a controller that remembers the commands it sent
+  // (dead-time compensation, tracked actuator states) remembers this one
+  // instead. A controller that remembers nothing ignores it.
+  virtual void Sent(const Action& /*sent*/) {}
+
   // The observation the last Act acted on, for a controller that acts on
   // one it builds itself (a policy with delay compensation or the extended
   // look-ahead); nullptr: it used the input's (or none).

@@ -53,6 +53,12 @@ class DelayPredictor {
     pending_[head_] = sent;
     head_ = (head_ + 1) % pending_.size();
   }
+  // Replaces the newest pending command (the one Record recorded last) by
+  // the command actually sent.
+  void ReplaceNewest(const Action& sent) {
+    if (steps_ == 0) return;
+    pending_[(head_ + pending_.size() - 1) % pending_.size()] = sent;
+  }
 
  private:
   int steps_ = 0;

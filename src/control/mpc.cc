@@ -109,7 +109,14 @@ class ModelPlanner : public MpcPlanner {
     const Action applied = pending_.active() ? pending_.pending(0) : a;
     tracked_ = model_.Apply(now, applied);
     pending_.Record(a);
+    now_ = now;
     return a;
+  }
+
+  void Sent(const Action& sent) override {
+    // Without a dead time the sent command acts during this step.
+    if (!pending_.active()) tracked_ = model_.Apply(now_, sent);
+    pending_.ReplaceNewest(sent);
   }
 
   const MpcStats& stats() const override { return solver_.stats(); }
@@ -127,6 +134,7 @@ class ModelPlanner : public MpcPlanner {
   IlqrSolver<Model> solver_;
   double gain_ = 1.0;
   State tracked_ = State::Zero();
+  State now_ = State::Zero();  // the state the last Act started from
   DelayPredictor pending_;  // the commands sent and not yet applied (its ring; the model predicts through them)
 };
 

@@ -138,6 +138,8 @@ class MpcPlanner {
   virtual ~MpcPlanner() = default;
   virtual void Reset(const ControlInput& input) = 0;
   virtual Action Act(const ControlInput& input) = 0;
+  // The command sent after the last Act instead of its own (Controller::Sent).
+  virtual void Sent(const Action& sent) = 0;
   virtual const MpcStats& stats() const = 0;
   // The state the model predicts the car reaches after the last Act's
   // command (tests compare it with the environment's next state).
@@ -155,6 +157,7 @@ class MpcController : public Controller {
   std::string name() const override { return "mpc"; }
   void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
+  void Sent(const Action& sent) override { planner_->Sent(sent); }
 
   const MpcStats& stats() const { return planner_->stats(); }
   const MpcParams& params() const { return p_; }

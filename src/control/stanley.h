@@ -74,6 +74,7 @@ class StanleyController : public Controller {
   std::string name() const override { return "stanley"; }
   void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
+  void Sent(const Action& sent) override { predictor_.ReplaceNewest(sent); }
 
   const StanleyParams& params() const { return p_; }
 

@@ -1,6 +1,7 @@
 // _core.Controller, _core.Policy, make_controller, load_policy and evaluate:
 // the registry's controllers, trained policies and Python callables all
 // driven by the C++ evaluation harness (eval/evaluate.h).
+#include <optional>
 #include <cstddef>
 #include <algorithm>
 #include <iterator>
@@ -215,15 +216,30 @@ void BindControl(py::module_& m) {
 
   py::class_<PolicyController, Controller>(m, "Policy")
       .def("act_on_observation",
-           [](PolicyController& p, const F64Array& obs) {
+           [](PolicyController& p, const F64Array& obs, std::optional<F64Array> base_action) {
              if (obs.ndim() != 1 || obs.size() != kObsSize)
                throw Error("policy: the observation must have shape (77,)");
+             const bool residual = p.settings().residual.has_value();
+             if (residual != base_action.has_value())
+               throw Error(residual ? "policy: a residual policy needs its base's action (base_action=...)"
+                                    : "policy: base_action is only for a residual policy");
+             Action base{0.0, 0.0};
+             if (base_action) {
+               if (base_action->ndim() != 1 || base_action->size() != 2)
+                 throw Error("policy: base_action must have shape (2,)");
+               base = {base_action->at(0), base_action->at(1)};
+             }
              Observation o;
              std::copy(obs.data(), obs.data() + kObsSize, o.begin());
-             return ActionArray(p.ActOnObservation(o));
+             return ActionArray(p.ActOnObservation(o, base));
            },
-           py::arg("observation"))
-      .def_property_readonly("action_history", [](const PolicyController& p) { return p.settings().action_history; });
+           py::arg("observation"), py::arg("base_action") = py::none())
+      .def_property_readonly("action_history", [](const PolicyController& p) { return p.settings().action_history; })
+      .def_property_readonly("residual_base",
+                             [](const PolicyController& p) {
+                               return p.settings().residual ? p.settings().residual->params.base : std::string("none");
+                             })
+      .def_property_readonly("base_action", [](const PolicyController& p) { return ActionArray(p.base_action()); });
 
   m.def("controller_names", &ControllerNames);
   m.def(
@@ -232,8 +248,16 @@ void BindControl(py::module_& m) {
         return MakeController(name, ResolveFromPython(config_file, overrides));
       },
       py::arg("name"), py::arg("config_file"), py::arg("overrides"));
-  m.def("load_policy", [](const std::string& file) { return std::make_unique<PolicyController>(file); },
-        py::arg("file"));
+  m.def(
+      "load_policy",
+      [](const std::string& file, double delay_compensation, double steer_lag, double accel_lag) {
+        PolicyParams p;
+        p.delay_compensation = delay_compensation;
+        p.steer_lag = steer_lag;
+        p.accel_lag = accel_lag;
+        return std::make_unique<PolicyController>(file, p);
+      },
+      py::arg("file"), py::arg("delay_compensation") = 0.0, py::arg("steer_lag") = 0.0, py::arg("accel_lag") = 0.0);
   m.def("evaluate", &Evaluate, py::arg("controller"), py::arg("config_file"), py::arg("overrides"),
         py::arg("path_csv"), py::arg("path_arrays"), py::arg("keep_log"), py::arg("out_dir"));
 }

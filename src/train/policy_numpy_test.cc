@@ -18,16 +18,26 @@
 namespace pf {
 namespace {
 
-class PolicyFile : public ::testing::TestWithParam<int> {};
-
 // With an action history the reader keeps its own, as PolicyController does.
+// A residual policy (agent/residual.h): the rows carry the base's action,
+// the reader combines it with the network's correction as the C++ does.
+struct Variant {
+  int action_history;
+  const char* residual_base;
+};
+class PolicyFile : public ::testing::TestWithParam<Variant> {};
+
 TEST_P(PolicyFile, NumpyReaderGivesTheSameActions) {
   if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
     GTEST_SKIP() << "Debian's python3-numpy is not installed (scripts/install_deps.sh installs it)";
-  const std::string dir = ::testing::TempDir() + "/numpy_policy_" + std::to_string(GetParam());
+  const Variant v = GetParam();
+  const std::string dir =
+      ::testing::TempDir() + "/numpy_policy_" + std::to_string(v.action_history) + "_" + v.residual_base;
   std::filesystem::remove_all(dir);
   Config cfg;
-  cfg.env.action_history = GetParam();
+  cfg.env.action_history = v.action_history;
+  cfg.train.residual.base = v.residual_base;
+  cfg.policy.delay_compensation = 0.1;  // what a residual policy's base is told
   cfg.train.epochs = 1;
   cfg.train.episodes_per_epoch = 8;
   cfg.train.initial_explore_episodes = 3;
@@ -47,19 +57,26 @@ TEST_P(PolicyFile, NumpyReaderGivesTheSameActions) {
   }
   const std::string file = dir + "/random.safetensors";
   SaveTensorFile(tf, file);
-  PolicyController policy(file);
+  PolicyController policy(file, cfg.policy);
 
   // Observations from a real episode, and the C++ actions on them.
   PathFollowEnv env = MakeEnv(cfg);
   env.Reset(std::uint64_t{5});
+  policy.Reset(env.control_input());
+  const bool residual = cfg.train.residual.active();
   std::string obs_csv;
   std::vector<Action> expected;
   for (int k = 0; k < 20 && !env.done(); ++k) {
     const Observation& ob = env.observation();
     for (int i = 0; i < kObsSize; ++i) obs_csv += (i ? "," : "") + FormatExact(ob[i]);
+    if (residual) {
+      expected.push_back(policy.Act(env.control_input()));
+      obs_csv += "," + FormatExact(policy.base_action()[0]) + "," + FormatExact(policy.base_action()[1]);
+    } else {
+      expected.push_back(policy.ActOnObservation(ob));
+    }
     obs_csv += "\n";
-    expected.push_back(policy.ActOnObservation(ob));
-    env.Step({0.5 * expected.back()[0], 0.0});
+    env.Step(residual ? expected.back() : Action{0.5 * expected.back()[0], 0.0});
   }
   WriteFileAtomic(dir + "/obs.csv", obs_csv);
   const std::string cmd = std::string("/usr/bin/python3 ") + PATHFOLLOW_SOURCE_DIR + "/python/read_policy.py " + file +
@@ -79,10 +96,17 @@ TEST_P(PolicyFile, NumpyReaderGivesTheSameActions) {
   double largest = 0.0;
   for (const Action& a : expected) largest = std::max({largest, std::abs(a[0]), std::abs(a[1])});
   EXPECT_GT(largest, 0.1) << "the actions compared must not all be near zero";
-  EXPECT_EQ(policy.settings().action_history, GetParam());
+  EXPECT_EQ(policy.settings().action_history, v.action_history);
+  EXPECT_EQ(policy.settings().residual.has_value(), residual);
 }
 
-INSTANTIATE_TEST_SUITE_P(ActionHistory, PolicyFile, ::testing::Values(0, 2));
+INSTANTIATE_TEST_SUITE_P(Variants, PolicyFile,
+                         ::testing::Values(Variant{0, "none"}, Variant{2, "none"}, Variant{2, "stanley"},
+                                           Variant{0, "mpc"}),
+                         [](const auto& info) {
+                           return "history" + std::to_string(info.param.action_history) + "_" +
+                                  info.param.residual_base;
+                         });
 
 }  // namespace
 }  // namespace pf

@@ -200,7 +200,9 @@ template <typename PolicyBytes>
 void ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner& learner,
                     const PolicySettings& settings, PathFollowEnv& env, TrainingState* st, const PolicyBytes& policy_bytes) {
   const TrainParams& tp = cfg.train;
-  PolicyController policy(learner.ActorTensors(), settings);
+  // A residual policy's base is told the nominal actuator of [policy], as
+  // in training; other policies drive as trained, on the raw observation.
+  PolicyController policy(learner.ActorTensors(), settings, settings.residual ? cfg.policy : PolicyParams{});
   EvalParams params;
   params.tracks = tp.validation_tracks;
   params.first_seed = kValidationSeedBase;
@@ -247,7 +249,8 @@ void VerifyCheckpoint(const Config& cfg, const std::string& run_dir) {
   // The learner and the buffer Train builds for this config: a checkpoint
   // must fit their sizes exactly.
   std::uint64_t seed_stream = tp.seed;
-  const NetworkShape shape = NetworkShape::From(tp.learner, kObsSize + MakeEnv(cfg).action_history_size());
+  const NetworkShape shape = NetworkShape::From(
+      tp.learner, kObsSize + MakeEnv(cfg).action_history_size() + (tp.residual.active() ? 2 : 0));
   std::unique_ptr<Learner> learner = MakeLearner(tp.learner, shape, Rng::SplitMix64(seed_stream));
   ReplayBuffer buffer(static_cast<std::size_t>(tp.replay_capacity), shape.obs_dim, kActionSize);
   TrainingState st;
@@ -293,7 +296,7 @@ class TrainingRun {
         env_(MakeEnv(cfg)),
         validation_env_(MakeEnv(cfg)),
         history_len_(env_.action_history_size()),
-        shape_(NetworkShape::From(tp_.learner, kObsSize + history_len_)),
+        shape_(NetworkShape::From(tp_.learner, kObsSize + history_len_ + (tp_.residual.active() ? 2 : 0))),
         seed_stream_(tp_.seed),
         learner_(MakeLearner(tp_.learner, shape_, Rng::SplitMix64(seed_stream_))),
         buffer_(static_cast<std::size_t>(tp_.replay_capacity), shape_.obs_dim, kActionSize),
@@ -305,6 +308,12 @@ class TrainingRun {
     policy_settings_.extend_lookahead = cfg.env.extend_lookahead();
     policy_settings_.scaling = scaling_;
     policy_settings_.vehicle = cfg.vehicle;
+    if (tp_.residual.active()) {
+      // The base as deployed: told the nominal actuator of [policy].
+      policy_settings_.residual =
+          TellActuator(ResidualSettings{tp_.residual, cfg.stanley, cfg.pure_pursuit, cfg.mpc}, cfg.policy);
+      base_ = std::make_unique<ResidualBase>(*policy_settings_.residual);
+    }
     st_.rng_explore.Seed(Rng::SplitMix64(seed_stream_));
     st_.rng_replay.Seed(Rng::SplitMix64(seed_stream_));
   }
@@ -373,11 +382,25 @@ class TrainingRun {
     if (tp_.randomize.active()) env_.SetPerturb(tp_.randomize.Draw(cfg_.perturb, cfg_.vehicle.dt, episode_seed));
     env_.Reset(episode_seed);
     exploration_.BeginEpisode(episode, st_.rng_explore);
-    scaling_.Apply(env_.observation(), env_.action_history().data(), history_len_, obs_.data());
+    if (base_) {
+      TellBase(episode_seed);
+      base_->Reset(env_.control_input());
+    }
+    Observe(&obs_);
     StepResult r;
     while (!r.done()) {
-      r = env_.Step(ExploringAction());
-      scaling_.Apply(env_.observation(), env_.action_history().data(), history_len_, next_obs_.data());
+      // The agent's action; a residual policy's is the correction of its
+      // base's action, and the car gets the two combined.
+      const Action action = ExploringAction();
+      if (base_) {
+        correction_ = {std::clamp(action[0], -1.0, 1.0), std::clamp(action[1], -1.0, 1.0)};
+        const Action sent = base_->Combine(base_action_, correction_);
+        base_->Sent(sent);
+        r = env_.Step(sent);
+      } else {
+        r = env_.Step(action);
+      }
+      Observe(&next_obs_);
       StoreTransition(r);
       obs_ = next_obs_;
       ++st_.total_steps;
@@ -413,11 +436,41 @@ class TrainingRun {
     return exploration_.Explore(policy_action, env_.time(), st_.rng_explore);
   }
 
-  // The executed action as the env applied it, and the observation the
-  // critic's target bootstraps from (ddpg.end_bootstrap).
+  // A residual policy's base for this episode: told the nominal actuator of
+  // [policy], or with probability agent.residual_told_true the true car's
+  // (its own random stream, so nothing else of the run changes).
+  void TellBase(std::uint64_t episode_seed) {
+    std::uint64_t x = episode_seed ^ 0x3c6ef372fe94f82bULL;
+    Rng rng(Rng::SplitMix64(x));
+    const bool told_true = tp_.residual.told_true > 0 && rng.Uniform01() < tp_.residual.told_true;
+    if (!told_true && !base_told_true_) return;  // the nominal base as it is
+    PolicyParams told = cfg_.policy;
+    if (told_true) {
+      told.delay_compensation = env_.perturb().action_delay;
+      told.steer_lag = env_.perturb().steer_lag;
+      told.accel_lag = env_.perturb().accel_lag;
+    }
+    base_ = std::make_unique<ResidualBase>(TellActuator(*policy_settings_.residual, told));
+    base_told_true_ = told_true;
+  }
+
+  // The agent's input for the env's current state: the scaled observation,
+  // the action history and, for a residual policy, its base's action for
+  // this state (the base acts here, once per step, as when deployed).
+  void Observe(AgentObservation* out) {
+    scaling_.Apply(env_.observation(), env_.action_history().data(), history_len_, out->data());
+    if (!base_) return;
+    base_action_ = base_->Act(env_.control_input());
+    (*out)[kObsSize + history_len_] = static_cast<float>(base_action_[0]);
+    (*out)[kObsSize + history_len_ + 1] = static_cast<float>(base_action_[1]);
+  }
+
+  // The executed action as the env applied it (a residual policy's: its
+  // clipped correction), and the observation the critic's target
+  // bootstraps from (ddpg.end_bootstrap).
   void StoreTransition(const StepResult& r) {
-    const float a_stored[kActionSize] = {static_cast<float>(env_.last_action()[0]),
-                                         static_cast<float>(env_.last_action()[1])};
+    const Action& executed = base_ ? correction_ : env_.last_action();
+    const float a_stored[kActionSize] = {static_cast<float>(executed[0]), static_cast<float>(executed[1])};
     buffer_.Add(obs_.data(), a_stored, static_cast<float>(r.reward),
                 BootstrapObservation(tp_.end_bootstrap, r.info.end_reason, obs_.data(), next_obs_.data()),
                 r.terminated);
@@ -532,6 +585,9 @@ class TrainingRun {
   Exploration exploration_;
   const ObsScaling scaling_;
   PolicySettings policy_settings_;
+  std::unique_ptr<ResidualBase> base_;  // a residual policy's base (agent.residual_base)
+  Action base_action_{0.0, 0.0}, correction_{0.0, 0.0};
+  bool base_told_true_ = false;
   TrainingState st_;
   AgentObservation obs_{}, next_obs_{};
   float act_[kActionSize] = {0.0f, 0.0f};

@@ -23,9 +23,14 @@ def make_controller(name, config=None, overrides=None):
     return _core.make_controller(name, *config_args(config, overrides))
 
 
-def load_policy(file):
-    """A trained policy (.safetensors, e.g. models/default/policy.safetensors)."""
-    return _core.load_policy(os.fspath(file))
+def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
+    """A trained policy (.safetensors, e.g. models/default/policy.safetensors).
+
+    delay_compensation, steer_lag, accel_lag [s]: the nominal actuator it is
+    told (policy.delay_compensation, policy.steer_lag, policy.accel_lag);
+    a residual policy's base controller is told them, another policy acts
+    on the state predicted through the dead time."""
+    return _core.load_policy(os.fspath(file), float(delay_compensation), float(steer_lag), float(accel_lag))
 
 
 class EvalResult:
