@@ -95,6 +95,14 @@ P ControllerFromJson(const nlohmann::json& j, const std::string& at) {
 
 }  // namespace
 
+nlohmann::ordered_json MpcToJson(const MpcParams& p) { return ControllerToJson(p); }
+
+MpcParams MpcFromJson(const nlohmann::json& j, const std::string& at) {
+  MpcParams p = ControllerFromJson<MpcParams>(j, at);
+  if (const std::string err = p.Validate(); !err.empty()) throw Error(at + ": " + err);
+  return p;
+}
+
 nlohmann::ordered_json ResidualToJson(const ResidualSettings& s) {
   nlohmann::ordered_json j;
   j["base"] = s.params.base;
@@ -103,11 +111,7 @@ nlohmann::ordered_json ResidualToJson(const ResidualSettings& s) {
   if (s.params.told_true > 0) j["told_true"] = s.params.told_true;
   if (s.params.base == "stanley") j["stanley"] = ControllerToJson(s.stanley);
   if (s.params.base == "pure_pursuit") j["pure_pursuit"] = ControllerToJson(s.pure_pursuit);
-  if (s.params.base == "mpc") {
-    nlohmann::ordered_json m = nlohmann::ordered_json::object();
-    FieldsToJson(s.mpc, MpcParams::Ranges(), &m);
-    j["mpc"] = m;
-  }
+  if (s.params.base == "mpc") j["mpc"] = ControllerToJson(s.mpc);
   return j;
 }
 
@@ -137,11 +141,7 @@ ResidualSettings ResidualFromJson(const nlohmann::json& j, const std::string& wh
     s.pure_pursuit = ControllerFromJson<PurePursuitParams>(j[base], bat);
     err = s.pure_pursuit.Validate();
   } else {
-    if (!j[base].is_object()) throw Error(bat + ": not an object");
-    std::set<std::string> seen;
-    FieldsFromJson(j[base], MpcParams::Ranges(), bat, &s.mpc, &seen);
-    for (const auto& item : j[base].items())
-      if (!seen.count(item.key())) throw Error(bat + ": unknown setting '" + item.key() + "'");
+    s.mpc = ControllerFromJson<MpcParams>(j[base], bat);
     err = s.mpc.Validate();
   }
   if (!err.empty()) throw Error(at + ": " + err);

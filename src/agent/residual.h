@@ -67,6 +67,11 @@ struct ResidualSettings {
 nlohmann::ordered_json ResidualToJson(const ResidualSettings& s);
 ResidualSettings ResidualFromJson(const nlohmann::json& j, const std::string& where);
 
+// Every MPC setting as a JSON object (by the keys of its range tables), and
+// back (each key present, in range; unknown keys refused; errors name `at`).
+nlohmann::ordered_json MpcToJson(const MpcParams& p);
+MpcParams MpcFromJson(const nlohmann::json& j, const std::string& at);
+
 // The base controller of a residual policy and the combination rule, used
 // alike by the trainer and by PolicyController (one code path).
 class ResidualBase {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "cli/options.h"
 #include "cli/sweep_command.h"
@@ -91,14 +92,16 @@ std::unique_ptr<Controller> MakeControllerOrPolicy(const std::string& name, cons
                                                    const Config& cfg) {
   if (policy_file.empty()) return MakeController(name, cfg);
   NoteIfResultsNotReproduced(policy_file);
-  auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
+  std::unique_ptr<Controller> learned = LoadLearnedController(policy_file, cfg.policy);
+  const auto* policy = dynamic_cast<const PolicyController*>(learned.get());
+  if (!policy) return learned;  // an adaptive MPC: the configured vehicle is its nominal one
   const VehicleParams& pv = policy->settings().vehicle;
   if (pv.dt != cfg.vehicle.dt || pv.max_steer_deg != cfg.vehicle.max_steer_deg ||
       pv.max_accel != cfg.vehicle.max_accel || pv.wheelbase != cfg.vehicle.wheelbase ||
       pv.max_steer_rate_deg != cfg.vehicle.max_steer_rate_deg)
     std::fprintf(stderr, "pathfollow: warning: %s was trained on another vehicle than the one configured\n",
                  policy_file.c_str());
-  return policy;
+  return learned;
 }
 
 std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::string& policy_file, const Config& cfg,

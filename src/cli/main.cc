@@ -18,6 +18,7 @@
 #include "cli/domain_command.h"
 #include "cli/falsify_command.h"
 #include "cli/obs_stats_command.h"
+#include "cli/estimator_command.h"
 #include "cli/robustness_command.h"
 #include "cli/sweep_command.h"
 #include "common/arithmetic.h"
@@ -178,7 +179,7 @@ int ParseAndRun(int argc, char** argv) {
       pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
       pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root),   pf::cli::AddSweepCommand(root),
       pf::cli::AddRenderCommand(root),    pf::cli::AddFalsifyCommand(root),      pf::cli::AddDomainCommand(root),
-      pf::cli::AddObsStatsCommand(root)};
+      pf::cli::AddObsStatsCommand(root),  pf::cli::AddTrainEstimatorCommand(root)};
   CollectUnrecognisedArguments(root);
   root.footer("pathfollow COMMAND --help prints the options of a command.");  // after the commands: not inherited
 

@@ -269,6 +269,12 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("mpc", "estimate_gain", mpc.estimate_gain,
                "gain of the observer that pulls the model's prediction of the pose and speed towards the "
                "estimate (1: the estimate as it is)"),
+      PF_FIELD("mpc", "longitudinal", mpc.longitudinal,
+               "the acceleration command: the \"plan\"'s, or the \"speed\" controller's (mpc.speed_*; the MPC "
+               "plans the steering)"),
+  });
+  AddSpeedFields(&f, "mpc", [](Config& c) -> SpeedControlParams& { return c.mpc.speed; });
+  f.insert(f.end(), {
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
                "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
                "(0: off); a residual policy's base is told it instead"),
@@ -328,6 +334,7 @@ std::vector<ConfigField> MakeFields() {
   AttachRanges(&f, [](C& c) -> SpeedControlParams& { return c.stanley.speed; }, SpeedControlParams::Ranges(),
                "stanley.");
   AttachRanges(&f, [](C& c) -> MpcParams& { return c.mpc; }, MpcParams::Ranges());
+  AttachRanges(&f, [](C& c) -> SpeedControlParams& { return c.mpc.speed; }, SpeedControlParams::Ranges(), "mpc.");
   AttachRanges(&f, [](C& c) -> PolicyParams& { return c.policy; }, PolicyParams::Ranges());
   AttachRanges(&f, [](C& c) -> ShieldParams& { return c.shield; }, ShieldParams::Ranges());
   for (ConfigField& field : f)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "common/error.h"
 #include "common/io.h"
@@ -34,11 +35,15 @@ const RangeTable<MpcParams>& MpcParams::Ranges() {
       {"mpc.accel_lag", &P::accel_lag, Range::Closed(0.0, 2.0).Unit("s")},
       {"mpc.friction", &P::friction, Range::OpenLow(0.0, 2.0)},
       {"mpc.estimate_gain", &P::estimate_gain, Range::OpenLow(0.0, 1.0)},
+      {"mpc.longitudinal", &P::longitudinal, Range::OneOf({"plan", "speed"})},
   };
   return table;
 }
 
-std::string MpcParams::Validate() const { return CheckRanges(*this, Ranges()); }
+std::string MpcParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  return speed.Validate("mpc");
+}
 
 IlqrSettings IlqrSettingsOf(const MpcParams& p) {
   IlqrSettings s;
@@ -75,6 +80,7 @@ class ModelPlanner : public MpcPlanner {
   ModelPlanner(const MpcParams& p, const Model& model, double dt)
       : model_(model), solver_(IlqrSettingsOf(p)), gain_(p.estimate_gain) {
     pending_.Configure(p.delay_compensation, dt);
+    told_steps_ = pending_.steps();
   }
 
   void Reset(const ControlInput& in) override {
@@ -100,13 +106,14 @@ class ModelPlanner : public MpcPlanner {
     // when this command reaches it: through the pending commands, oldest
     // first.
     State start = now;
-    for (int k = 0; k < pending_.steps(); ++k) start = model_.Apply(start, pending_.pending(k));
+    const int offset = pending_.steps() - told_steps_;
+    for (int k = offset; k < pending_.steps(); ++k) start = model_.Apply(start, pending_.pending(k));
     const MpcVec2 u = solver_.Solve(model_, in.path, start, in.projection.segment);
     const Action a = model_.CommandOf(start, u);
     solver_.Shift();
     // The command that acts during this step (the oldest pending one under
     // a dead time), through the model: what the car will be at the next Act.
-    const Action applied = pending_.active() ? pending_.pending(0) : a;
+    const Action applied = told_steps_ > 0 ? pending_.pending(offset) : a;
     tracked_ = model_.Apply(now, applied);
     pending_.Record(a);
     now_ = now;
@@ -115,8 +122,21 @@ class ModelPlanner : public MpcPlanner {
 
   void Sent(const Action& sent) override {
     // Without a dead time the sent command acts during this step.
-    if (!pending_.active()) tracked_ = model_.Apply(now_, sent);
+    if (told_steps_ == 0) tracked_ = model_.Apply(now_, sent);
     pending_.ReplaceNewest(sent);
+  }
+
+  void Retell(double delay, double steer_lag, double accel_lag, double dt) override {
+    const int steps = static_cast<int>(std::lround(delay / dt));
+    if (steps < 0 || steps > pending_.steps())
+      throw Error("mpc: told a dead time of " + FormatExact(delay) + " s, beyond the " +
+                  FormatExact(pending_.steps() * dt) + " s it remembers commands for");
+    told_steps_ = steps;
+    if constexpr (std::is_same_v<Model, KinematicLagModel>) {
+      model_.SetLags(steer_lag, accel_lag);
+    } else {
+      throw Error("mpc: only the kinematic model with lags can be told other lags while it drives");
+    }
   }
 
   const MpcStats& stats() const override { return solver_.stats(); }
@@ -135,6 +155,9 @@ class ModelPlanner : public MpcPlanner {
   double gain_ = 1.0;
   State tracked_ = State::Zero();
   State now_ = State::Zero();  // the state the last Act started from
+  // The dead time it predicts through, in steps (at most the ring's: the
+  // commands it remembers); Retell changes it.
+  int told_steps_ = 0;
   DelayPredictor pending_;  // the commands sent and not yet applied (its ring; the model predicts through them)
 };
 
@@ -182,6 +205,10 @@ MpcController::MpcController(const MpcParams& p) : p_(Checked(p)) {
   planner_ = MakePlanner(p_, planner_vehicle_);
 }
 
+void MpcController::Retell(double delay, double steer_lag, double accel_lag) {
+  planner_->Retell(delay, steer_lag, accel_lag, planner_vehicle_.dt);
+}
+
 void MpcController::Reset(const ControlInput& in) {
   // The planner is made for the nominal vehicle it is given (once; again
   // only if that changes).
@@ -192,6 +219,13 @@ void MpcController::Reset(const ControlInput& in) {
   planner_->Reset(in);
 }
 
-Action MpcController::Act(const ControlInput& in) { return planner_->Act(in); }
+Action MpcController::Act(const ControlInput& in) {
+  Action a = planner_->Act(in);
+  if (p_.longitudinal == "speed") {
+    a[1] = SpeedCommand(p_.speed, in);
+    planner_->Sent(a);
+  }
+  return a;
+}
 
 }  // namespace pf

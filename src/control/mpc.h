@@ -55,6 +55,7 @@
 #include "control/controller.h"
 #include "control/ilqr.h"
 #include "control/mpc_kinematic.h"
+#include "control/speed_control.h"
 
 namespace pf {
 
@@ -98,8 +99,17 @@ struct MpcParams {
   // this share of the way to the estimate (1: the estimate as it is, the
   // default; smaller values smooth sensor noise and lag behind model error).
   double estimate_gain = 1.0;
+  // Where the acceleration command comes from: "plan" (the plan's first
+  // control, planned with the steering) or "speed" (the shared speed
+  // controller below, a P loop on the speed error with the reference's
+  // acceleration fed forward, as a production stack pairs a lateral MPC with
+  // a longitudinal PID; the MPC then plans the steering and is told the
+  // acceleration sent, Controller::Sent).
+  std::string longitudinal = "plan";
+  // The speed controller of longitudinal = "speed" (Stanley's defaults).
+  SpeedControlParams speed{2.0, 0.0, 1.0};
 
-  // Each field's range ("mpc.<key>").
+  // Each field's range ("mpc.<key>"; the speed controller's: its own).
   static const RangeTable<MpcParams>& Ranges();
   // Empty if valid, else "mpc.<key> = <value>: <why>".
   std::string Validate() const;
@@ -140,6 +150,9 @@ class MpcPlanner {
   virtual Action Act(const ControlInput& input) = 0;
   // The command sent after the last Act instead of its own (Controller::Sent).
   virtual void Sent(const Action& sent) = 0;
+  // Predicts through another dead time (at most the delay_compensation it
+  // was made with) and lags from now on (MpcController::Retell).
+  virtual void Retell(double delay, double steer_lag, double accel_lag, double dt) = 0;
   virtual const MpcStats& stats() const = 0;
   // The state the model predicts the car reaches after the last Act's
   // command (tests compare it with the environment's next state).
@@ -158,6 +171,13 @@ class MpcController : public Controller {
   void Reset(const ControlInput& input) override;
   Action Act(const ControlInput& input) override;
   void Sent(const Action& sent) override { planner_->Sent(sent); }
+  // Tells the MPC another actuator while it drives, e.g. an online
+  // estimate (agent/adaptive_mpc.h): it predicts through `delay` [s] of the
+  // commands it remembers (at most its mpc.delay_compensation) and plans
+  // with the lags given. Needs the kinematic model with lags (mpc.steer_lag
+  // or accel_lag > 0); holds until the next Retell (a Reset keeps it unless
+  // the nominal vehicle changes, which makes a new planner).
+  void Retell(double delay, double steer_lag, double accel_lag);
 
   const MpcStats& stats() const { return planner_->stats(); }
   const MpcParams& params() const { return p_; }

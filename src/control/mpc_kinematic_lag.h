@@ -38,6 +38,10 @@ class KinematicLagModel {
       : act_(vp, LagAlpha(vp.dt, steer_lag), LagAlpha(vp.dt, accel_lag)), lim_(act_.limits()) {}
 
   const MpcLimits& limits() const { return lim_; }
+  // Told other time constants [s] (MpcController::Retell).
+  void SetLags(double steer_lag, double accel_lag) {
+    act_.SetAlphas(LagAlpha(lim_.dt, steer_lag), LagAlpha(lim_.dt, accel_lag));
+  }
 
   void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const { act_.Bounds(x, lo, hi); }
 

@@ -90,6 +90,11 @@ class LaggedActuator {
   const MpcLimits& limits() const { return lim_; }
   double steer_alpha() const { return alpha_s_; }
   double accel_alpha() const { return alpha_a_; }
+  // Told other lags (MpcController::Retell).
+  void SetAlphas(double steer_alpha, double accel_alpha) {
+    alpha_s_ = steer_alpha;
+    alpha_a_ = accel_alpha;
+  }
 
   template <class State>
   void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const {

@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "common/error.h"
 #include "common/io.h"
@@ -110,11 +111,11 @@ std::vector<Entrant> DomainEntrants(const std::vector<std::string>& controllers,
   }
   std::map<std::string, int> seen;
   for (const std::string& file : policy_files) {
-    PolicyController probe(file);  // fails early on a bad file
+    LoadLearnedController(file);  // fails early on a bad file
     const std::string folder = std::filesystem::path(file).parent_path().filename().string();
     std::string name = "policy:" + (folder.empty() ? std::string("policy") : folder);
     if (seen[name]++ > 0) name += "#" + std::to_string(seen[name]);
-    out.push_back({name, [file](const Config& c) { return std::make_unique<PolicyController>(file, c.policy); }});
+    out.push_back({name, [file](const Config& c) { return LoadLearnedController(file, c.policy); }});
     if (shield)
       out.push_back({name + "+shield", [file](const Config& c) { return MakeShieldedPolicy(file, c); }});
   }

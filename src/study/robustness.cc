@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "common/arithmetic.h"
 #include "common/error.h"
@@ -143,15 +144,15 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
   }
   std::map<std::string, int> seen;
   for (const std::string& file : policy_files) {
-    PolicyController probe(file);  // fails early on a bad file
+    LoadLearnedController(file);  // fails early on a bad file
     const std::string folder = std::filesystem::path(file).parent_path().filename().string();
     std::string name = "policy:" + (folder.empty() ? std::string("policy") : folder);
     if (seen[name]++ > 0) name += "#" + std::to_string(seen[name]);
-    out.push_back({name, [file](const Config& c) { return std::make_unique<PolicyController>(file, c.policy); }});
+    out.push_back({name, [file](const Config& c) { return LoadLearnedController(file, c.policy); }});
     out.push_back({name + "+dc", [file](const Config& c) {
                      PolicyParams dc = c.policy;
                      dc.delay_compensation = c.perturb.action_delay;
-                     return std::make_unique<PolicyController>(file, dc);
+                     return LoadLearnedController(file, dc);
                    }});
     if (shield)
       out.push_back({name + "+shield", [file](const Config& c) { return MakeShieldedPolicy(file, c); }});
