@@ -82,11 +82,11 @@ Action AdaptiveMpcController::Act(const ControlInput& in) {
   if (!first_) history_.Push(last_sent_, in.state, in.vehicle);
   first_ = false;
   // The car does not change within an episode: once the window is full of
-  // this episode's steps, the estimate is the mean of the network's
+  // this episode's steps (warmup), the estimate is the mean of the network's
   // estimates so far (one window's estimate jumps between neighbouring dead
   // times, and a plan that jumps with it is not the plan of any car); until
   // then the told values.
-  if (estimator_ && ++steps_ > s_.window) {
+  if (estimator_ && ++steps_ > s_.warmup) {
     const std::array<double, 2> e = estimator_->Estimate(history_.data());
     ++count_;
     for (int i = 0; i < 2; ++i) {
@@ -109,7 +109,10 @@ TensorFile ExportAdaptiveMpc(const std::vector<nn::Tensor>& net, const Estimator
   TensorFile f;
   f.tensors = net;
   nlohmann::ordered_json j;
-  j["estimator"] = {{"window", s.window}, {"max_delay", s.max_delay}, {"max_steer_lag", s.max_steer_lag}};
+  j["estimator"] = {{"window", s.window},
+                    {"warmup", s.warmup},
+                    {"max_delay", s.max_delay},
+                    {"max_steer_lag", s.max_steer_lag}};
   j["mpc"] = MpcToJson(mpc);
   f.metadata["format"] = "pathfollow-adaptive-mpc";
   f.metadata["version"] = "1";
@@ -134,10 +137,12 @@ AdaptiveMpcFile ReadAdaptiveMpc(const TensorFile& f, const std::string& where) {
     if (item.key() != "estimator" && item.key() != "mpc") throw Error(at + ": unknown setting '" + item.key() + "'");
   const nlohmann::json& e = j["estimator"];
   for (const auto& item : e.items())
-    if (item.key() != "window" && item.key() != "max_delay" && item.key() != "max_steer_lag")
+    if (item.key() != "window" && item.key() != "warmup" && item.key() != "max_delay" &&
+        item.key() != "max_steer_lag")
       throw Error(at + ": unknown setting 'estimator." + item.key() + "'");
   AdaptiveMpcFile out;
   out.estimator.window = static_cast<int>(JsonInt(e, "window", 1, 200, at, "estimator.window"));
+  out.estimator.warmup = static_cast<int>(JsonInt(e, "warmup", 0, 10000, at, "estimator.warmup"));
   out.estimator.max_delay = JsonFinite(e, "max_delay", at, "estimator.max_delay");
   out.estimator.max_steer_lag = JsonFinite(e, "max_steer_lag", at, "estimator.max_steer_lag");
   if (!(out.estimator.max_delay > 0.0 && out.estimator.max_delay <= 1.0))

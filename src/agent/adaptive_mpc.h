@@ -39,6 +39,9 @@ struct EstimatorSettings {
   int window = 16;             // past steps in the input
   double max_delay = 0.5;      // [s] the largest dead time it can estimate (and the MPC remembers commands for)
   double max_steer_lag = 0.6;  // [s] the largest steering lag it can estimate
+  // Steps of an episode before the estimate replaces the told values (the
+  // window holds only zeros before the first step).
+  int warmup = 8;
   int inputs() const { return 4 * window; }
 };
 

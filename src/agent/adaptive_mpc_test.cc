@@ -98,7 +98,7 @@ TEST(AdaptiveMpc, FileRoundTripsAndBadFilesAreOneLineErrors) {
   EXPECT_GE(e[0], 0.0);
   EXPECT_LE(e[0], es.max_delay);
   TensorFile bad = f;
-  bad.metadata["settings"] = R"({"estimator": {"window": 5, "max_delay": 0.5, "max_steer_lag": 0.6}, "mpc": {}})";
+  bad.metadata["settings"] = R"({"estimator": {"window": 5, "warmup": 5, "max_delay": 0.5, "max_steer_lag": 0.6}, "mpc": {}})";
   const std::string err = ErrorOf([&] { ReadAdaptiveMpc(bad, "a.safetensors"); });
   EXPECT_NE(err.find("a.safetensors"), std::string::npos) << err;
   EXPECT_EQ(err.find('\n'), std::string::npos) << err;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "study/describe.h"
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "bindings.h"
 #include "common/error.h"
@@ -241,6 +242,11 @@ void BindControl(py::module_& m) {
                              })
       .def_property_readonly("base_action", [](const PolicyController& p) { return ActionArray(p.base_action()); });
 
+  py::class_<AdaptiveMpcController, Controller>(m, "AdaptiveMpc")
+      .def_property_readonly("estimate", [](const AdaptiveMpcController& c) {
+        return std::make_pair(c.estimate()[0], c.estimate()[1]);
+      });
+
   m.def("controller_names", &ControllerNames);
   m.def(
       "make_controller",
@@ -255,7 +261,7 @@ void BindControl(py::module_& m) {
         p.delay_compensation = delay_compensation;
         p.steer_lag = steer_lag;
         p.accel_lag = accel_lag;
-        return std::make_unique<PolicyController>(file, p);
+        return LoadLearnedController(file, p);
       },
       py::arg("file"), py::arg("delay_compensation") = 0.0, py::arg("steer_lag") = 0.0, py::arg("accel_lag") = 0.0);
   m.def("evaluate", &Evaluate, py::arg("controller"), py::arg("config_file"), py::arg("overrides"),

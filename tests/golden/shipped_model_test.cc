@@ -1,4 +1,5 @@
-// The shipped policies (models/*/) still give the results committed beside
+// The shipped learned controllers (models/*/: policies and the adaptive MPC)
+// still give the results committed beside
 // them: a change to the environment, the perturbations, the projection, the
 // networks or the policy file that alters what a published policy does fails
 // here. Each case is a model folder and one of its evaluations; the
@@ -21,6 +22,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -58,9 +60,10 @@ TEST_P(ShippedModel, ReproducesItsCommittedTestTrackResults) {
   Config cfg;
   LoadConfigFile(FileExists(eval_dir + "/config.toml") ? eval_dir + "/config.toml" : dir + "/config.toml", &cfg);
   ASSERT_EQ(cfg.Validate(), "");
-  PolicyController policy(dir + "/policy.safetensors");
+  // A policy or an adaptive MPC, told the actuator of the evaluation's [policy].
+  const std::unique_ptr<Controller> learned = LoadLearnedController(dir + "/policy.safetensors", cfg.policy);
   PathFollowEnv env = MakeEnv(cfg);
-  const EvalResult got = EvaluateOnSeeds(policy, env, cfg.eval, /*keep_log=*/false);
+  const EvalResult got = EvaluateOnSeeds(*learned, env, cfg.eval, /*keep_log=*/false);
   ASSERT_EQ(got.tracks.size(), want["tracks"].size());
   int ended_otherwise = 0, got_completed = 0, want_completed = 0;
   double got_worst = 0, want_worst = 0;
@@ -106,7 +109,10 @@ INSTANTIATE_TEST_SUITE_P(Models, ShippedModel,
                          ::testing::Values(ShippedEval{"default", "eval"}, ShippedEval{"extended", "eval"},
                                            ShippedEval{"robust", "eval"},
                                            ShippedEval{"robust", "eval_delay"},
-                                           ShippedEval{"robust", "eval_realistic"}),
+                                           ShippedEval{"robust", "eval_realistic"},
+                                           ShippedEval{"adaptive_mpc", "eval"},
+                                           ShippedEval{"adaptive_mpc", "eval_autoware"},
+                                           ShippedEval{"adaptive_mpc", "eval_slow_actuator"}),
                          [](const auto& info) {
                            return std::string(info.param.model) + "_" + info.param.eval;
                          });

@@ -24,12 +24,15 @@ def make_controller(name, config=None, overrides=None):
 
 
 def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
-    """A trained policy (.safetensors, e.g. models/default/policy.safetensors).
+    """A trained policy (.safetensors, e.g. models/default/policy.safetensors),
+    or an adaptive MPC's file (models/adaptive_mpc/policy.safetensors; its
+    `estimate` is the (dead time, steering lag) it plans with).
 
     delay_compensation, steer_lag, accel_lag [s]: the nominal actuator it is
     told (policy.delay_compensation, policy.steer_lag, policy.accel_lag);
-    a residual policy's base controller is told them, another policy acts
-    on the state predicted through the dead time."""
+    a residual policy's base controller is told them, an adaptive MPC starts
+    from them, another policy acts on the state predicted through the dead
+    time."""
     return _core.load_policy(os.fspath(file), float(delay_compensation), float(steer_lag), float(accel_lag))
 
 

@@ -63,6 +63,23 @@ def test_policy_file(repo, tmp_path):
         pathfollow.load_policy(tmp_path / "missing.safetensors")
 
 
+def test_adaptive_mpc_file(repo):
+    """An adaptive MPC's file loads through load_policy, drives, and reports
+    the actuator it plans with; told the Autoware nominal in the Autoware
+    world it estimates about that world's dead time and steering lag."""
+    mpc = pathfollow.load_policy(repo / "models" / "adaptive_mpc" / "policy.safetensors",
+                                 delay_compensation=0.2, steer_lag=0.27, accel_lag=0.1)
+    assert isinstance(mpc, pathfollow.AdaptiveMpc) and mpc.name == "mpc+estimator"
+    env = pathfollow.PathFollowEnv(overrides=["perturb.action_delay=0.3", "perturb.steer_lag=0.4"])
+    env.reset(options={"path_seed": 2 * 10**12 + 101})
+    mpc.reset(env.core)
+    for _ in range(60):
+        _, _, terminated, truncated, _ = env.step(mpc.act(env.core))
+        assert not (terminated or truncated)
+    delay, lag = mpc.estimate
+    assert abs(delay - 0.3) < 0.06 and abs(lag - 0.4) < 0.1, mpc.estimate
+
+
 def test_evaluate_results_and_logs():
     result = pathfollow.evaluate("pure_pursuit", tracks=3, first_seed=10**12 + 5)
     assert result.controller == "pure_pursuit"
