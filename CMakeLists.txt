@@ -121,7 +121,7 @@ set(PF_POLICY_SOURCES ${PF_NN_SOURCES}
     ${CMAKE_SOURCE_DIR}/src/agent/residual.cc
     ${CMAKE_SOURCE_DIR}/src/control/stanley.cc ${CMAKE_SOURCE_DIR}/src/control/pure_pursuit.cc
     ${CMAKE_SOURCE_DIR}/src/control/mpc.cc ${CMAKE_SOURCE_DIR}/src/control/ilqr.cc
-    ${CMAKE_SOURCE_DIR}/src/control/speed_control.cc
+    ${CMAKE_SOURCE_DIR}/src/control/speed_control.cc ${CMAKE_SOURCE_DIR}/src/sim/actuators.cc
     ${CMAKE_SOURCE_DIR}/src/common/io.cc ${CMAKE_SOURCE_DIR}/src/common/json_strict.cc
     ${CMAKE_SOURCE_DIR}/src/common/safetensors.cc ${CMAKE_SOURCE_DIR}/src/common/rng.cc
     ${CMAKE_SOURCE_DIR}/src/control/obs_stats.cc ${CMAKE_SOURCE_DIR}/src/control/observation.cc

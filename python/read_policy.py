@@ -26,6 +26,13 @@ action (steer, accel) for the same step, as the C++ base computes it
 (pathfollow.Policy's base_action); the network sees it after the history,
 and the printed action is clip(base + (s, a) * network, -1, 1), the command
 sent (which the history remembers).
+
+An adaptive MPC's file ("format": "pathfollow-adaptive-mpc", docs/robustness.md)
+holds the actuator estimator, the same network: each row of OBS.csv is then
+one window of 4 * window numbers (per step, oldest first: steering command,
+measured steering angle / max steer, acceleration command, measured
+acceleration / max accel), and the script prints the estimate
+"dead_time,steer_lag" in seconds, as the C++ ActuatorEstimator computes it.
 """
 import json
 import sys
@@ -99,6 +106,18 @@ def main():
         print(json.dumps(settings, indent=2))
         return 0
     obs_rows = np.loadtxt(sys.argv[2], delimiter=",", ndmin=2)
+    if meta.get("format") == "pathfollow-adaptive-mpc":
+        est = settings["estimator"]
+        width = 4 * est["window"]
+        if obs_rows.shape[1] != width:
+            print(f"{sys.argv[2]}: rows of {obs_rows.shape[1]} numbers; this estimator reads windows of {width}",
+                  file=sys.stderr)
+            return 2
+        for row in obs_rows:
+            y = actor_forward(tensors, row.astype(np.float32), False).astype(np.float64)
+            frac = np.clip(0.5 * (y + 1.0), 0.0, 1.0)
+            print(f"{frac[0] * est['max_delay']:.9g},{frac[1] * est['max_steer_lag']:.9g}")
+        return 0
     history = np.zeros(2 * settings.get("env", {}).get("action_history", 0))
     residual = settings.get("residual")
     width = 77 + (2 if residual else 0)

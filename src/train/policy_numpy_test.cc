@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "train/trainer.h"
 #include "common/io.h"
@@ -107,6 +108,53 @@ INSTANTIATE_TEST_SUITE_P(Variants, PolicyFile,
                            return "history" + std::to_string(info.param.action_history) + "_" +
                                   info.param.residual_base;
                          });
+
+// The adaptive MPC's estimator (agent/adaptive_mpc.h): on the windows of a
+// real episode under a slow actuator, the reader's estimates are the C++'s.
+TEST(AdaptiveMpcFile, NumpyReaderGivesTheSameEstimates) {
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "Debian's python3-numpy is not installed (scripts/install_deps.sh installs it)";
+  const std::string file = std::string(PATHFOLLOW_SOURCE_DIR) + "/models/adaptive_mpc/policy.safetensors";
+  const AdaptiveMpcFile a = ReadAdaptiveMpc(LoadTensorFile(file), file);
+  PolicyParams told;
+  told.delay_compensation = 0.2;
+  told.steer_lag = 0.27;
+  told.accel_lag = 0.1;
+  AdaptiveMpcController mpc(a.mpc, a.estimator, a.net, told);
+  Config cfg;
+  cfg.perturb.action_delay = 0.3;
+  cfg.perturb.steer_lag = 0.4;
+  PathFollowEnv env = MakeEnv(cfg);
+  env.Reset(std::uint64_t{2000000000101});
+  mpc.Reset(env.control_input());
+  std::string csv;
+  std::vector<std::array<double, 2>> expected;
+  for (int k = 0; k < 40 && !env.done(); ++k) {
+    const Action act = mpc.Act(env.control_input());
+    const float* w = mpc.history().data();
+    for (int i = 0; i < mpc.history().size(); ++i) csv += (i ? "," : "") + FormatExact(w[i]);
+    csv += "\n";
+    expected.push_back(a.net->Estimate(w));
+    env.Step(act);
+  }
+  const std::string dir = ::testing::TempDir() + "/numpy_estimator";
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic(dir + "/windows.csv", csv);
+  const std::string cmd = std::string("/usr/bin/python3 ") + PATHFOLLOW_SOURCE_DIR + "/python/read_policy.py " + file +
+                          " " + dir + "/windows.csv > " + dir + "/estimates.csv";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::istringstream in(ReadFile(dir + "/estimates.csv"));
+  std::string line;
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    ASSERT_LT(row, expected.size());
+    EXPECT_NEAR(std::stod(line.substr(0, line.find(','))), expected[row][0], 1e-5) << "row " << row;
+    EXPECT_NEAR(std::stod(line.substr(line.find(',') + 1)), expected[row][1], 1e-5) << "row " << row;
+    ++row;
+  }
+  EXPECT_EQ(row, expected.size());
+  EXPECT_GT(expected.back()[0], 0.2) << "the last window's estimate should see the slow car";
+}
 
 }  // namespace
 }  // namespace pf
