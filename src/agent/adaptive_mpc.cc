@@ -51,7 +51,8 @@ std::array<double, 2> ActuatorEstimator::Estimate(const float* window) const {
 }
 
 MpcParams AdaptiveMpcParams(MpcParams mpc, const EstimatorSettings& s) {
-  mpc.model = "kinematic";
+  if (mpc.model != "kinematic")
+    throw Error("mpc.model = \"" + mpc.model + "\": the adaptive MPC plans on the kinematic model with lags");
   mpc.delay_compensation = s.max_delay;  // the commands remembered; Retell chooses how many it predicts through
   if (!(mpc.steer_lag > 0.0)) mpc.steer_lag = 1e-3;  // the lag model (Retell sets the lags)
   return mpc;

@@ -125,7 +125,8 @@ struct AdaptiveMpcFile {
 AdaptiveMpcFile ReadAdaptiveMpc(const TensorFile& f, const std::string& where);
 
 // The MPC settings an adaptive MPC drives with: `mpc` with the lag model on
-// (the estimate is a lag) and the commands of max_delay remembered.
+// (the estimate is a lag) and the commands of max_delay remembered. Throws
+// pf::Error for another prediction model than "kinematic".
 MpcParams AdaptiveMpcParams(MpcParams mpc, const EstimatorSettings& s);
 
 }  // namespace pf

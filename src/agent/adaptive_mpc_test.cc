@@ -58,6 +58,13 @@ TEST_P(NoEstimator, DrivesExactlyAsTheMpcToldTheNominal) {
 INSTANTIATE_TEST_SUITE_P(Adaptive, NoEstimator,
                          ::testing::Values(Told{0.2, 0.27, 0.1}, Told{0.0, 0.27, 0.1}, Told{0.3, 0.15, 0.0}));
 
+TEST(AdaptiveMpc, RefusesAnotherPredictionModel) {
+  MpcParams dynamic;
+  dynamic.model = "dynamic";
+  const std::string err = ErrorOf([&] { AdaptiveMpcController(dynamic, EstimatorSettings{}, nullptr, PolicyParams{}); });
+  EXPECT_NE(err.find("mpc.model = \"dynamic\""), std::string::npos) << err;
+}
+
 TEST(AdaptiveMpc, HistoryHoldsCommandsAndResponse) {
   VehicleParams vp;
   ActuatorHistory h(3);
