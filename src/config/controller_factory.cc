@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "common/error.h"
 #include "control/mpc.h"
@@ -73,9 +74,10 @@ std::unique_ptr<Controller> MakeShielded(std::unique_ptr<Controller> primary, co
 }
 
 std::unique_ptr<Controller> MakeShieldedPolicy(const std::string& policy_file, const Config& cfg) {
-  auto policy = std::make_unique<PolicyController>(policy_file, cfg.policy);
-  std::optional<ObsStats> stats = policy->settings().obs_stats;
-  return MakeShielded(std::move(policy), cfg, std::move(stats));
+  std::unique_ptr<Controller> learned = LoadLearnedController(policy_file, cfg.policy);
+  std::optional<ObsStats> stats;
+  if (const auto* policy = dynamic_cast<const PolicyController*>(learned.get())) stats = policy->settings().obs_stats;
+  return MakeShielded(std::move(learned), cfg, std::move(stats));
 }
 
 }  // namespace pf
