@@ -71,7 +71,9 @@ TEST(Residual, SettingsRoundTripThroughJson) {
       EXPECT_EQ(back.stanley.k, 0.9);
       EXPECT_EQ(back.stanley.speed.kp, 1.5);
     }
-    if (std::string(name) == "pure_pursuit") EXPECT_EQ(back.pure_pursuit.lfc, 1.5);
+    if (std::string(name) == "pure_pursuit") {
+      EXPECT_EQ(back.pure_pursuit.lfc, 1.5);
+    }
   }
 }
 
