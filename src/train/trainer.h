@@ -8,6 +8,8 @@
 //       repeat until terminated or truncated:
 //         a  <- uniform in [-1,1]^2            during the initial exploration phase
 //               clip(mu(s) + m * noise(t))     afterwards
+//         (a residual policy, agent.residual_base: s ends with the base's
+//          action b, and the car gets clip(b + scale * a); agent/residual.h)
 //         s', r, terminated, truncated <- env.step(a)
 //         store (s, a, r, s', d = terminated)  never d = 1 for a truncation
 //         after learning_starts transitions: updates_per_step learner updates
