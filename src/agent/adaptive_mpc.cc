@@ -71,7 +71,6 @@ AdaptiveMpcController::AdaptiveMpcController(const MpcParams& mpc, const Estimat
 void AdaptiveMpcController::Reset(const ControlInput& in) {
   mpc_.Reset(in);
   history_.Reset(in.state);
-  first_ = true;
   last_sent_ = {0.0, 0.0};
   estimate_ = {told_.delay_compensation, told_.steer_lag};
   sum_ = {0.0, 0.0};
@@ -80,14 +79,13 @@ void AdaptiveMpcController::Reset(const ControlInput& in) {
 }
 
 Action AdaptiveMpcController::Act(const ControlInput& in) {
-  if (!first_) history_.Push(last_sent_, in.state, in.vehicle);
-  first_ = false;
+  if (steps_++ > 0) history_.Push(last_sent_, in.state, in.vehicle);
   // The car does not change within an episode: once the window is full of
   // this episode's steps (warmup), the estimate is the mean of the network's
   // estimates so far (one window's estimate jumps between neighbouring dead
   // times, and a plan that jumps with it is not the plan of any car); until
   // then the told values.
-  if (estimator_ && ++steps_ > s_.warmup) {
+  if (estimator_ && steps_ > s_.warmup) {
     const std::array<double, 2> e = estimator_->Estimate(history_.data());
     ++count_;
     for (int i = 0; i < 2; ++i) {

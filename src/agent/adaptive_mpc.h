@@ -103,10 +103,10 @@ class AdaptiveMpcController : public Controller {
   PolicyParams told_;
   ActuatorHistory history_;
   Action last_sent_{0.0, 0.0};
-  bool first_ = true;
   std::array<double, 2> estimate_{0.0, 0.0};
   std::array<double, 2> sum_{0.0, 0.0};  // of the network's estimates this episode
-  int count_ = 0, steps_ = 0;
+  int count_ = 0;
+  int steps_ = 0;  // Acts since the last Reset, this one included
 };
 
 // A learned controller from its file: a policy file (PolicyController) or

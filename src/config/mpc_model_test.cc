@@ -4,6 +4,7 @@
 // was built for.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -55,29 +56,42 @@ Config ConfigOf(const World& w) {
 
 class TrueModel : public ::testing::TestWithParam<World> {};
 
-// After every Act the model's prediction of the state the car reaches in
-// this step is the simulator's next state, to rounding: the prediction
-// model, its tracking of the actuator's internal state and the dead-time
-// predictor are the simulator's when told its true values.
-TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
-  const Config cfg = ConfigOf(GetParam());
+// Drives up to `max_steps` steps of the world's first test track with its
+// MPC; `send(own, k)` is the command sent at step k (the MPC is told it,
+// Controller::Sent, when it is not its own). Returns the worst difference
+// between the model's one-step prediction and the simulator's next state,
+// and the steps driven in `steps`.
+double WorstOneStepError(const World& w, int max_steps, const std::function<Action(const Action&, int)>& send,
+                         int* steps) {
+  const Config cfg = ConfigOf(w);
   PathFollowEnv env = MakeEnv(cfg);
   env.Reset(cfg.eval.first_seed);
   MpcController mpc(cfg.mpc);
   mpc.Reset(env.control_input());
   double worst = 0.0;
-  int steps = 0;
-  // The tracked state predicts the step the command *applied now* makes,
-  // so the check holds from the first step.
-  for (; steps < 400 && !env.done(); ++steps) {
-    const Action a = mpc.Act(env.control_input());
+  for (*steps = 0; *steps < max_steps && !env.done(); ++*steps) {
+    const Action own = mpc.Act(env.control_input());
+    const Action sent = send ? send(own, *steps) : own;
+    if (send) mpc.Sent(sent);
     const VehicleState predicted = mpc.planner().predicted_next();
-    env.Step(a);
+    env.Step(sent);
     const VehicleState& s = env.state();
     for (const auto& [got, want] : {std::pair{predicted.x, s.x}, {predicted.y, s.y}, {predicted.theta, s.theta},
                                      {predicted.v, s.v}, {predicted.delta, s.delta}})
       worst = std::max(worst, std::abs(got - want));
   }
+  return worst;
+}
+
+// After every Act the model's prediction of the state the car reaches in
+// this step is the simulator's next state, to rounding: the prediction
+// model, its tracking of the actuator's internal state and the dead-time
+// predictor are the simulator's when told its true values. (The tracked
+// state predicts the step the command *applied now* makes, so the check
+// holds from the first step.)
+TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
+  int steps = 0;
+  const double worst = WorstOneStepError(GetParam(), 400, nullptr, &steps);
   EXPECT_GT(steps, 100);
   EXPECT_LE(worst, 1e-12) << GetParam().name << ": worst one-step prediction error over " << steps << " steps";
 }
@@ -87,25 +101,14 @@ TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
 // command sent (Controller::Sent), its tracking and dead-time prediction
 // follow the sent commands: the one-step prediction is still exact.
 TEST_P(TrueModel, PredictsThroughTheCommandsSentInstead) {
-  const Config cfg = ConfigOf(GetParam());
-  PathFollowEnv env = MakeEnv(cfg);
-  env.Reset(cfg.eval.first_seed);
-  MpcController mpc(cfg.mpc);
-  mpc.Reset(env.control_input());
-  double worst = 0.0;
   int steps = 0;
-  for (; steps < 300 && !env.done(); ++steps) {
-    const Action own = mpc.Act(env.control_input());
-    const Action sent{std::clamp(own[0] + 0.1 * std::sin(0.3 * steps), -1.0, 1.0),
-                      std::clamp(own[1] - 0.1 * std::cos(0.2 * steps), -1.0, 1.0)};
-    mpc.Sent(sent);
-    const VehicleState predicted = mpc.planner().predicted_next();
-    env.Step(sent);
-    const VehicleState& s = env.state();
-    for (const auto& [got, want] : {std::pair{predicted.x, s.x}, {predicted.y, s.y}, {predicted.theta, s.theta},
-                                     {predicted.v, s.v}, {predicted.delta, s.delta}})
-      worst = std::max(worst, std::abs(got - want));
-  }
+  const double worst = WorstOneStepError(
+      GetParam(), 300,
+      [](const Action& own, int k) {
+        return Action{std::clamp(own[0] + 0.1 * std::sin(0.3 * k), -1.0, 1.0),
+                      std::clamp(own[1] - 0.1 * std::cos(0.2 * k), -1.0, 1.0)};
+      },
+      &steps);
   EXPECT_GT(steps, 100);
   EXPECT_LE(worst, 1e-12) << GetParam().name << ": worst one-step prediction error over " << steps << " steps";
 }
