@@ -59,6 +59,6 @@ TensorFile DecodeSafetensors(const std::string& bytes, const std::string& where)
 
 void SaveTensorFile(const TensorFile& f, const std::string& path) { WriteFileAtomic(path, EncodeSafetensors(f)); }
 
-TensorFile LoadTensorFile(const std::string& path) { return DecodeSafetensors(ReadFile(path), path); }
+TensorFile LoadTensorFile(const std::string& path) { return DecodeSafetensors(ReadFile(path, kPolicyFileLimit), path); }
 
 }  // namespace pf

@@ -4,15 +4,38 @@
 // number format used in all result files (so that runs are byte-identical).
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace pf {
 
 // Writes `content` to `path` atomically. Throws pf::Error naming the path.
+// `path` must be a regular file or not exist: a symlink, device, FIFO,
+// socket or folder there is refused (the rename would replace it with a
+// regular file), so `--out /dev/null` is an error, not a new /dev/null.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
-// Reads a whole file; throws pf::Error naming the path if it cannot.
-std::string ReadFile(const std::string& path);
+// The most a file of one kind may hold, and the kind's name for messages.
+// A larger file (or an endless stream such as /dev/zero) is refused with
+// "'FILE' is larger than N MiB, the most KIND may be" before it fills memory.
+struct FileLimit {
+  std::size_t bytes;
+  const char* kind;
+};
+inline constexpr std::size_t kMiB = std::size_t{1} << 20;
+inline constexpr FileLimit kConfigFileLimit{16 * kMiB, "a config, conditions or sweep file"};
+inline constexpr FileLimit kPathFileLimit{256 * kMiB, "a path CSV"};
+inline constexpr FileLimit kPolicyFileLimit{1024 * kMiB, "a policy file"};
+inline constexpr FileLimit kCheckpointFileLimit{32 * 1024 * kMiB, "a checkpoint"};
+inline constexpr FileLimit kDataFileLimit{1024 * kMiB, "a result or log file"};
+
+// Reads a whole file of at most limit.bytes; throws pf::Error naming the
+// path if it cannot or if the file is larger.
+std::string ReadFile(const std::string& path, FileLimit limit = kDataFileLimit);
+
+// pf::Error unless `path` is a regular file or does not exist (what
+// WriteFileAtomic accepts); for outputs written by other programs.
+void CheckOutputPath(const std::string& path);
 
 // Creates a folder and its parents; throws pf::Error if that fails.
 void MakeDirs(const std::string& path);

@@ -18,7 +18,7 @@ namespace pf {
 
 // Parses a file; a syntax error becomes pf::Error "FILE:LINE: ...".
 inline toml::table ParseTomlFile(const std::string& file) {
-  const std::string text = ReadFile(file);
+  const std::string text = ReadFile(file, kConfigFileLimit);
   try {
     return toml::parse(text, file);
   } catch (const toml::parse_error& e) {

@@ -34,14 +34,14 @@ Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_n
     p.settings_json = ControllerSettings(cfg, controller_name).dump();
   } else {
     p.policy_file = policy_file;
-    const std::string bytes = ReadFile(policy_file);
+    const std::string bytes = ReadFile(policy_file, kPolicyFileLimit);
     p.policy_sha256 = Sha256Hex(bytes);
     const TensorFile f = DecodeSafetensors(bytes, policy_file);
     if (const auto it = f.metadata.find("selection"); it != f.metadata.end()) p.policy_selection = it->second;
   }
   if (!path_file.empty()) {
     p.path_file = path_file;
-    p.path_sha256 = Sha256Hex(ReadFile(path_file));
+    p.path_sha256 = Sha256Hex(ReadFile(path_file, kPathFileLimit));
   } else {
     p.first_seed = cfg.eval.first_seed;
     p.tracks = cfg.eval.tracks;
@@ -57,12 +57,12 @@ std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::s
   if (!version.empty()) j["pathfollow_version"] = version;
   if (!command_line.empty()) j["command"] = command_line;
   nlohmann::ordered_json policies = nlohmann::ordered_json::array();
-  for (const std::string& f : policy_files) policies.push_back({{"file", f}, {"sha256", Sha256Hex(ReadFile(f))}});
+  for (const std::string& f : policy_files) policies.push_back({{"file", f}, {"sha256", Sha256Hex(ReadFile(f, kPolicyFileLimit))}});
   j["policies"] = policies;
   if (conditions_file.empty())
     j["conditions"] = "built-in";
   else
-    j["conditions"] = {{"file", conditions_file}, {"sha256", Sha256Hex(ReadFile(conditions_file))}};
+    j["conditions"] = {{"file", conditions_file}, {"sha256", Sha256Hex(ReadFile(conditions_file, kConfigFileLimit))}};
   j["test_tracks"] = {{"first_seed", cfg.eval.first_seed}, {"count", cfg.eval.tracks}};
   j["config_sha256"] = Sha256Hex(ConfigToToml(cfg));
   return j.dump();

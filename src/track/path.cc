@@ -246,7 +246,7 @@ std::vector<std::string> SplitLines(std::string text) {
 }  // namespace
 
 Path LoadPathCsv(const std::string& file) {
-  const std::vector<std::string> lines = SplitLines(ReadFile(file));
+  const std::vector<std::string> lines = SplitLines(ReadFile(file, kPathFileLimit));
   Path p;
   int lineno = 0;
   bool header_seen = false;

@@ -131,7 +131,7 @@ void LoadCheckpoint(const std::string& dir, const TrainParams& tp, std::uint32_t
   if (!FileExists(file) && FileExists(dir + "/" + kOldCheckpointFileName))
     throw Error(dir + "/" + kOldCheckpointFileName +
                 ": a checkpoint of an older pathfollow; it cannot be resumed, start a new run");
-  DecodeCheckpoint(ReadFile(file), file, tp, st, learner, buffer);
+  DecodeCheckpoint(ReadFile(file, kCheckpointFileLimit), file, tp, st, learner, buffer);
   if (st->config_crc != config_crc)
     throw Error(dir + "/config.toml: changed since the checkpoint was written (a run continues with the config "
                       "it started with)");
@@ -267,7 +267,7 @@ Config LoadRunConfig(const std::string& run_dir) {
   // A run's config.toml lists every setting; one without any (an empty or
   // zeroed file) is damaged and must not silently become the defaults.
   // Parse errors are reported by ResolveConfig with their line.
-  const std::string text = ReadFile(file);
+  const std::string text = ReadFile(file, kConfigFileLimit);
   bool has_setting = false;
   std::istringstream lines(text);
   for (std::string line; !has_setting && std::getline(lines, line);) {
