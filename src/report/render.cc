@@ -1,7 +1,5 @@
 #include "report/render.h"
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +13,8 @@
 #include "common/io.h"
 #include "env/env.h"
 #include "common/csv.h"
+#include "common/process.h"
+#include "report/html_escape.h"
 #include "report/svg_plot.h"
 
 namespace pf {
@@ -147,10 +147,10 @@ std::string FrameSvg(const Drive& d, std::size_t row, const RenderOptions& o) {
        "</g>\n";
   s += "<polyline class=\"lookahead\" fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"0.5\" stroke-linecap=\"round\" "
        "stroke-dasharray=\"0,1.9\" points=\"" + LookaheadPoints(d, row) + "\"/>\n</svg>\n";
-  char info[160];
-  std::snprintf(info, sizeof info, "%s  ·  t = %.1f s  ·  v = %.2f m/s  ·  cte = %.3f m", d.label.c_str(), d.t[row],
-                d.v[row], d.cte[row]);
-  s += "<text x=\"10\" y=\"20\">" + std::string(info) + "</text>\n" + Legend() + "</svg>\n";
+  char info[128];
+  std::snprintf(info, sizeof info, "  ·  t = %.1f s  ·  v = %.2f m/s  ·  cte = %.3f m", d.t[row], d.v[row],
+                d.cte[row]);
+  s += "<text x=\"10\" y=\"20\">" + HtmlEscape(d.label) + info + "</text>\n" + Legend() + "</svg>\n";
   return s;
 }
 
@@ -181,28 +181,28 @@ std::string AnimatedSvg(const Drive& d, const std::vector<std::size_t>& rows, co
   s += "<polyline class=\"lookahead\" fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"0.5\" stroke-linecap=\"round\" "
        "stroke-dasharray=\"0,1.9\" points=\"" + LookaheadPoints(d, rows.front()) + "\">\n<animate "
        "attributeName=\"points\" calcMode=\"discrete\" values=\"" + lookahead + "\" " + anim + "/></polyline>\n</svg>\n";
-  s += "<text x=\"10\" y=\"20\">" + d.label + " (" + N(d.t[rows.back()] - d.t.front()) + " s, " +
+  s += "<text x=\"10\" y=\"20\">" + HtmlEscape(d.label) + " (" + N(d.t[rows.back()] - d.t.front()) + " s, " +
        N(o.speed) + "x)</text>\n" + Legend() + "</svg>\n";
   return s;
 }
 
-int Run(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string Quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+// Runs a tool; pf::Error with the tool's own last line of stderr if it fails.
+void RunOrThrow(const std::vector<std::string>& argv, const std::string& what) {
+  const ToolRun run = RunTool(argv);
+  if (run.status != 0)
+    throw Error("render: " + argv[0] + " failed " + what + " (status " + std::to_string(run.status) +
+                "): " + run.LastError());
 }
 
 void EncodeVideo(const Drive& d, const std::vector<std::size_t>& rows, const RenderOptions& o,
                  const std::string& ext) {
-  if (Run("command -v rsvg-convert > /dev/null 2>&1 && command -v ffmpeg > /dev/null 2>&1") != 0)
+  if (!ToolOnPath("rsvg-convert") || !ToolOnPath("ffmpeg"))
     throw Error("render: " + o.out + " needs rsvg-convert and ffmpeg (Debian librsvg2-bin and ffmpeg; "
                 "scripts/install_deps.sh installs them), or write an animated .svg");
-  const std::string frames = o.out + ".frames.tmp";
+  CheckOutputPath(o.out);
+  // Every file name handed to a tool is absolute: never read as an option.
+  const std::string out = std::filesystem::absolute(o.out).lexically_normal().string();
+  const std::string frames = out + ".frames.tmp";
   std::filesystem::remove_all(frames);
   MakeDirs(frames);
   struct Cleanup {
@@ -217,16 +217,18 @@ void EncodeVideo(const Drive& d, const std::vector<std::size_t>& rows, const Ren
     std::snprintf(name, sizeof name, "/%05zu", f);
     const std::string svg = frames + name + ".svg";
     WriteFileAtomic(svg, FrameSvg(d, rows[f], o));
-    if (Run("rsvg-convert --output " + Quoted(frames + name + ".png") + " " + Quoted(svg)) != 0)
-      throw Error("render: rsvg-convert failed on frame " + std::to_string(f));
+    RunOrThrow({"rsvg-convert", "--output", frames + name + ".png", svg}, "on frame " + std::to_string(f));
   }
   const std::string tmp = frames + "/out." + ext;
-  const std::string filter = ext == "gif" ? " -vf 'split[a][b];[a]palettegen[p];[b][p]paletteuse'"
-                                          : " -c:v libx264 -pix_fmt yuv420p -movflags +faststart";
-  if (Run("ffmpeg -nostdin -y -loglevel error -framerate " + N(o.fps) + " -i " + Quoted(frames + "/%05d.png") +
-          filter + " " + Quoted(tmp)) != 0)
-    throw Error("render: ffmpeg failed to encode " + o.out);
-  std::filesystem::rename(tmp, o.out);
+  std::vector<std::string> argv = {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", N(o.fps),
+                                   "-i", frames + "/%05d.png"};
+  if (ext == "gif")
+    argv.insert(argv.end(), {"-vf", "split[a][b];[a]palettegen[p];[b][p]paletteuse"});
+  else
+    argv.insert(argv.end(), {"-c:v", "libx264", "-pix_fmt", "yuv420p", "-movflags", "+faststart"});
+  argv.push_back(tmp);
+  RunOrThrow(argv, "to encode " + o.out);
+  std::filesystem::rename(tmp, out);
 }
 
 }  // namespace

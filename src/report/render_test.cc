@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/io.h"
+#include "common/process.h"
 #include "config/controller_factory.h"
 #include "eval/results_io.h"
 
@@ -73,6 +74,50 @@ TEST(Render, GifAndMp4WithFfmpeg) {
   const std::string mp4 = ReadFile(o.out);
   EXPECT_EQ(mp4.substr(4, 4), "ftyp");
   EXPECT_FALSE(std::filesystem::exists(o.out + ".frames.tmp")) << "the frames are removed";
+}
+
+// A name from results.json reaches the SVG escaped: no markup of its own.
+TEST(Render, NamesFromTheResultsFileAreEscaped) {
+  const std::string dir = OneTrackEval("escape");
+  std::string results = ReadFile(dir + "/results.json");
+  const std::string name = "\"controller\": \"stanley\"";
+  ASSERT_NE(results.find(name), std::string::npos);
+  results.replace(results.find(name), name.size(), "\"controller\": \"<script>alert(1)</script>\\u0001\"");
+  WriteFileAtomic(dir + "/results.json", results);
+  RenderOptions o;
+  o.dir = dir;
+  o.out = dir + "/track.svg";
+  o.seconds = 1.0;
+  RenderTrack(o);
+  const std::string svg = ReadFile(o.out);
+  EXPECT_EQ(svg.find("<script"), std::string::npos);
+  EXPECT_NE(svg.find("track 1, &lt;script&gt;alert(1)&lt;/script&gt;\xEF\xBF\xBD"), std::string::npos);
+}
+
+// A file name a tool would read as an option ("-x.gif") is still a file name.
+TEST(Render, AnOutputNamedLikeAnOptionIsWrittenAsAFile) {
+  if (!ToolOnPath("ffmpeg") || !ToolOnPath("rsvg-convert"))
+    GTEST_SKIP() << "ffmpeg or rsvg-convert missing (scripts/install_deps.sh installs them)";
+  const std::string dir = OneTrackEval("dash");
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+  RenderOptions o;
+  o.dir = ".";
+  o.seconds = 0.5;
+  o.width = 64;
+  o.height = 48;
+  o.out = "-x.gif";
+  int frames = 0;
+  std::string error;
+  try {
+    frames = RenderTrack(o);
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(frames, 6);
+  EXPECT_EQ(ReadFile(dir + "/-x.gif").substr(0, 6), "GIF89a");
 }
 
 TEST(Render, BadInputsAreErrors) {
