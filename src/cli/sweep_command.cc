@@ -105,8 +105,13 @@ int RunSweep(const SweepOptions& o) {
     }
     return 0;
   }
-  MakeDirs(o.out);
-  WritePlan(plan, ReadFile(o.file), o.out);
+  const std::string sweep_text = ReadFile(o.file, kConfigFileLimit);
+  if (o.launcher == "slurm") CheckSlurmFolder(o.out);  // before anything is written
+  // One launcher per sweep folder, from before the plan is written to the
+  // end: a second launcher (local or Slurm) on the same --out stops here.
+  MakeDirs(SweepMetaDir(o.out));
+  RunLock lock(SweepMetaDir(o.out));
+  WritePlan(plan, sweep_text, o.out);
   if (o.launcher == "slurm") {
     std::string job;
     const std::string script = SubmitSlurmSweep(o.out, plan, SelfExecutable(), o.dry_run, &job, o.only);
@@ -121,7 +126,6 @@ int RunSweep(const SweepOptions& o) {
     }
     return 0;
   }
-  RunLock lock(SweepMetaDir(o.out));  // one local launcher per sweep folder
   CatchStopSignals();
   const unsigned cores = std::thread::hardware_concurrency();
   return RunSweepLocally(o.out, plan, o.jobs.value_or(cores > 0 ? static_cast<int>(cores) : 1), o.only);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -18,6 +19,7 @@
 #include "train/trainer.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/process.h"
 #include "sweep/run_state.h"
 
 extern char** environ;
@@ -88,16 +90,12 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
-// Runs a shell command line; its stdout (and stderr if merged by the
-// caller) in *out. Returns the exit status, or -1 if it could not run.
-int Capture(const std::string& command, std::string* out) {
-  out->clear();
-  FILE* p = ::popen(command.c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out->append(buf, n);
-  const int st = ::pclose(p);
-  return st < 0 ? -1 : ExitStatus(st);
+// Runs a Slurm command (no shell); its stdout in *out, or its last line of
+// stderr if it failed. Returns the exit status, or -1 if it could not run.
+int Capture(const std::vector<std::string>& argv, std::string* out) {
+  const ToolRun run = RunTool(argv, /*keep_output=*/true);
+  *out = run.status == 0 ? run.output : run.LastError();
+  return run.status;
 }
 
 std::string FirstLine(const std::string& text) {
@@ -139,7 +137,7 @@ void RefuseWhileJobsAreQueued(const std::string& dir) {
   const std::string jobs = SubmittedJobs(SweepMetaDir(dir) + "/slurm");
   if (jobs.empty()) return;
   std::string out;
-  if (Capture("squeue -h -j " + jobs + " -o '%i' 2>/dev/null", &out) != 0) return;
+  if (Capture({"squeue", "-h", "-j", jobs, "-o", "%i"}, &out) != 0) return;
   std::string active;
   for (const std::string& line : Split(out, '\n'))
     if (!line.empty()) active += (active.empty() ? "" : ", ") + line;
@@ -147,6 +145,37 @@ void RefuseWhileJobsAreQueued(const std::string& dir) {
     throw Error(dir + ": Slurm still has this sweep's job(s) " + active +
                 " queued or running (squeue); wait for them (pathfollow sweep status) or scancel them, then submit again");
 }
+
+}  // namespace
+
+void CheckSlurmFolder(const std::string& dir_in) {
+  const std::string dir = Absolute(dir_in);
+  auto printable = [&dir] {  // the folder on one line
+    std::string out;
+    for (const char ch : dir) {
+      const unsigned char u = static_cast<unsigned char>(ch);
+      if (u >= 0x20 && u < 0x7f) out += ch;
+      else if (ch == '\n') out += "\\n";
+      else {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02x", u);
+        out += hex;
+      }
+    }
+    return "'" + out + "'";
+  };
+  for (std::size_t i = 0; i < dir.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(dir[i]);
+    if (std::isalnum(c) || (c != 0 && std::strchr("/._-+,=@~:", c) != nullptr)) continue;
+    const std::string what = c == '\n' ? "a newline" : c == ' ' ? "a space" : c == '%' ? "'%' (a Slurm pattern)"
+                             : c < 0x20 || c >= 0x7f ? "byte " + std::to_string(c)
+                                                     : "'" + std::string(1, static_cast<char>(c)) + "'";
+    throw Error("sweep --launcher slurm: the folder " + printable() + " has " + what + " at position " +
+                std::to_string(i) + "; Slurm needs a folder of letters, digits and / . _ - + , = @ ~ :");
+  }
+}
+
+namespace {
 
 bool Selected(const SweepRun& run, const std::vector<std::string>& only) {
   if (only.empty()) return true;
@@ -312,6 +341,7 @@ int RunSweepLocal(const std::string& dir_in, const SweepPlan& plan, int jobs, co
 std::string SlurmArrayScript(const std::string& dir_in, const SweepPlan& plan, const std::vector<int>& indices,
                              const std::string& exe) {
   const std::string dir = Absolute(dir_in);
+  CheckSlurmFolder(dir);
   std::string array;
   for (int i : indices) array += (array.empty() ? "" : ",") + std::to_string(i);
   if (plan.slurm.max_parallel > 0) array += "%" + std::to_string(plan.slurm.max_parallel);
@@ -370,7 +400,7 @@ std::string SubmitSlurmSweep(const std::string& dir_in, const SweepPlan& plan, c
   WriteFileAtomic(script, SlurmArrayScript(dir, plan, indices, exe));
   if (dry_run) return script;
   std::string out;
-  const int status = Capture("sbatch --parsable " + ShellQuote(script) + " 2>&1", &out);
+  const int status = Capture({"sbatch", "--parsable", script}, &out);
   if (status != 0)
     throw Error("sbatch " + script + " failed (status " + std::to_string(status) + "): " + FirstLine(out));
   const std::string id = FirstLine(out).substr(0, FirstLine(out).find(';'));
@@ -392,7 +422,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
     std::string out;
     // Finished tasks from accounting, where the cluster keeps it; later
     // jobs (resubmissions) overwrite earlier ones.
-    if (Capture("sacct -n -P -X -j " + job_list + " --format=JobID,State,ExitCode,Elapsed 2>/dev/null", &out) == 0)
+    if (Capture({"sacct", "-n", "-P", "-X", "-j", job_list, "--format=JobID,State,ExitCode,Elapsed"}, &out) == 0)
       for (const std::string& line : Split(out, '\n')) {
         const std::vector<std::string> f = Split(line, '|');
         if (f.size() < 4 || f[0].find('_') == std::string::npos) continue;
@@ -400,7 +430,7 @@ std::string SweepStatusTable(const std::string& dir_in, const SweepPlan& plan) {
         if (!IsNumber(task)) continue;
         slurm[std::stoi(task)] = f[1] + " (job " + f[0] + ", exit " + f[2] + ", " + f[3] + ")";
       }
-    const int squeue = Capture("squeue -h -r -j " + job_list + " -o '%F|%K|%T|%M|%R' 2>&1", &out);
+    const int squeue = Capture({"squeue", "-h", "-r", "-j", job_list, "-o", "%F|%K|%T|%M|%R"}, &out);
     if (squeue != 0) slurm_note = "squeue failed (status " + std::to_string(squeue) + "): " + FirstLine(out);
     if (squeue == 0)
       for (const std::string& line : Split(out, '\n')) {

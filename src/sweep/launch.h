@@ -56,10 +56,18 @@ int RunSweepLocal(const std::string& dir, const SweepPlan& plan, int jobs, const
                   const std::atomic<bool>* interrupt, const std::function<void(const LocalProgress&)>& on_progress,
                   const std::vector<std::string>& only = {});
 
+// The sweep folder goes into #SBATCH lines, which sbatch splits at spaces
+// and in which it expands %: its absolute path must be one word of letters,
+// digits and / . _ - + , = @ ~ :. Throws pf::Error naming the first other
+// character and its position.
+void CheckSlurmFolder(const std::string& dir);
+
 // The sbatch array script for the given runs (indices into plan.runs); each
-// array task runs `EXE sweep task DIR --index K`. See docs/sweeps.md for
-// the signals: SIGUSR1 before the time limit checkpoints and requeues,
-// SIGTERM (scancel, preemption) checkpoints and stops.
+// array task runs `EXE sweep task DIR --index K` (CheckSlurmFolder first).
+// See docs/sweeps.md for the signals: SIGUSR1 before the time limit
+// checkpoints and requeues, SIGTERM (scancel, preemption) checkpoints and
+// stops.
+
 std::string SlurmArrayScript(const std::string& dir, const SweepPlan& plan, const std::vector<int>& indices,
                              const std::string& exe);
 

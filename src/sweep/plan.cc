@@ -1,6 +1,8 @@
 #include "sweep/plan.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -63,6 +65,28 @@ nlohmann::ordered_json PlanJson(const SweepPlan& plan) {
 }  // namespace
 
 SweepPlan ExpandSweep(const SweepSpec& spec) {
+  // The seeds set train.seed: a second source of it would be overridden
+  // silently (the seeds come last), so it is refused.
+  auto sets_seed = [](const std::string& override_text) { return override_text.rfind("train.seed=", 0) == 0; };
+  for (const auto& [key, values] : spec.grid)
+    if (key == "train.seed")
+      throw Error(spec.file + ": grid.train.seed: the training seeds are set by seeds = [...], not by the grid");
+  for (const std::string& o : spec.common)
+    if (sets_seed(o)) throw Error(spec.file + ": set: " + o + ": the training seeds are set by seeds = [...]");
+  for (const SweepSetting& s : spec.settings)
+    for (const std::string& o : s.overrides)
+      if (sets_seed(o))
+        throw Error(spec.file + ": setting '" + s.name + "': " + o + ": the training seeds are set by seeds = [...]");
+  // Counted before anything is expanded: a grid of a million runs is an
+  // error at once, not minutes of expansion.
+  std::uint64_t runs = std::max<std::size_t>(spec.settings.size(), 1) * spec.seeds.size();
+  for (const auto& [key, values] : spec.grid) {
+    if (runs > kMaxSweepRuns) break;
+    runs *= values.size();  // <= 10^4 x a file's length: no overflow
+  }
+  if (runs > kMaxSweepRuns)
+    throw Error(spec.file + ": the sweep has more than " + std::to_string(kMaxSweepRuns) +
+                " runs (settings x grid combinations x seeds); split it into several sweeps");
   SweepPlan plan;
   plan.name = spec.name;
   plan.steps = spec.steps;
@@ -81,6 +105,7 @@ SweepPlan ExpandSweep(const SweepSpec& spec) {
       e.overrides.insert(e.overrides.end(), grid_overrides.begin(), grid_overrides.end());
       expanded.push_back(std::move(e));
     }
+  std::set<std::string> names;
   for (const SweepSetting& s : expanded) {
     plan.settings.push_back(s.name);
     for (std::uint64_t seed : spec.seeds) {
@@ -99,8 +124,7 @@ SweepPlan ExpandSweep(const SweepSpec& spec) {
       }
       run.config_toml = ConfigToToml(cfg);
       run.total_episodes = cfg.train.epochs * cfg.train.episodes_per_epoch;
-      for (const SweepRun& o : plan.runs)
-        if (o.name == run.name) throw Error(spec.file + ": two runs are named " + run.name);
+      if (!names.insert(run.name).second) throw Error(spec.file + ": two runs are named " + run.name);
       plan.runs.push_back(std::move(run));
     }
   }
@@ -137,6 +161,11 @@ void WritePlan(const SweepPlan& plan, const std::string& sweep_file_text, const 
     if (ReadFile(plan_file) != plan_text) WriteFileAtomic(plan_file, plan_text);
     return;
   }
+  // A new plan never adopts a run folder that is already there: its training
+  // would be resumed (or taken as done) under another sweep's name.
+  for (const SweepRun& r : plan.runs)
+    if (FileExists(SweepRunDir(dir, r)))
+      throw Error(SweepRunDir(dir, r) + " already exists and is not part of a sweep plan there; choose another --out");
   MakeDirs(MetaFile(dir, "configs"));
   MakeDirs(MetaFile(dir, "logs"));
   MakeDirs(MetaFile(dir, "state"));

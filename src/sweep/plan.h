@@ -37,8 +37,12 @@ struct SweepPlan {
   SlurmOptions slurm;
 };
 
+// The most runs one sweep may have.
+inline constexpr std::uint64_t kMaxSweepRuns = 10000;
+
 // Expands and resolves every run's config; an invalid override throws
-// pf::Error naming the sweep file and the setting.
+// pf::Error naming the sweep file and the setting, more than kMaxSweepRuns
+// runs or a train.seed set elsewhere than in seeds throw too.
 SweepPlan ExpandSweep(const SweepSpec& spec);
 
 // Where a sweep keeps its own files inside DIR.

@@ -9,6 +9,7 @@
 #include "common/range_check.h"
 #include "config/config.h"
 #include "config/toml_file.h"
+#include "study/robustness.h"
 
 namespace pf {
 
@@ -53,6 +54,14 @@ void ReadSteps(const std::string& file, const toml::table& t, SweepSteps* steps,
     } else if (k == "robustness_conditions") {
       const std::string c = TomlString(file, value, "run.robustness_conditions");
       steps->robustness_conditions = c.empty() ? c : fs::absolute(folder / c).lexically_normal().string();
+      // Read now, not after the first run's training: a missing or bad file
+      // stops the sweep before anything runs.
+      if (!c.empty()) {
+        if (!FileExists(steps->robustness_conditions))
+          throw Error(TomlWhere(file, value) + ": run.robustness_conditions: " + steps->robustness_conditions +
+                      " does not exist");
+        LoadConditions(steps->robustness_conditions);
+      }
     } else {
       throw Error(TomlWhere(file, value) + ": unknown key 'run." + k +
                   "' (known: eval_last, validation_tracks, robustness, robustness_conditions)");
@@ -148,6 +157,8 @@ std::string SweepSteps::Validate() const {
 std::string SlurmOptions::Validate() const {
   if (!IsSlurmTime(time)) return "slurm.time '" + time + "' is not a time limit (minutes, HH:MM:SS or D-HH:MM:SS)";
   if (SlurmTimeSeconds(time) <= 0) return "slurm.time '" + time + "' must be positive";
+  // Slurm keeps the limit in 32-bit minutes: a larger one would wrap around.
+  if (SlurmTimeSeconds(time) > 365L * 86400) return "slurm.time '" + time + "' is more than 365 days";
   if (signal_seconds >= SlurmTimeSeconds(time))
     return "slurm.signal_seconds (" + std::to_string(signal_seconds) + ") must be less than the time limit " + time;
   for (const std::string& err : {Range::Closed(1, 1024).Check("slurm.cpus_per_task", cpus_per_task),

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/run_lock.h"
 #include "support/shell_test_support.h"
 
 extern char** environ;
@@ -226,6 +227,29 @@ TEST(SweepCli, BadInputIsOneLineAndNothingRuns) {
   r = Pathfollow("sweep task " + d + "/out --index 5");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("the sweep has 1 runs"), std::string::npos) << r.out;
+}
+
+// One launcher per sweep folder from before its plan is written: a second
+// one (here: a Slurm submission while the folder is held) stops at once and
+// writes nothing, so it can never launch the other sweep's configs.
+TEST(SweepCli, ASecondLauncherOnTheSameFolderStopsBeforeWritingItsPlan) {
+  const std::string d = Dir("two_launchers");
+  WriteText(d + "/s.toml", "seeds = [1]\n");
+  fs::create_directories(d + "/out/_sweep");
+  {
+    const pf::RunLock held(d + "/out/_sweep");
+    const Outcome r = Pathfollow("sweep " + d + "/s.toml --out " + d + "/out --launcher slurm --dry-run");
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("is in use by process"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d + "/out/_sweep/plan.json"));
+  }
+  EXPECT_EQ(Pathfollow("sweep " + d + "/s.toml --out " + d + "/out --launcher slurm --dry-run").status, 0);
+  EXPECT_TRUE(fs::exists(d + "/out/_sweep/plan.json"));
+  // A folder Slurm cannot take is refused before anything is written.
+  const Outcome r = Pathfollow("sweep " + d + "/s.toml --out '" + d + "/a b' --launcher slurm --dry-run");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("has a space"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d + "/a b"));
 }
 
 // ---- a real Slurm ----

@@ -2,6 +2,7 @@
 // array script (sweep/plan.h, sweep/launch.h, docs/sweeps.md).
 #include "sweep/run_state.h"
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -202,6 +203,78 @@ TEST(SlurmScript, OneArrayTaskPerUnfinishedRunWithTheSweepsLimits) {
   const std::string file = SubmitSlurmSweep(d + "/out", plan, "/opt/pf/pathfollow", true, &job);
   EXPECT_EQ(job, "");
   EXPECT_NE(ReadFile(file).find("#SBATCH --array=0,2%2\n"), std::string::npos);
+}
+
+// Nothing from the user reaches the generated script unchecked: a folder
+// sbatch would split (space), expand (%) or read as a new line is refused,
+// in a dry run too.
+TEST(SlurmScript, AFolderSlurmCannotTakeIsRefusedNotWritten) {
+  const std::string d = Dir("slurm_names");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(Write(d, "s.toml", "seeds = [1]\n")));
+  for (const std::string& bad : {std::string("/line\ntouch /tmp/pf_owned"), std::string("/a%jb"),
+                                 std::string("/with space"), std::string("/quote'x"), std::string("/dollar$x")}) {
+    const std::string err = ErrorOf([&] { SlurmArrayScript(d + bad, plan, {0}, "/opt/pf/pathfollow"); });
+    EXPECT_NE(err.find("Slurm needs a folder of letters, digits"), std::string::npos) << bad;
+    EXPECT_EQ(err.find('\n'), std::string::npos) << "one line: " << err;
+  }
+  const std::string dir = d + "/a%b";
+  std::string job;
+  EXPECT_NE(ErrorOf([&] { SubmitSlurmSweep(dir, plan, "/opt/pf/pathfollow", true, &job); }).find("'%'"),
+            std::string::npos);
+  EXPECT_FALSE(FileExists(dir + "/_sweep/slurm/array.sh"));
+  EXPECT_EQ(ErrorOf([&] { SlurmArrayScript(d + "/ok-name_1.2+x=y@z", plan, {0}, "/opt/pf/pathfollow"); }), "");
+  // Slurm keeps the time limit in 32-bit minutes: 2^32 minutes would wrap.
+  SlurmOptions s;
+  s.time = "4294967296";
+  EXPECT_NE(s.Validate().find("more than 365 days"), std::string::npos);
+  s.time = "365-00:00:00";
+  EXPECT_EQ(s.Validate(), "");
+}
+
+TEST(SweepExpansion, TheSeedsAreTheOnlySourceOfTrainSeed) {
+  const std::string d = Dir("seed_twice");
+  for (const char* text : {"seeds = [1]\n[grid]\n\"train.seed\" = [5, 6]\n", "seeds = [1]\nset = [\"train.seed=5\"]\n",
+                           "seeds = [1]\n[[setting]]\nname = \"a\"\nset = [\"train.seed=5\"]\n"})
+    EXPECT_NE(ErrorOf([&] { ExpandSweep(LoadSweepFile(Write(d, "s.toml", text))); }).find("set by seeds"),
+              std::string::npos)
+        << text;
+}
+
+TEST(SweepExpansion, AGridOfAMillionRunsIsRefusedAtOnce) {
+  const std::string d = Dir("huge");
+  std::string values;
+  for (int i = 0; i < 1000; ++i) values += (i ? ", " : "") + std::to_string(i + 1);
+  const std::string f = Write(d, "s.toml", "seeds = [1]\n[grid]\n\"train.epochs\" = [" + values +
+                                               "]\n\"train.episodes_per_epoch\" = [" + values + "]\n");
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_NE(ErrorOf([&] { ExpandSweep(LoadSweepFile(f)); }).find("more than 10000 runs"), std::string::npos);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST(SweepExpansion, AMissingConditionsFileIsReportedWhenTheSweepFileIsRead) {
+  const std::string d = Dir("conditions");
+  const std::string f =
+      Write(d, "s.toml", "seeds = [1]\n[run]\nrobustness = true\nrobustness_conditions = \"missing.toml\"\n");
+  const std::string err = ErrorOf([&] { LoadSweepFile(f); });
+  EXPECT_NE(err.find(f + ":4: run.robustness_conditions: "), std::string::npos) << err;
+  EXPECT_NE(err.find("missing.toml does not exist"), std::string::npos) << err;
+  Write(d, "bad.toml", "[[condition]]\nname = 1\n");
+  const std::string bad =
+      Write(d, "t.toml", "seeds = [1]\n[run]\nrobustness = true\nrobustness_conditions = \"bad.toml\"\n");
+  EXPECT_NE(ErrorOf([&] { LoadSweepFile(bad); }).find("bad.toml:2"), std::string::npos);
+}
+
+// A new plan does not adopt a run folder that is already there (another
+// training's checkpoint would be resumed, or its results taken as the run's).
+TEST(SweepPlanFiles, ANewPlanRefusesARunFolderThatIsAlreadyThere) {
+  const std::string d = Dir("adopt");
+  const std::string f = Write(d, "s.toml", "seeds = [1]\n");
+  const SweepPlan plan = ExpandSweep(LoadSweepFile(f));
+  fs::create_directories(d + "/out/default_s1");
+  Write(d + "/out/default_s1", "checkpoint.safetensors", "another training");
+  EXPECT_NE(ErrorOf([&] { WritePlan(plan, ReadFile(f), d + "/out"); }).find("default_s1 already exists"),
+            std::string::npos);
+  EXPECT_FALSE(IsSweepFolder(d + "/out"));
 }
 
 }  // namespace
