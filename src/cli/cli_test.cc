@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/arithmetic.h"
+#include "common/run_lock.h"
 #include "config/config.h"
 #include "support/shell_test_support.h"
 
@@ -410,6 +411,83 @@ TEST(Cli, FalsifyAndDomainWriteTheirFolders) {
   const std::string csv = Slurp(d + "/domain.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;  // header + 2 cells
   EXPECT_TRUE(std::ifstream(d + "/figures/domain_completion_1.svg").good());
+}
+
+// ---- output folders and files: one writer, a completion file, no stale files ----
+
+TEST(Cli, OneWriterPerOutputFolderAndNoStaleTrackLogs) {
+  const std::string out = Tmp("eval_writer");
+  Shell("rm -rf " + out);
+  ASSERT_EQ(Cli("eval --controller stanley --tracks 3 --quiet --out " + out).status, 0);
+  ASSERT_TRUE(std::ifstream(out + "/track_03.csv").good());
+  {
+    const pf::RunLock held(out);  // another command writing there
+    for (const std::string& cmd : {"eval --controller stanley --tracks 1 --quiet --out " + out,
+                                   "compare --controllers stanley --tracks 1 --out " + out,
+                                   "robustness --tracks 1 --out " + out}) {
+      const CliRun r = Cli(cmd);
+      EXPECT_EQ(r.status, 1) << cmd << ": " << r.out;
+      EXPECT_NE(r.out.find("is in use by process"), std::string::npos) << r.out;
+    }
+  }
+  EXPECT_TRUE(std::ifstream(out + "/track_03.csv").good()) << "the refused commands left the folder alone";
+  // Again with fewer tracks: the earlier run's third track does not stay.
+  ASSERT_EQ(Cli("eval --controller pure_pursuit --tracks 1 --quiet --out " + out).status, 0);
+  EXPECT_TRUE(std::ifstream(out + "/track_01.csv").good());
+  EXPECT_FALSE(std::ifstream(out + "/track_02.csv").good());
+  EXPECT_FALSE(std::ifstream(out + "/track_03_path.csv").good());
+}
+
+TEST(Cli, AFolderWithoutItsResultFileIsIncompleteForTheReport) {
+  const std::string out = Tmp("eval_incomplete");
+  Shell("rm -rf " + out);
+  ASSERT_EQ(Cli("eval --controller stanley --tracks 1 --quiet --out " + out).status, 0);
+  // As a run stopped by a full disk leaves it: the result file is written last.
+  std::remove((out + "/results.json").c_str());
+  const CliRun r = Cli("report " + out);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("incomplete: the command that wrote it did not finish"), std::string::npos) << r.out;
+  EXPECT_TRUE(IsOneLine(r.out)) << r.out;
+  // A compare folder: each controller's folder is cleared with it.
+  const std::string cmp = Tmp("compare_again");
+  Shell("rm -rf " + cmp);
+  ASSERT_EQ(Cli("compare --controllers stanley,pure_pursuit --tracks 2 --out " + cmp).status, 0);
+  ASSERT_EQ(Cli("compare --controllers stanley --tracks 1 --out " + cmp).status, 0);
+  EXPECT_FALSE(std::ifstream(cmp + "/pure_pursuit/results.json").good()) << "a stale controller folder";
+  EXPECT_FALSE(std::ifstream(cmp + "/stanley/track_02.csv").good());
+  EXPECT_TRUE(std::ifstream(cmp + "/comparison.json").good());
+}
+
+// An output that is a link, FIFO or device is refused: the atomic rename
+// would replace it with a regular file (as it once did with /dev/full).
+TEST(Cli, AnOutputThatIsNotARegularFileIsRefusedAndLeftAsItIs) {
+  const std::string d = Tmp("nonregular_out");
+  Shell("rm -rf " + d + " && mkdir -p " + d + " && mkfifo " + d + "/fifo && touch " + d + "/target && ln -s " + d +
+        "/target " + d + "/link");
+  for (const std::string& out : {d + "/fifo", d + "/link"}) {
+    const CliRun r = Cli("path generate --seed 1000000000000 --out " + out);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << r.out;
+    EXPECT_NE(r.out.find("an output must be a regular file"), std::string::npos) << r.out;
+  }
+  EXPECT_EQ(Shell("test -p " + d + "/fifo && test -L " + d + "/link && test ! -s " + d + "/target").status, 0);
+  const CliRun r = Cli("obs-stats --policy " + std::string(PATHFOLLOW_SOURCE_DIR) +
+                       "/models/default/policy.safetensors --episodes 1 --out " + d + "/link");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_EQ(Shell("test -L " + d + "/link").status, 0);
+}
+
+// An input without an end (or too large for its kind) is a one-line error,
+// not std::bad_alloc or a machine out of memory.
+TEST(Cli, AnEndlessInputIsRefusedAtItsKindsLimit) {
+  for (const std::string& cmd : {std::string("eval --controller stanley --path /dev/zero"),
+                                 std::string("eval --policy /dev/zero"), std::string("eval --controller stanley --config /dev/zero"),
+                                 std::string("sweep /dev/zero --out ") + Tmp("sweep_zero")}) {
+    const CliRun r = Cli(cmd);
+    EXPECT_EQ(r.status, 1) << cmd << ": " << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("'/dev/zero' is larger than"), std::string::npos) << cmd << ": " << r.out;
+  }
 }
 
 }  // namespace

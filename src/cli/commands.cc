@@ -13,6 +13,7 @@
 #include "common/arithmetic.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/run_lock.h"
 #include "config/config.h"
 #include "config/controller_factory.h"
 #include "control/shield.h"
@@ -167,13 +168,14 @@ int RunCompare(const CompareOptions& o) {
   for (const std::string& n : names) controllers.push_back(MakeController(n, cfg));
   if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
   if (o.shield) controllers.push_back(MakeDriver("", o.policy_file, cfg, true));
+  const OutputFolderLock lock(o.out, ClearComparison);
   for (std::size_t i = 0; i < controllers.size(); ++i)
     run(std::move(controllers[i]), i < names.size() ? "" : o.policy_file);
   const std::string table = ComparisonMarkdown(results);
-  WriteFileAtomic(o.out + "/comparison.md", table);
-  WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));
-  WriteFileAtomic(o.out + "/comparison.csv", ComparisonCsv(results));
   SaveConfig(cfg, o.out);
+  WriteFileAtomic(o.out + "/comparison.md", table);
+  WriteFileAtomic(o.out + "/comparison.csv", ComparisonCsv(results));
+  WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));  // last: the folder is complete
   std::fputs(table.c_str(), stdout);
   return 0;
 }
@@ -238,11 +240,12 @@ int RunEval(const EvalOptions& o) {
   std::unique_ptr<Controller> controller = MakeDriver(o.controller, o.policy_file, cfg, o.shield);
   const std::string out = EvalOutputFolder(o, *controller);
   const std::optional<Path> user_path = LoadTrackPath(o.tracks);
+  const OutputFolderLock lock(out, ClearEvalResults);
   PathFollowEnv env = MakeEnv(cfg);
   EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, user_path);
   result.provenance = EvaluationProvenance(cfg, controller->name(), o.policy_file, o.tracks.path_csv);
-  WriteEvalResults(result, out);
   SaveConfig(cfg, out);
+  WriteEvalResults(result, out);
   if (!o.quiet) std::fputs(ResultsMarkdown(result).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/results.{json,md,csv}, %zu track logs, config.toml\n", out.c_str(),
                result.tracks.size());

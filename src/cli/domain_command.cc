@@ -1,3 +1,4 @@
+#include "common/run_lock.h"
 #include "cli/domain_command.h"
 
 #include <cstdio>
@@ -38,6 +39,7 @@ int RunDomainCommand(DomainOptions o) {
   const std::size_t total = p.v_avg.size() * p.steer_deg.size() * p.magnitudes.size() * entrants.size();
   std::fprintf(stderr, "pathfollow: %zu controllers x %zu cells, %d tracks each\n", entrants.size(),
                total / entrants.size(), p.tracks_per_cell);
+  const OutputFolderLock lock(o.out, ClearDomain);
   std::size_t done = 0;
   const DomainResult r = RunDomain(cfg, entrants, p, [&](const DomainCell& c) {
     ++done;
@@ -45,8 +47,8 @@ int RunDomainCommand(DomainOptions o) {
       std::fprintf(stderr, "pathfollow: [%zu/%zu] cells driven\n", done, total);
     (void)c;
   });
-  WriteDomain(r, cfg.shield.fallback, o.out);
   SaveConfig(cfg, o.out);
+  WriteDomain(r, cfg.shield.fallback, o.out);
   std::fputs(DomainMarkdown(r, cfg.shield.fallback).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/domain.{md,csv}, figures/ and config.toml\n", o.out.c_str());
   return 0;

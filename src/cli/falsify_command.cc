@@ -1,3 +1,4 @@
+#include "common/run_lock.h"
 #include "cli/falsify_command.h"
 
 #include <cstdio>
@@ -41,11 +42,12 @@ int RunFalsify(FalsifyOptions o) {
   const DriverFactory make = [&] { return MakeDriver(o.controller, o.policy_file, cfg, o.shield); };
   std::fprintf(stderr, "pathfollow: falsifying %s: %d episodes of search and %d random tracks\n", name.c_str(),
                p.budget, p.budget);
+  const OutputFolderLock lock(o.out, ClearFalsify);
   const FalsifyResult r = Falsify(cfg, make, p, [](const std::string& phase, int done) {
     std::fprintf(stderr, "pathfollow: %s done (%d episodes)\n", phase.c_str(), done);
   });
-  WriteFalsify(r, cfg, make, o.out);
   SaveConfig(cfg, o.out);
+  WriteFalsify(r, cfg, make, o.out);
   std::fputs(FalsifyMarkdown(r).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/falsify.{md,csv,json}, episodes.csv, tracks/ and config.toml\n",
                o.out.c_str());

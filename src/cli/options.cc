@@ -70,14 +70,11 @@ void AddTrackOptions(CLI::App& app, TrackOptions& o) {
 void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval) {
   if (o.tracks) eval.tracks = *o.tracks;
   if (o.first_seed) eval.first_seed = *o.first_seed;
-  if (const std::string err = eval.Validate(); !err.empty()) throw Error(err);
-  // Seeds are first_seed + k; the last one must not wrap around to a training seed.
-  const std::uint64_t room = std::numeric_limits<std::uint64_t>::max() - eval.first_seed;
-  if (static_cast<std::uint64_t>(eval.tracks - 1) > room) {
-    const std::string msg = "first seed " + std::to_string(eval.first_seed) + " + " + std::to_string(eval.tracks) +
-                            " tracks passes 2^64 - 1; at most " + std::to_string(room + 1) + " tracks fit";
-    if (o.first_seed) throw UsageError("--first-seed: " + msg);
-    throw Error("eval.first_seed: " + msg);
+  // The core's rules (EvalParams::Validate: ranges, no seed past 2^64 - 1);
+  // a value from --first-seed is a usage error.
+  if (const std::string err = eval.Validate(); !err.empty()) {
+    if (o.first_seed) throw UsageError("--first-seed: " + err);
+    throw Error(err);
   }
 }
 

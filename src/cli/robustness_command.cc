@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "common/io.h"
+#include "common/run_lock.h"
 #include "config/config.h"
 #include "eval/provenance.h"
 #include "study/robustness.h"
@@ -33,6 +34,7 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
   if (o.shield && o.policies.empty()) throw UsageError("robustness: --shield wraps each --policy; give one");
   const std::vector<Entrant> entrants = DefaultEntrants(o.policies, o.shield);
+  const OutputFolderLock lock(o.out, ClearRobustness);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
   std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
@@ -46,8 +48,8 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
       });
   r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
                                                RecordedCommandLine());
-  WriteRobustness(r, o.out);
   SaveConfig(base, o.out);
+  WriteRobustness(r, o.out);
   std::fputs(RobustnessMarkdown(r).c_str(), stdout);
   std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json}, figures/ and config.toml\n", o.out.c_str());
   return 0;

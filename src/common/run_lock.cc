@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/io.h"
 
 namespace pf {
 
@@ -70,6 +71,16 @@ RunLock::RunLock(const std::string& dir) {
 
 RunLock::~RunLock() {
   if (fd_ >= 0) ::close(fd_);  // drops the flock
+}
+
+const std::string& OutputFolderLock::Created(const std::string& dir) {
+  MakeDirs(dir);
+  return dir;
+}
+
+OutputFolderLock::OutputFolderLock(const std::string& dir, void (*clear)(const std::string& dir))
+    : lock_(Created(dir)) {
+  clear(dir);
 }
 
 int RemoveStaleTempFiles(const std::string& dir) {

@@ -25,6 +25,20 @@ class RunLock {
   int fd_ = -1;
 };
 
+// The one writer of an output folder (eval, compare, robustness): creates
+// DIR, holds its RunLock while the object lives (a second command writing
+// into DIR fails at once with "DIR is in use by process PID"), and then
+// removes what an earlier writer left there with `clear`, which removes the
+// folder's completion file first.
+class OutputFolderLock {
+ public:
+  OutputFolderLock(const std::string& dir, void (*clear)(const std::string& dir));
+
+ private:
+  static const std::string& Created(const std::string& dir);
+  RunLock lock_;
+};
+
 // Removes the temporary files of interrupted atomic writes (WriteFileAtomic's
 // "NAME.tmp.PID") in `dir` and its subfolders whose writer is gone: PID is
 // not a live process, or is this process (whose atomic writes never leave

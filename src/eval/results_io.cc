@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -321,14 +322,56 @@ std::string ComparisonCsv(const std::vector<EvalResult>& results) {
 
 void WriteEvalResults(const EvalResult& r, const std::string& dir) {
   MakeDirs(dir);
-  WriteFileAtomic(dir + "/results.json", ResultsJson(r));
-  WriteFileAtomic(dir + "/results.md", ResultsMarkdown(r));
-  WriteFileAtomic(dir + "/results.csv", ResultsCsv(r));
-  WriteFileAtomic(dir + "/timing.json", TimingJson(r));
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const std::string base = dir + "/" + TrackName(i);
     WriteFileAtomic(base + ".csv", TrackLogCsv(r.tracks[i]));
     WriteFileAtomic(base + "_path.csv", PathToCsv(r.tracks[i].path));
+  }
+  WriteFileAtomic(dir + "/results.md", ResultsMarkdown(r));
+  WriteFileAtomic(dir + "/results.csv", ResultsCsv(r));
+  WriteFileAtomic(dir + "/timing.json", TimingJson(r));
+  WriteFileAtomic(dir + "/results.json", ResultsJson(r));  // last: the folder is complete
+}
+
+namespace {
+
+void RemoveFile(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(std::filesystem::symlink_status(file, ec)) && !std::filesystem::remove(file, ec))
+    throw Error("cannot remove '" + file + "': " + ec.message());
+}
+
+bool IsTrackLog(const std::string& name) {
+  return name.size() > 10 && name.rfind("track_", 0) == 0 && name.compare(name.size() - 4, 4, ".csv") == 0;
+}
+
+}  // namespace
+
+void ClearEvalResults(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  RemoveFile(dir + "/results.json");
+  for (const char* f : {"results.md", "results.csv", "timing.json"}) RemoveFile(dir + "/" + f);
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+    if (IsTrackLog(e.path().filename().string())) RemoveFile(e.path().string());
+}
+
+void ClearComparison(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  RemoveFile(dir + "/comparison.json");
+  for (const char* f : {"comparison.md", "comparison.csv"}) RemoveFile(dir + "/" + f);
+  std::vector<std::string> evals;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec) && !e.is_symlink(ec) &&
+        (FileExists(e.path().string() + "/results.json") || FileExists(e.path().string() + "/results.md") ||
+         FileExists(e.path().string() + "/track_01.csv")))
+      evals.push_back(e.path().string());
+  for (const std::string& e : evals) {
+    ClearEvalResults(e);
+    fs::remove(e, ec);  // only if nothing else is left in it
   }
 }
 

@@ -50,7 +50,20 @@ std::string ComparisonJson(const std::vector<EvalResult>& results);
 // Long format for pandas: one row per controller and track.
 std::string ComparisonCsv(const std::vector<EvalResult>& results);
 
-// Writes all of the above into `dir` (created if needed), atomically per file.
+// Writes all of the above into `dir` (created if needed), atomically per
+// file, results.json last: a folder holds a complete result exactly when it
+// holds results.json (comparison.json for a compare, robustness.json for a
+// robustness study).
 void WriteEvalResults(const EvalResult& r, const std::string& dir);
+
+// Before a folder is written again: removes what an earlier eval left there,
+// results.json first (so that the folder is not a complete result until the
+// new one is), then its other result files and every track log (a run over
+// fewer tracks must not keep the earlier run's logs). Other files stay.
+void ClearEvalResults(const std::string& dir);
+
+// The same for a compare folder: comparison.json first, the comparison
+// files, and each controller's eval folder in it (removed if then empty).
+void ClearComparison(const std::string& dir);
 
 }  // namespace pf

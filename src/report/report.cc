@@ -401,7 +401,7 @@ std::string TrainingRunPage(const ReportOptions& opts, ReportFiles* out) {
   }
   std::string comparison;
   for (const std::string& d : {run + "/compare", run})
-    if (FileExists(d + "/comparison.md")) {
+    if (FileExists(d + "/comparison.json")) {
       comparison = ComparisonSection(d, opts.figure_track, out);
       break;
     }
@@ -459,10 +459,17 @@ std::string WriteReport(const ReportOptions& opts) {
     html = TrainingRunPage(opts, &out);
   else if (FileExists(dir + "/results.json"))
     html = EvalPage(opts, &out);
-  else if (FileExists(dir + "/comparison.json") || FileExists(dir + "/comparison.md"))
+  else if (FileExists(dir + "/comparison.json"))
     html = ComparePage(opts, &out);
   else if (FileExists(dir + "/robustness.json"))
     html = RobustnessPage(opts);
+  else if (FileExists(dir + "/results.md") || FileExists(dir + "/track_01.csv") ||
+           FileExists(dir + "/comparison.md") || FileExists(dir + "/robustness.md") ||
+           FileExists(dir + "/robustness.csv"))
+    // The result JSON is written last: without it the command that wrote
+    // the folder did not finish (stopped, failed, disk full).
+    throw Error(dir + ": incomplete: the command that wrote it did not finish (no results.json, comparison.json "
+                "or robustness.json); run it again");
   else
     throw Error(dir + ": not an output folder of pathfollow (no progress.csv, results.json, comparison.json or "
                 "robustness.json)");

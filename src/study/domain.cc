@@ -196,7 +196,6 @@ std::string DomainMarkdown(const DomainResult& r, const std::string& fallback) {
 void WriteDomain(const DomainResult& r, const std::string& fallback, const std::string& dir) {
   MakeDirs(dir + "/figures");
   WriteFileAtomic(dir + "/domain.csv", DomainCsv(r));
-  WriteFileAtomic(dir + "/domain.md", DomainMarkdown(r, fallback));
   const DomainParams& p = r.params;
   const std::size_t n = r.entrants.size(), nv = p.v_avg.size(), ns = p.steer_deg.size();
   std::vector<std::string> x_ticks, y_ticks;
@@ -241,6 +240,21 @@ void WriteDomain(const DomainResult& r, const std::string& fallback, const std::
     WriteFileAtomic(dir + "/figures/domain_completion_" + std::to_string(m + 1) + ".svg", HeatmapSvgFile(completion));
     WriteFileAtomic(dir + "/figures/domain_cte_" + std::to_string(m + 1) + ".svg", HeatmapSvgFile(cte));
   }
+  WriteFileAtomic(dir + "/domain.md", DomainMarkdown(r, fallback));  // last: the folder is complete
+}
+
+void ClearDomain(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto remove = [](const fs::path& file) {
+    std::error_code rm;
+    if (fs::is_regular_file(fs::symlink_status(file, rm)) && !fs::remove(file, rm))
+      throw Error("cannot remove '" + file.string() + "': " + rm.message());
+  };
+  remove(dir + "/domain.md");
+  remove(dir + "/domain.csv");
+  for (const fs::directory_entry& e : fs::directory_iterator(dir + "/figures", ec))
+    if (e.path().filename().string().rfind("domain_", 0) == 0 && e.path().extension() == ".svg") remove(e.path());
 }
 
 }  // namespace pf

@@ -74,6 +74,9 @@ std::string DomainMarkdown(const DomainResult& r, const std::string& fallback);
 
 // Writes domain.{csv,md} and figures/domain_{completion,cte}_<k>.svg (one
 // heat map per magnitude, a panel per entrant).
+// domain.md last: a folder is a complete map exactly when it holds it.
 void WriteDomain(const DomainResult& r, const std::string& fallback, const std::string& dir);
+// Before a folder is written again: an earlier map's files, domain.md first.
+void ClearDomain(const std::string& dir);
 
 }  // namespace pf

@@ -136,6 +136,10 @@ std::string FalsifyMarkdown(const FalsifyResult& r);     // the search against t
 // Writes falsify.{csv,json,md}, episodes.csv and, per ranked track,
 // tracks/rank_NN_path.csv (x,y,v_ref; `pathfollow eval --path` drives it)
 // and tracks/rank_NN_trace.csv (the per-step log of its episode).
+// Before a folder is written again: an earlier search's files, falsify.json
+// (written last, the folder's completion file) first.
+void ClearFalsify(const std::string& dir);
+
 void WriteFalsify(const FalsifyResult& r, const Config& cfg, const DriverFactory& make_driver,
                   const std::string& dir);
 

@@ -328,7 +328,6 @@ double NominalMagnitude(const std::string& group) { return group == "wheelbase_s
 void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
   MakeDirs(dir + "/figures");
   WriteFileAtomic(dir + "/robustness.csv", RobustnessCsv(r));
-  WriteFileAtomic(dir + "/robustness.json", RobustnessJson(r));
   WriteFileAtomic(dir + "/robustness.md", RobustnessMarkdown(r));
   const std::size_t n = r.entrants.size();
   std::size_t nominal = r.conditions.size();
@@ -369,6 +368,25 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
     }
     WriteFileAtomic(dir + "/figures/robustness_" + g + "_completion.svg", SvgFile(completion));
     WriteFileAtomic(dir + "/figures/robustness_" + g + "_cte.svg", SvgFile(cte));
+  }
+  WriteFileAtomic(dir + "/robustness.json", RobustnessJson(r));  // last: the folder is complete
+}
+
+void ClearRobustness(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  auto remove = [](const std::string& file) {
+    std::error_code rm;
+    if (fs::is_regular_file(fs::symlink_status(file, rm)) && !fs::remove(file, rm))
+      throw Error("cannot remove '" + file + "': " + rm.message());
+  };
+  remove(dir + "/robustness.json");
+  remove(dir + "/robustness.csv");
+  remove(dir + "/robustness.md");
+  for (const fs::directory_entry& e : fs::directory_iterator(dir + "/figures", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("robustness_", 0) == 0 && e.path().extension() == ".svg") remove(e.path().string());
   }
 }
 

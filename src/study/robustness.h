@@ -80,6 +80,11 @@ std::string RobustnessJson(const RobustnessResult& r);
 std::string RobustnessMarkdown(const RobustnessResult& r);  // conditions x entrants: completed, avg cte
 
 // Writes robustness.{json,csv,md} and figures/robustness_<group>_{completion,cte}.svg into dir.
+// robustness.json last: a folder is a complete study exactly when it holds it.
 void WriteRobustness(const RobustnessResult& r, const std::string& dir);
+
+// Before a folder is written again: removes an earlier study's files there,
+// robustness.json first. Other files stay.
+void ClearRobustness(const std::string& dir);
 
 }  // namespace pf
