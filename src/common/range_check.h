@@ -19,6 +19,10 @@
 
 namespace pf {
 
+// The largest integer a setting may hold: TOML integers are signed 64-bit,
+// so a larger one could be set but its config.toml never read again.
+inline constexpr std::uint64_t kMaxConfigInteger = 9223372036854775807ULL;  // 2^63 - 1
+
 // A value as messages quote it: numbers in their shortest exact form
 // (1e-300, not 0.000000), strings in quotes.
 inline std::string ValueText(double v) { return FormatExact(v); }

@@ -442,7 +442,18 @@ const std::vector<ConfigField>& ConfigFields() {
 }
 
 std::string ConfigField::Check(Config& cfg) const {
-  return std::visit([&](auto* value) { return range.Check(name(), *value); }, ref(cfg));
+  return std::visit(
+      [&](auto* value) -> std::string {
+        using T = std::remove_pointer_t<decltype(value)>;
+        // A TOML integer is signed 64-bit: a larger value could be set but
+        // its config.toml could never be read again.
+        if constexpr (std::is_same_v<T, std::uint64_t>)
+          if (*value > kMaxConfigInteger)
+            return name() + " = " + std::to_string(*value) + ": at most 2^63 - 1 = " +
+                   std::to_string(kMaxConfigInteger) + ", the largest integer a config file holds";
+        return range.Check(name(), *value);
+      },
+      ref(cfg));
 }
 
 std::string ConfigField::RangeText() const {
@@ -468,7 +479,7 @@ std::string Config::Validate() const {
   // whole steps divide by vehicle.dt).
   for (const std::string& err :
        {vehicle.CheckRules(), path.CheckRules(), perturb.CheckRules(vehicle.dt), train.randomize.CheckRules(vehicle.dt),
-        train.CheckRules(), train.learner.CheckRules(), shield.CheckRules()})
+        train.CheckRules(), train.learner.CheckRules(), shield.CheckRules(), eval.Validate()})
     if (!err.empty()) return err;
   return {};
 }

@@ -136,6 +136,55 @@ TEST(Config, ResolvedTomlRoundTrips) {
   }
 }
 
+// Every value a setting accepts is written into a config.toml that loads
+// back to the same config: checked at each integer setting's extremes, where
+// a uint64 above 2^63 - 1 once was accepted but could not be read again.
+TEST(Config, EveryAcceptedIntegerExtremeRoundTrips) {
+  int checked = 0;
+  for (const ConfigField& f : ConfigFields()) {
+    Config probe;
+    const ConfigField::Ref ref = f.ref(probe);
+    std::vector<std::string> values;
+    if (std::holds_alternative<std::uint64_t*>(ref))
+      values = {"0", "9223372036854775807", "9223372036854775808", "18446744073709551615"};
+    else if (std::holds_alternative<int*>(ref))
+      values = {"-2147483647", "0", "2147483647"};
+    for (const std::string& v : values) {
+      Config c;
+      try {
+        c = ResolveConfig("", {f.name() + "=" + v});
+      } catch (const Error& e) {
+        // Refused is fine, but only with a message naming the setting.
+        EXPECT_NE(std::string(e.what()).find(f.name()), std::string::npos) << e.what();
+        continue;
+      }
+      const std::string text = ConfigToToml(c);
+      const std::string file = Write("extreme.toml", text);
+      std::string again;
+      EXPECT_EQ(ErrorOf([&] { again = ConfigToToml(ResolveConfig(file, {})); }), "(no error)") << f.name() << "=" << v;
+      EXPECT_EQ(again, text) << f.name() << "=" << v;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 5);
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"perturb.seed=9223372036854775808"}); })
+                .find("perturb.seed = 9223372036854775808: at most 2^63 - 1"),
+            std::string::npos);
+}
+
+// The test seeds are first_seed + k: no setting makes them wrap around to
+// training seeds, however the parameters are given.
+TEST(Config, TestSeedsNeverWrapAroundToTrainingSeeds) {
+  EvalParams p;
+  p.tracks = 10;
+  p.first_seed = 18446744073709551615ULL;
+  EXPECT_NE(p.Validate().find("eval.first_seed"), std::string::npos);
+  p.first_seed = kMaxConfigInteger;
+  EXPECT_EQ(p.Validate(), "");
+  EXPECT_NE(ErrorOf([] { ResolveConfig("", {"eval.first_seed=18446744073709551610"}); }).find("eval.first_seed = "),
+            std::string::npos);
+}
+
 // ---- ranges: every setting's, from the one table --------------------------
 
 bool IsInteger(const ConfigField::Ref& ref) {

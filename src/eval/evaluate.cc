@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 
 #include "common/error.h"
 
@@ -17,7 +18,18 @@ const RangeTable<EvalParams>& EvalParams::Ranges() {
   return table;
 }
 
-std::string EvalParams::Validate() const { return CheckRanges(*this, Ranges()); }
+// The seeds are first_seed + k: with first_seed <= 2^63 - 1 and at most
+// 10000 tracks the last one cannot wrap around past 2^64 - 1 to a training
+// seed, wherever the parameters come from (CLI, config, Python, domain).
+static_assert(kMaxConfigInteger + 10000 > kMaxConfigInteger, "the test seeds cannot wrap around");
+
+std::string EvalParams::Validate() const {
+  if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  if (first_seed > kMaxConfigInteger)
+    return "eval.first_seed = " + std::to_string(first_seed) + ": at most 2^63 - 1 = " +
+           std::to_string(kMaxConfigInteger) + ", the largest integer a config file holds";
+  return "";
+}
 
 TrackMetrics ComputeMetrics(const std::vector<double>& cte, const std::vector<double>& abs_dv,
                             double final_progress, EndReason reason) {
