@@ -90,6 +90,12 @@ if(NOT NLOPT_FOUND)
   message(FATAL_ERROR "pathfollow needs NLopt for `pathfollow falsify` (study/falsify.h): install Debian's "
                       "libnlopt-dev (scripts/install_deps.sh installs it)")
 endif()
+# TinyXML-2: the OpenDRIVE importer (track/opendrive.h, `pathfollow path import`).
+pkg_check_modules(TINYXML2 IMPORTED_TARGET tinyxml2)
+if(NOT TINYXML2_FOUND)
+  message(FATAL_ERROR "pathfollow needs TinyXML-2 for `pathfollow path import` (track/opendrive.h): install Debian's "
+                      "libtinyxml2-dev (scripts/install_deps.sh installs it)")
+endif()
 
 # One library holds every concern; the CLI, benchmarks, tests and Python
 # bindings are thin front ends over it. Sources are globbed per folder so a
@@ -154,7 +160,7 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/common/arithmetic.cc PROPERT
 target_include_directories(pathfollow_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
                            $<INSTALL_INTERFACE:${PF_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pathfollow_core PUBLIC pathfollow_policy Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PkgConfig::TOMLPP PkgConfig::NLOPT Threads::Threads ZLIB::ZLIB)
+                      PkgConfig::TOMLPP PkgConfig::NLOPT PkgConfig::TINYXML2 Threads::Threads ZLIB::ZLIB)
 target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG
                            $<BUILD_INTERFACE:PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}">)
 set_target_properties(pathfollow_core PROPERTIES EXPORT_NAME core)

@@ -9,6 +9,7 @@
 #   zlib1g-dev             CRC-32 checksums of the training checkpoints
 #   libcli11-dev           command-line parsing of the pathfollow binary (subcommands, checked options)
 #   libnlopt-dev           derivative-free optimisers of `pathfollow falsify` (study/falsify.h)
+#   libtinyxml2-dev        XML parsing of OpenDRIVE maps (`pathfollow path import`, track/opendrive.h)
 #   googletest libgtest-dev libbenchmark-dev   tests and benchmarks
 #   pybind11-dev python3-dev                   Python bindings
 #   python3-pytest                             the Python package's tests (run by ctest)
@@ -28,7 +29,7 @@
 #   clang libclang-rt-14-dev   libFuzzer sessions of the loaders' fuzz harnesses in ctest
 #                          (tests/fuzz; without them ctest only replays the corpora)
 set -euo pipefail
-PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev libnlopt-dev
+PKGS=(build-essential cmake pkg-config libeigen3-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev libcli11-dev libnlopt-dev libtinyxml2-dev
       googletest libgtest-dev libbenchmark-dev pybind11-dev python3-dev
       python3-pytest python3-pandas python3-matplotlib python3-venv python3-setuptools python3-pip
       python3-torch python3-numpy libopenblas0-pthread chromium slurm-wlm munge librsvg2-bin ffmpeg
