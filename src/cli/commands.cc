@@ -288,7 +288,7 @@ int RunPathGenerate(const PathGenerateOptions& o) {
 
 Command AddPathGenerateCommand(CLI::App& root) {
   auto o = std::make_shared<PathGenerateOptions>();
-  CLI::App* path = root.add_subcommand("path", "reference paths: pathfollow path generate --seed N --out FILE.csv");
+  CLI::App* path = root.add_subcommand("path", "reference paths: pathfollow path generate --seed N --out FILE.csv, or path import ROAD.xodr --out FILE.csv");
   path->require_subcommand(1);
   CLI::App* app = path->add_subcommand("generate", "generate a reference path from a seed and save it as CSV");
   app->add_option("--seed", o->seed, "path seed (test tracks are 1000000000000 + k)")

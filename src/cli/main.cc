@@ -18,6 +18,7 @@
 #include "cli/domain_command.h"
 #include "cli/falsify_command.h"
 #include "cli/obs_stats_command.h"
+#include "cli/path_import_command.h"
 #include "cli/estimator_command.h"
 #include "cli/robustness_command.h"
 #include "cli/sweep_command.h"
@@ -177,6 +178,7 @@ int ParseAndRun(int argc, char** argv) {
   const std::vector<pf::cli::Command> commands = {
       pf::cli::AddEvalCommand(root),      pf::cli::AddCompareCommand(root),      pf::cli::AddTrainCommand(root),
       pf::cli::AddReportCommand(root),    pf::cli::AddSummarizeCommand(root),    pf::cli::AddPathGenerateCommand(root),
+      pf::cli::AddPathImportCommand(root),  // after path generate, which makes `path`
       pf::cli::AddConfigCommand(root),    pf::cli::AddRobustnessCommand(root),   pf::cli::AddSweepCommand(root),
       pf::cli::AddRenderCommand(root),    pf::cli::AddFalsifyCommand(root),      pf::cli::AddDomainCommand(root),
       pf::cli::AddObsStatsCommand(root),  pf::cli::AddTrainEstimatorCommand(root)};
