@@ -513,16 +513,27 @@ const OdrLaneSection& OdrSectionAt(const OdrRoad& road, double s) {
   return road.lane_sections[LastAtOrBefore(road.lane_sections, s, [](const OdrLaneSection& l) { return l.s; })];
 }
 
-double OdrLaneCentreOffset(const OdrMap& map, const OdrRoad& road, int lane, double s) {
-  if (road.lane_sections.empty())
-    throw Error(map.file + ":" + std::to_string(road.line) + ": <road> " + OneLine(road.id) + ": no <laneSection>");
-  const OdrLaneSection& sec = OdrSectionAt(road, s);
+namespace {
+
+// The laneOffset at s as the records before s give it (its limit from below).
+double LaneOffsetBefore(const OdrRoad& road, double s) {
+  const OdrCubic* in_force = nullptr;
+  for (const OdrCubic& c : road.lane_offsets)
+    if (c.s < s) in_force = &c;
+  return in_force == nullptr ? 0.0 : in_force->At(s - in_force->s);
+}
+
+// The centre offset of `lane` at s with the widths of section `sec` (the one
+// in force at s, or at a boundary the one before it), and the laneOffset at
+// s or (`before`) its limit from below.
+double CentreOffsetIn(const OdrMap& map, const OdrRoad& road, const OdrLaneSection& sec, int lane, double s,
+                      bool before = false) {
   if (lane == 0)
     throw Error(map.file + ":" + std::to_string(sec.line) + ": <laneSection>: lane 0 of road " + OneLine(road.id) +
                 " is the centre lane, which has no width to drive in");
   const double ds = std::max(0.0, s - sec.s);
   const int sign = lane > 0 ? 1 : -1;
-  double t = OdrLaneOffset(road, s);
+  double t = before ? LaneOffsetBefore(road, s) : OdrLaneOffset(road, s);
   for (int id = sign; id != lane + sign; id += sign) {
     const OdrLane* l = sec.Find(id);
     if (l == nullptr)
@@ -537,6 +548,14 @@ double OdrLaneCentreOffset(const OdrMap& map, const OdrRoad& road, int lane, dou
     t += sign * (id == lane ? 0.5 * width : width);
   }
   return t;
+}
+
+}  // namespace
+
+double OdrLaneCentreOffset(const OdrMap& map, const OdrRoad& road, int lane, double s) {
+  if (road.lane_sections.empty())
+    throw Error(map.file + ":" + std::to_string(road.line) + ": <road> " + OneLine(road.id) + ": no <laneSection>");
+  return CentreOffsetIn(map, road, OdrSectionAt(road, s), lane, s);
 }
 
 int OdrDefaultLane(const OdrRoad& road, double s) {
@@ -716,6 +735,34 @@ Path ImportOpenDrive(const OdrMap& map, const OdrImportOptions& o) {
         throw Error(map.file + ":" + std::to_string(pv[i].line) + ": <geometry>: starts " + FormatExact(gap) +
                     " m from where the geometry before it ends (more than 0.1 m)");
     }
+  }
+
+  // The lane driven is continuous from one lane section to the next: a lane
+  // that ends (its width down to 0, its successor the lane beside it) or
+  // starts would make the centre jump sideways, which no car follows.
+  // The same at the start of each laneOffset record.
+  for (const Leg& leg : legs) {
+    const OdrRoad& r = *leg.road;
+    const std::vector<OdrLaneSection>& secs = r.lane_sections;
+    auto section_before = [&](double sb) {  // the last section that starts before sb
+      std::size_t k = 0;
+      while (k + 1 < secs.size() && secs[k + 1].s < sb) ++k;
+      return k;
+    };
+    auto check = [&](double sb, int line, const char* element) {
+      if (sb <= r.plan_view.front().s || sb >= r.length) return;
+      const std::size_t k0 = section_before(sb);
+      const std::size_t k1 = LastAtOrBefore(secs, sb, [](const OdrLaneSection& l) { return l.s; });
+      const double jump = std::abs(CentreOffsetIn(map, r, secs[k1], leg.lanes[k1], sb) -
+                                   CentreOffsetIn(map, r, secs[k0], leg.lanes[k0], sb, true));
+      if (!(jump <= 0.1))
+        throw Error(map.file + ":" + std::to_string(line) + ": <" + element + ">: the centre of the lane driven (" +
+                    std::to_string(leg.lanes[k0]) + " before, " + std::to_string(leg.lanes[k1]) + " here) of road " +
+                    OneLine(r.id) + " jumps " + FormatExact(jump) + " m sideways at s = " + FormatExact(sb) +
+                    " (a lane that ends or begins there, or a step in the lane offset; choose another lane with --lane)");
+    };
+    for (std::size_t k = 1; k < secs.size(); ++k) check(secs[k].s, secs[k].line, "laneSection");
+    for (const OdrCubic& c : r.lane_offsets) check(c.s, r.line, "laneOffset");
   }
 
   // The lane centre sampled densely in road s; its arc length (chords) maps

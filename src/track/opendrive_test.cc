@@ -247,14 +247,21 @@ TEST(OpenDrive, LaneLinksAreFollowedFromSectionToSection) {
   const Path forward = ImportOpenDrive(map, {});
   ASSERT_EQ(forward.size(), 101u);
   for (std::size_t i = 0; i < forward.size(); ++i) EXPECT_NEAR(forward.y[i], -1.75, 1e-12) << i;
-  // Driven backwards from lane -2 at the end, the predecessor link leads back to lane -1.
+  // Lane -2 from the start: the first section has none.
   OdrImportOptions o;
   o.lane = -2;
-  EXPECT_NE(ErrorOf(xml, o).find("has no lane -2 at s = 0"), std::string::npos) << ErrorOf(xml, o);
-  o.lane = 1;  // lane 1 keeps its id; centre at 1.75 before s = 50, 3 + 1.75 after
-  const Path back = ImportOpenDrive(map, o);
-  EXPECT_NEAR(back.y.front(), 4.75, 1e-12);
-  EXPECT_NEAR(back.y.back(), 1.75, 1e-12);
+  EXPECT_NE(ErrorOf(xml, o).find("road 1 has no lane -2 at s = "), std::string::npos) << ErrorOf(xml, o);
+  // Lane 1 keeps its id, and the step of the lane offset moves its centre
+  // from 1.75 to 4.75 at s = 50: refused.
+  o.lane = 1;
+  EXPECT_NE(ErrorOf(xml, o).find("(1 before, 1 here) of road 1 jumps 3 m sideways at s = 50"), std::string::npos)
+      << ErrorOf(xml, o);
+  // Without the link, lane -1 would jump from -1.75 to 1.5: refused, naming the section.
+  std::string unlinked = xml;
+  unlinked.replace(unlinked.find("<link><successor id=\"-2\"/></link>"), 33, "");
+  EXPECT_EQ(ErrorOf(unlinked), "test.xodr:1: <laneSection>: the centre of the lane driven (-1 before, -1 here) of road "
+                               "1 jumps 3.25 m sideways at s = 50 (a lane that ends or begins there, or a step in the "
+                               "lane offset; choose another lane with --lane)");
 }
 
 TEST(OpenDrive, SpeedRecordsAndTheLateralCap) {
