@@ -11,7 +11,7 @@
 # first limit it reaches); --no-build (use the tree
 # as it is); --fresh (start from the seeds and regressions alone, not from
 # the inputs earlier sessions kept); harness names (default: all):
-# path_csv config_toml config_set policy_file checkpoint result_csv.
+# path_csv opendrive config_toml config_set policy_file checkpoint result_csv.
 #
 # The tree is a clang build with ASan + UBSan + libFuzzer coverage
 # (cmake -DPATHFOLLOW_FUZZ=ON) in $FUZZ_BUILD (default build-fuzz). Inputs
@@ -30,7 +30,7 @@ BUILD="${FUZZ_BUILD:-$ROOT/build-fuzz}"
 JOBS="${JOBS:-$(nproc)}"
 NICE="${NICE:-10}"
 CXX_FOR_FUZZ="${CXX_FOR_FUZZ:-clang++}"
-ALL=(path_csv config_toml config_set policy_file checkpoint result_csv)
+ALL=(path_csv opendrive config_toml config_set policy_file checkpoint result_csv)
 
 time_limit=(-max_total_time=60)
 runs_limit=()

@@ -5,7 +5,7 @@
 # otherwise they link replay_main.cc, which runs given files through the
 # harness, and ctest replays every harness's seed corpus (written by
 # fuzz_seeds) and its kept regressions (regressions/<name>/).
-set(PF_FUZZ_HARNESSES path_csv config_toml config_set policy_file checkpoint result_csv)
+set(PF_FUZZ_HARNESSES path_csv opendrive config_toml config_set policy_file checkpoint result_csv)
 
 add_library(pathfollow_fuzz_support STATIC fuzz_support.cc)
 target_link_libraries(pathfollow_fuzz_support PUBLIC pathfollow_core)

@@ -144,9 +144,10 @@ int main(int argc, char** argv) {
   }
   const std::string out = argv[1];
   try {
-    for (const char* h : {"path_csv", "config_toml", "config_set", "policy_file", "checkpoint", "result_csv"})
+    for (const char* h : {"path_csv", "opendrive", "config_toml", "config_set", "policy_file", "checkpoint", "result_csv"})
       fs::remove_all(out + "/" + h);  // regenerate: no stale seeds of an older build
     PathSeeds(out);
+    CopyRepoFiles(out, "opendrive", RepoFiles("tracks", ".xodr", false));
     ConfigSeeds(out);
     TrainingSeeds(out);
     ResultCsvSeeds(out);
