@@ -1,5 +1,6 @@
 // _core.Env (one environment, wrapped by pathfollow.PathFollowEnv) and
 // _core.VectorEnv (wrapped by pathfollow.VectorEnv).
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -9,6 +10,7 @@
 #include "common/error.h"
 #include "env/env.h"
 #include "env/vector_env.h"
+#include "track/opendrive.h"
 #include "track/path.h"
 
 namespace pf::python {
@@ -133,6 +135,34 @@ void BindEnv(py::module_& m) {
       .def_property_readonly("num_envs", &VectorHandle::num_envs)
       .def_property_readonly("obs_size", &VectorHandle::obs_size)
       .def_property_readonly("dt", &VectorHandle::dt);
+
+  // pathfollow.import_opendrive: `pathfollow path import` (track/opendrive.h);
+  // spacing and max_lateral_accel < 0 take the config's path settings.
+  m.def(
+      "import_opendrive",
+      [](const std::string& file, const std::vector<std::string>& roads, int lane, double from, double length,
+         double spacing, double max_lateral_accel, double speed, const std::string& config_file,
+         const std::vector<std::string>& overrides) {
+        const Config cfg = ResolveFromPython(config_file, overrides);
+        OdrImportOptions o;
+        o.roads = roads;
+        o.lane = lane;
+        o.from = from;
+        o.length = length;
+        o.spacing = spacing < 0.0 ? cfg.path.waypoint_spacing : spacing;
+        o.max_lateral_accel = max_lateral_accel < 0.0 ? cfg.path.max_lateral_accel : max_lateral_accel;
+        o.max_long_accel = cfg.vehicle.max_accel;
+        o.speed = speed;
+        const Path p = ImportOpenDrive(LoadOpenDrive(file), o);
+        auto array = [](const std::vector<double>& v) {
+          py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+          std::copy(v.begin(), v.end(), a.mutable_data());
+          return a;
+        };
+        return py::make_tuple(array(p.x), array(p.y), array(p.v_ref));
+      },
+      py::arg("file"), py::arg("roads"), py::arg("lane"), py::arg("from_s"), py::arg("length"), py::arg("spacing"),
+      py::arg("max_lateral_accel"), py::arg("speed"), py::arg("config_file"), py::arg("overrides"));
 }
 
 }  // namespace pf::python

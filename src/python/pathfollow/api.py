@@ -115,3 +115,32 @@ def train(out, config=None, overrides=None, resume=False, stop_after_episodes=No
     return _core.train(os.fspath(out), file, sets, bool(resume),
                        -1 if stop_after_episodes is None else int(stop_after_episodes), not quiet,
                        threading.current_thread() is threading.main_thread())
+
+
+def import_opendrive(file, road=None, lane=None, start=0.0, length=None, spacing=None, max_lateral_accel=None,
+                     speed=None, config=None, overrides=None):
+    """The path along a lane of an OpenDRIVE map, as `pathfollow path import`
+    writes it: (x, y, v_ref) float64 arrays, which evaluate(path=...) and
+    PathFollowEnv.reset(options={"path": ...}) take.
+
+    road:     a road id or a list of linked road ids in driving order
+              (default: the first road of the file)
+    lane:     the lane id in the first road (default: the rightmost driving
+              lane in the road's direction); positive lanes drive against it
+    start:    [m] where the path starts, along the lane centre (`--from`)
+    length:   [m] its length (default: to the end of the last road)
+    spacing, max_lateral_accel: default path.waypoint_spacing and
+              path.max_lateral_accel of the config; 0 turns the cap off
+    speed:    [m/s] a constant v_ref instead of the map's speed limits
+    """
+    file_arg, sets = config_args(config, overrides)
+    if road is None:
+        roads = []
+    elif isinstance(road, (str, int)):
+        roads = [str(road)]
+    else:
+        roads = [str(r) for r in road]
+    return _core.import_opendrive(os.fspath(file), roads, 0 if lane is None else int(lane), float(start),
+                                  0.0 if length is None else float(length), -1.0 if spacing is None else float(spacing),
+                                  -1.0 if max_lateral_accel is None else float(max_lateral_accel),
+                                  0.0 if speed is None else float(speed), file_arg, sets)
