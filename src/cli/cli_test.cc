@@ -42,8 +42,8 @@ std::string Tmp(const std::string& name) { return ::testing::TempDir() + "/cli_"
 
 TEST(Cli, HelpForEverySubcommand) {
   EXPECT_EQ(Cli("--help").status, 0);
-  for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "config",
-                          "render", "falsify", "domain", "obs-stats"}) {
+  for (const char* sub : {"eval", "compare", "train", "report", "summarize", "path", "path generate", "path import",
+                          "config", "render", "falsify", "domain", "obs-stats"}) {
     const CliRun r = Cli(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << sub;

@@ -35,11 +35,13 @@ def test_the_same_arrays_as_the_cli_bit_for_bit(repo, cli, tmp_path):
     assert result.completed == 1
 
 
-def test_errors_are_one_line_naming_file_line_and_element(tmp_path):
+def test_errors_are_one_line_naming_file_line_and_element(repo, tmp_path):
     bad = tmp_path / "bad.xodr"
     bad.write_text('<OpenDRIVE>\n<road id="1">\n<planView>\n<geometry s="0" x="0" y="0" hdg="0" length="10">'
                    "<arc/></geometry>\n</planView></road></OpenDRIVE>\n")
     with pytest.raises(pathfollow.Error, match=r'bad\.xodr:4: <arc>: attribute "curvature" is missing$'):
         pathfollow.import_opendrive(bad)
     with pytest.raises(pathfollow.Error, match='no road with id "7"'):
-        pathfollow.import_opendrive(bad, road=7)
+        pathfollow.import_opendrive(repo / "tracks" / "roads" / "sources" / "curve_r100.xodr", road=7)
+    with pytest.raises(pathfollow.Error, match=r"--spacing = 0: must be in \[0\.01, 1000\] m"):
+        pathfollow.import_opendrive(repo / "tracks" / "roads" / "sources" / "curve_r100.xodr", spacing=0)
