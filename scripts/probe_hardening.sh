@@ -63,6 +63,20 @@ expect_error "path: v_ref 5e-324 (interpolates to 0)" "zero.csv:2" "$BIN" eval -
 printf 'x,y,v_ref\n0,0,1e6\n10,0,1e6\n' > fast.csv
 expect_error "path: v_ref 1e6 m/s" "fast.csv:2" "$BIN" eval --controller stanley --path fast.csv --out e4 --quiet
 
+# ---- OpenDRIVE maps (path import) -------------------------------------------
+LANES='<lanes><laneSection s="0"><right><lane id="-1" type="driving"><width sOffset="0" a="3" b="0" c="0" d="0"/></lane></right></laneSection></lanes>'
+printf '<OpenDRIVE>\n<road id="1"><planView>\n<geometry s="0" x="0" y="0" hdg="0" length="10"><arc/></geometry>\n</planView>%s</road></OpenDRIVE>\n' "$LANES" > arc.xodr
+expect_error "xodr: arc without curvature" 'arc.xodr:3: <arc>: attribute "curvature" is missing' "$BIN" path import arc.xodr --out arc.csv
+printf '<OpenDRIVE>\n<road id="1"><planView>\n<geometry s="0" x="0" y="0" hdg="0" length="100"><poly3 a="0" b="1e300" c="0" d="1e308"/></geometry>\n</planView>%s</road></OpenDRIVE>\n' "$LANES" > poly.xodr
+expect_error "xodr: poly3 coefficients 1e300" 'poly.xodr:3: <poly3>' "$BIN" path import poly.xodr --out poly.csv
+printf '<OpenDRIVE>\n<road id="1"><planView>\n<geometry s="0" x="0" y="0" hdg="0" length="5e-324"><line/></geometry>\n</planView>%s</road></OpenDRIVE>\n' "$LANES" > tiny.xodr
+expect_error "xodr: geometry 5e-324 m long" 'tiny.xodr:3: <geometry>' "$BIN" path import tiny.xodr --out tiny.csv
+printf '<OpenDRIVE>\n<road id="1"><planView>\n<geometry s="0" x="0" y="0" hdg="0" length="50"><line/></geometry>\n' > gap.xodr
+printf '<geometry s="50" x="500" y="0" hdg="0" length="50"><line/></geometry>\n</planView>%s</road></OpenDRIVE>\n' "$LANES" >> gap.xodr
+expect_error "xodr: a gap in the plan view" 'gap.xodr:4: <geometry>: starts 450 m' "$BIN" path import gap.xodr --out gap.csv
+printf '<OpenDRIVE><road id="1">\n<planView>\n</OpenDRIVE>\n' > cut.xodr
+expect_error "xodr: malformed XML" 'cut.xodr:2: malformed XML' "$BIN" path import cut.xodr --out cut.csv
+
 # ---- settings --------------------------------------------------------------
 expect_error "--set vehicle.dt=1e-300" "vehicle.dt" "$BIN" config --set vehicle.dt=1e-300
 expect_error "--set path.waypoint_spacing=1e-9" "path.waypoint_spacing" "$BIN" config --set path.waypoint_spacing=1e-9
