@@ -1,10 +1,10 @@
 #include "cli/path_import_command.h"
 
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <memory>
 #include <optional>
+
+#include <CLI/CLI.hpp>
 
 #include "cli/options.h"
 #include "track/opendrive.h"

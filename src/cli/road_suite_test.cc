@@ -2,6 +2,8 @@
 // tracks/roads/: each segment is what scripts/build_road_suite.sh's import
 // writes (cut again here from the shipped map, byte for byte), 300-500 m
 // long, and the MPC completes it.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -9,8 +11,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "support/shell_test_support.h"
 #include "track/path.h"
@@ -47,18 +47,19 @@ TEST(PathImport, WritesTheLaneAndRefusesBadInputInOneLine) {
   std::ofstream(dir + "/bad.xodr") << "<OpenDRIVE>\n<road id=\"1\">\n<planView>\n"
                                       "<geometry s=\"0\" x=\"0\" y=\"0\" hdg=\"0\" length=\"10\"><arc/></geometry>\n"
                                       "</planView></road></OpenDRIVE>\n";
-  for (const std::string& bad :
-       {"path import " + dir + "/bad.xodr --out " + dir + "/q.csv", "path import " + map + " --out " + dir +
-        "/q.csv --road 99", "path import " + map + " --out " + dir + "/q.csv --from 5000",
-        "path import /no/such.xodr --out " + dir + "/q.csv", "path import " + map + " --out " + dir +
-        "/q.csv --spacing 0", "path import " + map + " --out " + dir + "/q.csv --lane 7"}) {
+  for (const std::string& bad : {"path import " + dir + "/bad.xodr --out " + dir + "/q.csv",
+                                 "path import " + map + " --out " + dir + "/q.csv --road 99",
+                                 "path import " + map + " --out " + dir + "/q.csv --from 5000",
+                                 "path import /no/such.xodr --out " + dir + "/q.csv",
+                                 "path import " + map + " --out " + dir + "/q.csv --spacing 0",
+                                 "path import " + map + " --out " + dir + "/q.csv --lane 7"}) {
     r = Cli(bad);
     EXPECT_NE(r.status, 0) << bad;
     EXPECT_EQ(r.out.rfind("pathfollow: ", 0), 0u) << bad << ": " << r.out;
     EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << bad << ": " << r.out;
   }
-  EXPECT_NE(Cli("path import " + dir + "/bad.xodr --out " + dir + "/q.csv").out.find(
-                "bad.xodr:4: <arc>: attribute \"curvature\" is missing"),
+  EXPECT_NE(Cli("path import " + dir + "/bad.xodr --out " + dir + "/q.csv")
+                .out.find("bad.xodr:4: <arc>: attribute \"curvature\" is missing"),
             std::string::npos);
   EXPECT_NE(pf::RunShell("test -e " + dir + "/q.csv").status, 0);  // nothing written
 }

@@ -54,7 +54,8 @@ class Parser {
     if (t.empty() || end != t.c_str() + t.size())
       Fail(e, std::string("attribute \"") + attr + "\" = \"" + OneLine(raw) + "\" is not a number");
     if (errno == ERANGE || !std::isfinite(v))
-      Fail(e, std::string("attribute \"") + attr + "\" = \"" + OneLine(raw) + "\" is not a finite number a double holds");
+      Fail(e, std::string("attribute \"") + attr + "\" = \"" + OneLine(raw) +
+                  "\" is not a finite number that a double holds");
     return v;
   }
 
@@ -115,8 +116,10 @@ class Parser {
       g.a = Coefficient(k, "a"), g.b = Coefficient(k, "b"), g.c = Coefficient(k, "c"), g.d = Coefficient(k, "d");
     } else if (kind == "paramPoly3") {
       g.kind = OdrGeometry::Kind::kParamPoly3;
-      g.au = Coefficient(k, "aU"), g.bu = Coefficient(k, "bU"), g.cu = Coefficient(k, "cU"), g.du = Coefficient(k, "dU");
-      g.av = Coefficient(k, "aV"), g.bv = Coefficient(k, "bV"), g.cv = Coefficient(k, "cV"), g.dv = Coefficient(k, "dV");
+      g.au = Coefficient(k, "aU"), g.bu = Coefficient(k, "bU"), g.cu = Coefficient(k, "cU"),
+      g.du = Coefficient(k, "dU");
+      g.av = Coefficient(k, "aV"), g.bv = Coefficient(k, "bV"), g.cv = Coefficient(k, "cV"),
+      g.dv = Coefficient(k, "dV");
       const char* range = Text(k, "pRange", false);
       const std::string r = range == nullptr ? "normalized" : Trim(range);
       if (r != "normalized" && r != "arcLength")
@@ -162,7 +165,8 @@ class Parser {
         const bool left = std::string(side) == "left";
         if (lane.id == 0 || (lane.id > 0) != left)
           Fail(l, "lane id " + std::to_string(lane.id) + " in <" + side + "> must be " + (left ? "> 0" : "< 0"));
-        if (sec.Find(lane.id) != nullptr) Fail(l, "lane id " + std::to_string(lane.id) + " appears twice in the section");
+        if (sec.Find(lane.id) != nullptr)
+          Fail(l, "lane id " + std::to_string(lane.id) + " appears twice in the section");
         if (const char* t = l->Attribute("type")) lane.type = Trim(t);
         bool first = true;
         double prev = 0.0;
@@ -233,7 +237,8 @@ class Parser {
     if (const char* j = e->Attribute("junction")) r.junction = Trim(j);
     if (const char* rule = e->Attribute("rule")) {
       const std::string t = Trim(rule);
-      if (t != "RHT" && t != "LHT") Fail(e, "attribute \"rule\" = \"" + OneLine(rule) + "\" must be \"RHT\" or \"LHT\"");
+      if (t != "RHT" && t != "LHT")
+        Fail(e, "attribute \"rule\" = \"" + OneLine(rule) + "\" must be \"RHT\" or \"LHT\"");
       r.left_hand = t == "LHT";
     }
     if (const XMLElement* link = e->FirstChildElement("link")) {
@@ -263,8 +268,7 @@ class Parser {
     if (r.plan_view.empty()) Fail(pv, "no <geometry>");
     const OdrGeometry& last = r.plan_view.back();
     r.length = last.s + last.length;
-    if (!(r.length > r.plan_view.front().s))
-      Fail(e, "the plan view has zero length");
+    if (!(r.length > r.plan_view.front().s)) Fail(e, "the plan view has zero length");
     if (r.length > kOdrMaxRoadLength)
       Fail(pv, "the road is " + FormatExact(r.length) + " m long, more than " + FormatExact(kOdrMaxRoadLength) + " m");
     if (const XMLElement* lanes = e->FirstChildElement("lanes")) {
@@ -295,8 +299,8 @@ class Parser {
       const auto colon = str.find(": ");
       const std::string detail = colon == std::string::npos ? "" : " (" + str.substr(colon + 2) + ")";
       const int line = doc.ErrorLineNum();
-      throw Error(file_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": malformed XML: " +
-                  OneLine(doc.ErrorName() + detail));
+      throw Error(file_ + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                  ": malformed XML: " + OneLine(doc.ErrorName() + detail));
     }
     const XMLElement* root = doc.RootElement();
     if (root == nullptr) throw Error(file_ + ": no XML element in the file");
@@ -542,7 +546,8 @@ double CentreOffsetIn(const OdrMap& map, const OdrRoad& road, const OdrLaneSecti
                   (id == lane ? "" : " (on the way to lane " + std::to_string(lane) + ")"));
     if (l->widths.empty())
       throw Error(map.file + ":" + std::to_string(l->line) + ": <lane>: lane " + std::to_string(id) + " of road " +
-                  OneLine(road.id) + " has no <width>" + (l->has_border ? " (<border> records are not supported)" : ""));
+                  OneLine(road.id) + " has no <width>" +
+                  (l->has_border ? " (<border> records are not supported)" : ""));
     const OdrCubic& w = l->widths[LastAtOrBefore(l->widths, ds, [](const OdrCubic& c) { return c.s; })];
     const double width = w.At(std::max(0.0, ds - w.s));
     t += sign * (id == lane ? 0.5 * width : width);
@@ -588,7 +593,8 @@ double OdrSpeedLimit(const OdrRoad& road, double s) {
 
 std::string OdrImportOptions::Validate() const {
   if (!(from >= 0.0 && from <= 1e6)) return ValueError("--from", from, "must be in [0, 1e6] m");
-  if (!(length >= 0.0 && length <= 1e6)) return ValueError("--length", length, "must be 0 (to the end) or in (0, 1e6] m");
+  if (!(length >= 0.0 && length <= 1e6))
+    return ValueError("--length", length, "must be 0 (to the end) or in (0, 1e6] m");
   if (!(spacing >= 0.01 && spacing <= 1e3)) return ValueError("--spacing", spacing, "must be in [0.01, 1000] m");
   if (length > 0.0 && length < spacing) return ValueError("--length", length, "must be at least --spacing");
   if (!(max_lateral_accel == 0.0 || (max_lateral_accel >= 0.5 && max_lateral_accel <= 30.0)))
@@ -605,7 +611,7 @@ namespace {
 
 struct Leg {
   const OdrRoad* road = nullptr;
-  int lane = 0;            // where the leg starts
+  int lane = 0;  // where the leg starts
   bool forward = true;
   std::vector<int> lanes;  // the lane in each lane section of the road
   int exit_lane() const { return forward ? lanes.back() : lanes.front(); }
@@ -685,8 +691,7 @@ std::vector<Leg> Chain(const OdrMap& map, const OdrImportOptions& o) {
       int next_lane = 0;
       if (l != nullptr && prev.forward && l->has_successor) next_lane = l->successor;
       if (l != nullptr && !prev.forward && l->has_predecessor) next_lane = l->predecessor;
-      if (next_lane == 0)
-        next_lane = DrivesForward(*r, prev_lane) == leg.forward ? prev_lane : -prev_lane;
+      if (next_lane == 0) next_lane = DrivesForward(*r, prev_lane) == leg.forward ? prev_lane : -prev_lane;
       if (DrivesForward(*r, next_lane) != leg.forward)
         throw Error(Where(map, *r) + ": lane " + std::to_string(next_lane) + ", which road " + OneLine(p.id) +
                     "'s lane " + std::to_string(prev_lane) + " leads to, drives against the chain");
@@ -700,7 +705,7 @@ std::vector<Leg> Chain(const OdrMap& map, const OdrImportOptions& o) {
 
 struct Sample {
   double x = 0.0, y = 0.0;
-  double s = 0.0;       // road s
+  double s = 0.0;  // road s
   std::size_t leg = 0;
 };
 
@@ -712,9 +717,8 @@ void LaneCentre(const OdrMap& map, const Leg& leg, OdrReferenceLine* ref, double
   *x = p.x - t * std::sin(p.hdg);
   *y = p.y + t * std::cos(p.hdg);
   if (!std::isfinite(*x) || !std::isfinite(*y) || !(std::abs(*x) <= kMaxCoordinate && std::abs(*y) <= kMaxCoordinate))
-    throw Error(Where(map, *leg.road) + ": the centre of lane " + std::to_string(lane) + " at s = " +
-                FormatExact(s) + " is not finite or farther than " + FormatExact(kMaxCoordinate) +
-                " m from the origin");
+    throw Error(Where(map, *leg.road) + ": the centre of lane " + std::to_string(lane) + " at s = " + FormatExact(s) +
+                " is not finite or farther than " + FormatExact(kMaxCoordinate) + " m from the origin");
 }
 
 }  // namespace
@@ -756,10 +760,11 @@ Path ImportOpenDrive(const OdrMap& map, const OdrImportOptions& o) {
       const double jump = std::abs(CentreOffsetIn(map, r, secs[k1], leg.lanes[k1], sb) -
                                    CentreOffsetIn(map, r, secs[k0], leg.lanes[k0], sb, true));
       if (!(jump <= 0.1))
-        throw Error(map.file + ":" + std::to_string(line) + ": <" + element + ">: the centre of the lane driven (" +
-                    std::to_string(leg.lanes[k0]) + " before, " + std::to_string(leg.lanes[k1]) + " here) of road " +
-                    OneLine(r.id) + " jumps " + FormatExact(jump) + " m sideways at s = " + FormatExact(sb) +
-                    " (a lane that ends or begins there, or a step in the lane offset; choose another lane with --lane)");
+        throw Error(
+            map.file + ":" + std::to_string(line) + ": <" + element + ">: the centre of the lane driven (" +
+            std::to_string(leg.lanes[k0]) + " before, " + std::to_string(leg.lanes[k1]) + " here) of road " +
+            OneLine(r.id) + " jumps " + FormatExact(jump) + " m sideways at s = " + FormatExact(sb) +
+            " (a lane that ends or begins there, or a step in the lane offset; choose another lane with --lane)");
     };
     for (std::size_t k = 1; k < secs.size(); ++k) check(secs[k].s, secs[k].line, "laneSection");
     for (const OdrCubic& c : r.lane_offsets) check(c.s, r.line, "laneOffset");

@@ -23,8 +23,8 @@ namespace pf {
 // a few km), curvature up to 10 1/m (a radius of 10 cm; a road's tightest is
 // metres) and polynomial coefficients up to 1e12 in magnitude, which keep
 // every evaluation finite and bounded in work.
-constexpr double kOdrMaxRoadLength = 2e4;     // [m]
-constexpr double kOdrMaxCurvature = 10.0;     // [1/m]
+constexpr double kOdrMaxRoadLength = 2e4;  // [m]
+constexpr double kOdrMaxCurvature = 10.0;  // [1/m]
 constexpr double kOdrMaxCoefficient = 1e12;
 
 // One plan-view record: the reference line from s to s + length.
@@ -32,9 +32,9 @@ struct OdrGeometry {
   enum class Kind { kLine, kArc, kSpiral, kPoly3, kParamPoly3 };
   Kind kind = Kind::kLine;
   double s = 0.0, x = 0.0, y = 0.0, hdg = 0.0, length = 0.0;
-  double curvature = 0.0;                    // arc [1/m]
-  double curv_start = 0.0, curv_end = 0.0;   // spiral [1/m], linear in s between
-  double a = 0.0, b = 0.0, c = 0.0, d = 0.0; // poly3: v(u) = a + b u + c u^2 + d u^3
+  double curvature = 0.0;                         // arc [1/m]
+  double curv_start = 0.0, curv_end = 0.0;        // spiral [1/m], linear in s between
+  double a = 0.0, b = 0.0, c = 0.0, d = 0.0;      // poly3: v(u) = a + b u + c u^2 + d u^3
   double au = 0.0, bu = 0.0, cu = 0.0, du = 0.0;  // paramPoly3: u(p), v(p)
   double av = 0.0, bv = 0.0, cv = 0.0, dv = 0.0;
   bool normalized = true;  // paramPoly3 pRange: p in [0, 1] ("normalized") or [0, length] ("arcLength")
@@ -49,10 +49,10 @@ struct OdrCubic {
 };
 
 struct OdrLane {
-  int id = 0;                     // > 0 left of the reference line, < 0 right
-  std::string type;               // "driving", "shoulder", "sidewalk", ...
-  std::vector<OdrCubic> widths;   // by sOffset, ascending
-  bool has_border = false;        // <border> records instead of widths (not supported)
+  int id = 0;                    // > 0 left of the reference line, < 0 right
+  std::string type;              // "driving", "shoulder", "sidewalk", ...
+  std::vector<OdrCubic> widths;  // by sOffset, ascending
+  bool has_border = false;       // <border> records instead of widths (not supported)
   bool has_predecessor = false, has_successor = false;
   int predecessor = 0, successor = 0;  // lane ids in the neighbouring section or road
   int line = 0;
@@ -68,16 +68,16 @@ struct OdrLaneSection {
 // A speed record: the road's <type s=...><speed max=... unit=.../></type>.
 struct OdrSpeed {
   double s = 0.0;
-  std::string road_type;   // the type's "type" attribute ("motorway", "town", ...)
-  double max = 0.0;        // [m/s]; 0: no record (none, "no limit" or "undefined")
+  std::string road_type;  // the type's "type" attribute ("motorway", "town", ...)
+  double max = 0.0;       // [m/s]; 0: no record (none, "no limit" or "undefined")
   int line = 0;
 };
 
 struct OdrLink {
   bool present = false;
-  bool is_road = true;     // elementType "road" (else "junction")
-  std::string id;          // elementId
-  std::string contact;     // contactPoint: "start", "end" or "" (not given)
+  bool is_road = true;  // elementType "road" (else "junction")
+  std::string id;       // elementId
+  std::string contact;  // contactPoint: "start", "end" or "" (not given)
 };
 
 struct OdrRoad {
@@ -85,10 +85,10 @@ struct OdrRoad {
   bool left_hand = false;  // rule="LHT": positive lanes drive in the road's direction
   double length = 0.0;     // the sum of the plan view's lengths
   OdrLink predecessor, successor;
-  std::vector<OdrGeometry> plan_view;       // ascending s
-  std::vector<OdrCubic> lane_offsets;       // ascending s
+  std::vector<OdrGeometry> plan_view;         // ascending s
+  std::vector<OdrCubic> lane_offsets;         // ascending s
   std::vector<OdrLaneSection> lane_sections;  // ascending s
-  std::vector<OdrSpeed> speeds;             // ascending s
+  std::vector<OdrSpeed> speeds;               // ascending s
   int line = 0;
 };
 
@@ -123,7 +123,7 @@ class OdrReferenceLine {
  private:
   const OdrRoad* road_;
   std::size_t geom_ = 0;
-  double u_ = 0.0;          // spiral: the last point integrated to
+  double u_ = 0.0;  // spiral: the last point integrated to
   double ux_ = 0.0, uy_ = 0.0;
   bool have_ = false;
 };

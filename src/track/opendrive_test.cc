@@ -1,9 +1,9 @@
 #include "track/opendrive.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/error.h"
 #include "track/speed_profile.h"
@@ -17,14 +17,16 @@ namespace {
 std::string OneRoad(const std::string& shape, double length, const std::string& extra = "", double x = 0.0,
                     double y = 0.0, double hdg = 0.0) {
   return "<?xml version=\"1.0\"?>\n<OpenDRIVE>\n<header revMajor=\"1\" revMinor=\"6\"/>\n"
-         "<road id=\"7\" length=\"" + std::to_string(length) + "\" junction=\"-1\">\n" + extra +
-         "<planView>\n<geometry s=\"0\" x=\"" + FormatExact(x) + "\" y=\"" + FormatExact(y) + "\" hdg=\"" +
-         FormatExact(hdg) + "\" length=\"" + FormatExact(length) + "\">\n" + shape +
+         "<road id=\"7\" length=\"" +
+         std::to_string(length) + "\" junction=\"-1\">\n" + extra + "<planView>\n<geometry s=\"0\" x=\"" +
+         FormatExact(x) + "\" y=\"" + FormatExact(y) + "\" hdg=\"" + FormatExact(hdg) + "\" length=\"" +
+         FormatExact(length) + "\">\n" + shape +
          "\n</geometry>\n</planView>\n"
          "<lanes><laneSection s=\"0\">\n"
          "<left><lane id=\"1\" type=\"driving\"><width sOffset=\"0\" a=\"3\" b=\"0\" c=\"0\" d=\"0\"/></lane></left>\n"
          "<center><lane id=\"0\" type=\"none\"/></center>\n"
-         "<right><lane id=\"-1\" type=\"driving\"><width sOffset=\"0\" a=\"3.5\" b=\"0\" c=\"0\" d=\"0\"/></lane></right>\n"
+         "<right><lane id=\"-1\" type=\"driving\"><width sOffset=\"0\" a=\"3.5\" b=\"0\" c=\"0\" "
+         "d=\"0\"/></lane></right>\n"
          "</laneSection></lanes>\n</road>\n</OpenDRIVE>\n";
 }
 
@@ -112,8 +114,7 @@ TEST(OpenDrive, ClothoidEndPointAgainstFresnelIntegrals) {
 //     th=lambda u: mp.mpf('0.3')+mp.mpf('0.01')*u+r*u*u/2;
 //     print(10+mp.quad(lambda u: mp.cos(th(u)),[0,50,100,150]), -5+mp.quad(lambda u: mp.sin(th(u)),[0,50,100,150]))"
 TEST(OpenDrive, ClothoidThroughZeroCurvatureAndItsWaypoints) {
-  const OdrMap map =
-      Parse(OneRoad("<spiral curvStart=\"0.01\" curvEnd=\"-0.03\"/>", 150.0, "", 10.0, -5.0, 0.3));
+  const OdrMap map = Parse(OneRoad("<spiral curvStart=\"0.01\" curvEnd=\"-0.03\"/>", 150.0, "", 10.0, -5.0, 0.3));
   OdrReferenceLine ref(map.roads[0]);
   OdrPose p;
   for (double s = 0.0; s <= 150.0; s += 0.25) {
@@ -148,13 +149,15 @@ TEST(OpenDrive, ClothoidThroughZeroCurvatureAndItsWaypoints) {
 // 2c / (1 + 4 c^2 p^2)^1.5.
 TEST(OpenDrive, ParamPoly3AgainstItsClosedForm) {
   const double c = 0.004, len = 80.0, hdg = -0.7;
-  const OdrMap arc = Parse(OneRoad("<paramPoly3 aU=\"0\" bU=\"1\" cU=\"0\" dU=\"0\" aV=\"0\" bV=\"0\" cV=\"0.004\" "
-                                   "dV=\"0\" pRange=\"arcLength\"/>",
-                                   len, "", 3.0, 4.0, hdg));
+  const OdrMap arc =
+      Parse(OneRoad("<paramPoly3 aU=\"0\" bU=\"1\" cU=\"0\" dU=\"0\" aV=\"0\" bV=\"0\" cV=\"0.004\" "
+                    "dV=\"0\" pRange=\"arcLength\"/>",
+                    len, "", 3.0, 4.0, hdg));
   // normalized: p in [0, 1], so u = len p, v = c len^2 p^2.
-  const OdrMap norm = Parse(OneRoad("<paramPoly3 aU=\"0\" bU=\"80\" cU=\"0\" dU=\"0\" aV=\"0\" bV=\"0\" cV=\"25.6\" "
-                                    "dV=\"0\" pRange=\"normalized\"/>",
-                                    len, "", 3.0, 4.0, hdg));
+  const OdrMap norm =
+      Parse(OneRoad("<paramPoly3 aU=\"0\" bU=\"80\" cU=\"0\" dU=\"0\" aV=\"0\" bV=\"0\" cV=\"25.6\" "
+                    "dV=\"0\" pRange=\"normalized\"/>",
+                    len, "", 3.0, 4.0, hdg));
   for (const OdrMap* m : {&arc, &norm}) {
     OdrReferenceLine ref(m->roads[0]);
     for (double p = 0.0; p <= len; p += 2.5) {
@@ -259,9 +262,10 @@ TEST(OpenDrive, LaneLinksAreFollowedFromSectionToSection) {
   // Without the link, lane -1 would jump from -1.75 to 1.5: refused, naming the section.
   std::string unlinked = xml;
   unlinked.replace(unlinked.find("<link><successor id=\"-2\"/></link>"), 33, "");
-  EXPECT_EQ(ErrorOf(unlinked), "test.xodr:1: <laneSection>: the centre of the lane driven (-1 before, -1 here) of road "
-                               "1 jumps 3.25 m sideways at s = 50 (a lane that ends or begins there, or a step in the "
-                               "lane offset; choose another lane with --lane)");
+  EXPECT_EQ(ErrorOf(unlinked),
+            "test.xodr:1: <laneSection>: the centre of the lane driven (-1 before, -1 here) of road "
+            "1 jumps 3.25 m sideways at s = 50 (a lane that ends or begins there, or a step in the "
+            "lane offset; choose another lane with --lane)");
 }
 
 TEST(OpenDrive, SpeedRecordsAndTheLateralCap) {
@@ -310,12 +314,16 @@ TEST(OpenDrive, LinkedRoadsAreJoinedInDrivingOrder) {
   const std::string xml =
       "<OpenDRIVE><road id=\"1\" length=\"50\"><link><successor elementType=\"road\" elementId=\"2\" "
       "contactPoint=\"end\"/></link><planView><geometry s=\"0\" x=\"0\" y=\"0\" hdg=\"0\" length=\"50\"><line/>"
-      "</geometry></planView>" + lanes + "</road>"
+      "</geometry></planView>" +
+      lanes +
+      "</road>"
       "<road id=\"2\" length=\"30\"><link><successor elementType=\"road\" elementId=\"1\" contactPoint=\"end\"/>"
-      "</link><planView><geometry s=\"0\" x=\"" + FormatExact(e.x) + "\" y=\"" + FormatExact(e.y) + "\" hdg=\"" +
-      FormatExact(e.hdg + M_PI) + "\" length=\"30\"><arc curvature=\"0.02\"/></geometry></planView>" + lanes +
+      "</link><planView><geometry s=\"0\" x=\"" +
+      FormatExact(e.x) + "\" y=\"" + FormatExact(e.y) + "\" hdg=\"" + FormatExact(e.hdg + M_PI) +
+      "\" length=\"30\"><arc curvature=\"0.02\"/></geometry></planView>" + lanes +
       "</road><road id=\"3\" length=\"10\"><planView><geometry s=\"0\" x=\"0\" y=\"50\" hdg=\"0\" length=\"10\">"
-      "<line/></geometry></planView>" + lanes + "</road></OpenDRIVE>";
+      "<line/></geometry></planView>" +
+      lanes + "</road></OpenDRIVE>";
   const OdrMap map = Parse(xml);
   OdrImportOptions o;
   o.roads = {"1", "2"};
@@ -359,14 +367,17 @@ TEST(OpenDrive, MalformedFilesAreOneLineErrorsNamingElementAndLine) {
   bad = good;
   bad.replace(bad.find("<arc"), 4, "<circle");
   EXPECT_NE(parse_error(bad).find("ROAD.xodr:7: <circle>: unknown geometry"), std::string::npos);
-  EXPECT_NE(parse_error("<OpenDRIVE><road id=\"1\">\n<planView>\n</OpenDRIVE>").find("ROAD.xodr:2: malformed XML: XML_ERROR_MISMATCHED_ELEMENT"),
+  EXPECT_NE(parse_error("<OpenDRIVE><road id=\"1\">\n<planView>\n</OpenDRIVE>")
+                .find("ROAD.xodr:2: malformed XML: XML_ERROR_MISMATCHED_ELEMENT"),
             std::string::npos);
   EXPECT_EQ(parse_error(""), "ROAD.xodr: malformed XML: XML_ERROR_EMPTY_DOCUMENT");
   EXPECT_EQ(parse_error("<roads/>"), "ROAD.xodr:1: <roads>: the root element must be <OpenDRIVE>");
   EXPECT_EQ(parse_error("<OpenDRIVE>\n</OpenDRIVE>"), "ROAD.xodr:1: <OpenDRIVE>: no <road> in the file");
   EXPECT_EQ(parse_error("<OpenDRIVE>\n<road id=\"1\"/></OpenDRIVE>"), "ROAD.xodr:2: <road>: no <planView>");
-  const std::string speed = OneRoad("<line/>", 10.0, "<type s=\"0\" type=\"town\">\n<speed max=\"50\" unit=\"kph\"/></type>\n");
-  EXPECT_EQ(parse_error(speed), "ROAD.xodr:6: <speed>: attribute \"unit\" = \"kph\" must be \"m/s\", \"km/h\" or \"mph\"");
+  const std::string speed =
+      OneRoad("<line/>", 10.0, "<type s=\"0\" type=\"town\">\n<speed max=\"50\" unit=\"kph\"/></type>\n");
+  EXPECT_EQ(parse_error(speed),
+            "ROAD.xodr:6: <speed>: attribute \"unit\" = \"kph\" must be \"m/s\", \"km/h\" or \"mph\"");
 }
 
 }  // namespace
