@@ -1,7 +1,7 @@
 // `pathfollow path import` through the binary, and the real-road suite of
 // tracks/roads/: each segment is what scripts/build_road_suite.sh's import
-// writes (cut again here from the shipped map, byte for byte), 300-500 m
-// long, and the MPC completes it.
+// writes (cut again here from the shipped map), 300-500 m long, and the MPC
+// completes it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -64,7 +64,7 @@ TEST(PathImport, WritesTheLaneAndRefusesBadInputInOneLine) {
   EXPECT_NE(pf::RunShell("test -e " + dir + "/q.csv").status, 0);  // nothing written
 }
 
-TEST(RoadSuite, EverySegmentReimportsBitForBitAndTheMpcCompletesIt) {
+TEST(RoadSuite, EverySegmentIsItsImportAndTheMpcCompletesIt) {
   const std::string dir = ::testing::TempDir() + "/road_suite";
   ASSERT_EQ(pf::RunShell("rm -rf " + dir + " && mkdir -p " + dir).status, 0);
   std::ifstream manifest(kRoads + "/segments.csv");
@@ -89,8 +89,17 @@ TEST(RoadSuite, EverySegmentReimportsBitForBitAndTheMpcCompletesIt) {
     const pf::ShellRun imp = Cli(args);
     ASSERT_EQ(imp.status, 0) << name << ": " << imp.out;
     const std::string shipped = kRoads + "/" + name + ".csv";
-    EXPECT_EQ(Slurp(dir + "/" + name + ".csv"), Slurp(shipped)) << name << " differs from a new import";
+    // The same waypoints: to the last bit in a build with the arithmetic
+    // that wrote them (docs/arithmetic.md), to 1e-9 in any other (an ISA
+    // level without FMA rounds the evaluation differently).
     const pf::Path p = pf::LoadPathCsv(shipped);
+    const pf::Path again = pf::LoadPathCsv(dir + "/" + name + ".csv");
+    ASSERT_EQ(again.size(), p.size()) << name << " differs from a new import";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_NEAR(again.x[i], p.x[i], 1e-9) << name << " waypoint " << i;
+      ASSERT_NEAR(again.y[i], p.y[i], 1e-9) << name << " waypoint " << i;
+      ASSERT_NEAR(again.v_ref[i], p.v_ref[i], 1e-9) << name << " waypoint " << i;
+    }
     EXPECT_GE(p.length(), 299.0) << name;
     EXPECT_LE(p.length(), 500.0) << name;
     const pf::ShellRun ev = Cli("eval --controller mpc --path " + shipped + " --quiet --out " + dir + "/eval_" + name);
