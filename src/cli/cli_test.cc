@@ -412,4 +412,195 @@ TEST(Cli, FalsifyAndDomainWriteTheirFolders) {
   EXPECT_TRUE(std::ifstream(d + "/figures/domain_completion_1.svg").good());
 }
 
+
+// ---- a folder of paths (--paths DIR) ----
+
+// The folder's three paths: test tracks 1, 2, 3 (80 m long) written as
+// road_a, road_b, road_c.csv, created in another order than their names'
+// (the folder is driven in file-name order), beside a file that is not a path.
+const char* const kShortPaths = "--set path.length=80";
+
+std::string PathsFolder(const std::string& name) {
+  const std::string dir = Tmp(name);
+  EXPECT_EQ(Shell("rm -rf " + dir + " && mkdir -p " + dir + " && echo notes > " + dir + "/README.txt").status, 0);
+  for (const auto& [file, k] : std::vector<std::pair<std::string, int>>{{"road_b", 1}, {"road_c", 2}, {"road_a", 0}})
+    EXPECT_EQ(Cli("path generate --seed " + std::to_string(1000000000000ULL + k) + " " + kShortPaths + " --out " +
+                  dir + "/" + file + ".csv")
+                  .status,
+              0);
+  return dir;
+}
+
+// Each line of a CSV without its first `skip` columns.
+std::vector<std::string> CsvWithoutColumns(const std::string& csv, int skip) {
+  std::vector<std::string> out;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    std::size_t at = 0;
+    for (int k = 0; k < skip; ++k) at = line.find(',', at) + 1;
+    out.push_back(line.substr(at));
+  }
+  return out;
+}
+
+TEST(Cli, CompareOverAFolderOfPaths) {
+  const std::string dir = PathsFolder("paths_compare"), out = Tmp("paths_compare_out");
+  const std::string seeds = Tmp("paths_compare_seeds");
+  const std::string noise = " --set perturb.pose_noise=0.05 ";
+  const CliRun r = Cli("compare --controllers pure_pursuit,stanley --paths " + dir + noise + "--out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("evaluating stanley on 3 paths in " + dir), std::string::npos) << r.out;
+  // One row per controller and path, named by the file, in file-name order.
+  const std::string csv = Slurp(out + "/comparison.csv");
+  const std::vector<std::string> lines = CsvWithoutColumns(csv, 0);
+  ASSERT_EQ(lines.size(), 7u) << csv;
+  EXPECT_EQ(lines[0].substr(0, 22), "controller,track,path,");
+  const char* names[] = {"road_a", "road_b", "road_c"};
+  for (int c = 0; c < 2; ++c)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(lines[1 + 3 * c + k].rfind(std::string(c ? "stanley," : "pure_pursuit,") + std::to_string(k + 1) +
+                                               "," + names[k] + ",",
+                                           0),
+                0u)
+          << lines[1 + 3 * c + k];
+  // The averages are the means of the rows.
+  const auto comparison = nlohmann::json::parse(Slurp(out + "/comparison.json"));
+  ASSERT_EQ(comparison.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    const auto j = nlohmann::json::parse(Slurp(out + "/" + comparison[c]["controller"].get<std::string>() +
+                                               "/results.json"));
+    ASSERT_EQ(j["tracks"].size(), 3u);
+    double cte = 0, pct = 0;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(j["tracks"][k]["path"], names[k]);
+      EXPECT_FALSE(j["tracks"][k].contains("seed"));
+      cte += j["tracks"][k]["avg_cte"].get<double>() / 3;
+      pct += j["tracks"][k]["completion_pct"].get<double>() / 3;
+    }
+    EXPECT_NEAR(j["average"]["avg_cte"].get<double>(), cte, 2e-6);
+    EXPECT_NEAR(comparison[c]["average"]["avg_cte"].get<double>(), cte, 2e-6);
+    EXPECT_NEAR(comparison[c]["average"]["completion_pct"].get<double>(), pct, 2e-6);
+    EXPECT_EQ(comparison[c]["tracks"], 3);
+    // What was driven: the folder and every path with its hash.
+    const auto p = j["provenance"];
+    EXPECT_FALSE(p.contains("test_tracks"));
+    EXPECT_FALSE(p.contains("path"));
+    EXPECT_EQ(p["paths"]["folder"], dir);
+    ASSERT_EQ(p["paths"]["files"].size(), 3u);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(p["paths"]["files"][k]["file"], dir + "/" + names[k] + ".csv");
+      EXPECT_EQ(p["paths"]["files"][k]["sha256"], Sha256Of(dir + "/" + names[k] + ".csv"));
+    }
+  }
+  const std::string md = Slurp(out + "/stanley/results.md");
+  EXPECT_NE(md.find("over 3 paths"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 2 | road_b |"), std::string::npos) << md;
+  // The folder holds test tracks 1..3 (sorted by name): driven exactly as
+  // the test tracks are, sensor noise included.
+  ASSERT_EQ(Cli("compare --controllers pure_pursuit,stanley --tracks 3 " + std::string(kShortPaths) + noise +
+                "--out " + seeds)
+                .status,
+            0);
+  EXPECT_EQ(CsvWithoutColumns(csv, 3), CsvWithoutColumns(Slurp(seeds + "/comparison.csv"), 3));
+  EXPECT_EQ(Slurp(out + "/stanley/track_02.csv"), Slurp(seeds + "/stanley/track_02.csv"));
+
+  // The report shows a row per path and the averages.
+  ASSERT_EQ(Cli("report " + out).status, 0);
+  const std::string html = Slurp(out + "/report.html");
+  EXPECT_NE(html.find("<h3>Per path</h3>"), std::string::npos);
+  for (const char* n : names) EXPECT_NE(html.find("<td>" + std::string(n) + "</td>"), std::string::npos) << n;
+  EXPECT_NE(html.find("<td>Avg</td>"), std::string::npos);
+  EXPECT_NE(html.find("All controllers on Path road_c"), std::string::npos);  // --track 6 clamps to the last
+
+  // eval --paths too; its report names the rows by path.
+  const std::string eval = Tmp("paths_eval_out");
+  ASSERT_EQ(Cli("eval --controller pure_pursuit --quiet --paths " + dir + " --out " + eval).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(eval + "/results.json"))["tracks"][2]["path"], "road_c");
+  ASSERT_EQ(Cli("report " + eval).status, 0);
+  const std::string eval_html = Slurp(eval + "/report.html");
+  EXPECT_NE(eval_html.find("<tr><td>road_a</td>"), std::string::npos);
+  EXPECT_NE(eval_html.find("Path road_c (Figure 4)"), std::string::npos);
+}
+
+TEST(Cli, RobustnessOverAFolderOfPaths) {
+  const std::string dir = PathsFolder("paths_robust"), out = Tmp("paths_robust_out");
+  const std::string seeds = Tmp("paths_robust_seeds"), conditions = Tmp("paths_conditions.toml");
+  std::ofstream(conditions) << "[[condition]]\nname = \"nominal\"\ngroup = \"nominal\"\n"
+                               "[[condition]]\nname = \"noise\"\ngroup = \"pose_noise\"\nmagnitude = 0.1\n"
+                               "set = [\"perturb.pose_noise=0.1\", \"perturb.action_delay=0.1\"]\n";
+  const CliRun r = Cli("robustness --paths " + dir + " --conditions " + conditions + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(Slurp(out + "/robustness.json"));
+  const std::vector<std::string> names = {"road_a", "road_b", "road_c"};
+  EXPECT_EQ(j["paths"].get<std::vector<std::string>>(), names);
+  EXPECT_EQ(j["tracks"], 3);
+  EXPECT_FALSE(j.contains("first_seed"));
+  ASSERT_EQ(j["results"].size(), 2 * j["controllers"].size());
+  for (const auto& row : j["results"]) {
+    ASSERT_EQ(row["tracks"].size(), 3u);
+    double cte = 0;
+    int completed = 0;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(row["tracks"][k]["path"], names[k]);
+      cte += row["tracks"][k]["avg_cte"].get<double>() / 3;
+      completed += row["tracks"][k]["completed"].get<bool>();
+    }
+    EXPECT_NEAR(row["avg_cte"].get<double>(), cte, 1e-9) << row["controller"];
+    EXPECT_EQ(row["completed"], completed);
+  }
+  const auto p = j["provenance"];
+  EXPECT_FALSE(p.contains("test_tracks"));
+  EXPECT_EQ(p["paths"]["folder"], dir);
+  ASSERT_EQ(p["paths"]["files"].size(), 3u);
+  EXPECT_EQ(p["paths"]["files"][1]["sha256"], Sha256Of(dir + "/road_b.csv"));
+  EXPECT_NE(Slurp(out + "/robustness.md").find("on 3 paths (road_a, road_b, road_c)"), std::string::npos);
+  // The same study on test tracks 1..3 gives the same table.
+  ASSERT_EQ(Cli("robustness --tracks 3 " + std::string(kShortPaths) + " --conditions " + conditions + " --out " +
+                seeds)
+                .status,
+            0);
+  EXPECT_EQ(Slurp(out + "/robustness.csv"), Slurp(seeds + "/robustness.csv"));
+
+  ASSERT_EQ(Cli("report " + out).status, 0);
+  const std::string html = Slurp(out + "/report.html");
+  EXPECT_NE(html.find("Per path: conditions completed"), std::string::npos);
+  for (const std::string& n : names) EXPECT_NE(html.find("<td>" + n + "</td>"), std::string::npos) << n;
+  EXPECT_NE(html.find("<td>Avg</td>"), std::string::npos);
+  // The seeds' report has no such table.
+  ASSERT_EQ(Cli("report " + seeds).status, 0);
+  EXPECT_EQ(Slurp(seeds + "/report.html").find("Per path"), std::string::npos);
+}
+
+TEST(Cli, BadFoldersOfPathsAreOneLineErrors) {
+  const std::string empty = Tmp("paths_empty"), no_csv = Tmp("paths_no_csv"), bad = Tmp("paths_bad");
+  ASSERT_EQ(Shell("rm -rf " + empty + " " + no_csv + " " + bad + " && mkdir -p " + empty + " " + no_csv + "/sub.csv " +
+                  bad + " && echo x > " + no_csv + "/notes.txt")
+                .status,
+            0);
+  std::ofstream(bad + "/a.csv") << "x,y,v_ref\n0,0,5\n1,0,5\n2,0,5\n";
+  std::ofstream(bad + "/b.csv") << "x,y,v_ref\n0,0,5\n1,zz,5\n";
+  const std::vector<std::pair<std::string, std::string>> core = {
+      {"compare --paths " + empty, empty + ": the folder is empty"},
+      {"robustness --paths " + empty, empty + ": the folder is empty"},
+      {"eval --controller stanley --paths " + no_csv, no_csv + ": no *.csv file in the folder"},
+      {"compare --paths " + Tmp("paths_missing"), Tmp("paths_missing") + ": no such folder"},
+      {"compare --paths " + bad + "/a.csv", bad + "/a.csv: not a folder"},
+      {"compare --paths " + bad, bad + "/b.csv:3: column 2 'zz' is not a number"},
+      {"robustness --paths " + bad, bad + "/b.csv:3: column 2 'zz' is not a number"}};
+  for (const auto& [args, message] : core) {
+    const CliRun r = Cli(args + " --out " + Tmp("paths_never"));
+    EXPECT_EQ(r.status, 1) << args << ": " << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
+  }
+  for (const std::string& args : {"compare --paths " + bad + " --tracks 2", "robustness --paths " + bad + " --first-seed 1000000000000",
+                                  "eval --controller stanley --paths " + bad + " --path " + bad + "/a.csv",
+                                  std::string("compare --paths ''"), "robustness --path " + bad + "/a.csv"}) {
+    const CliRun r = Cli(args + " --out " + Tmp("paths_never"));
+    EXPECT_EQ(r.status, 2) << args << ": " << r.out;
+    EXPECT_TRUE(IsOneLine(r.out)) << args << ": " << r.out;
+  }
+  EXPECT_NE(Shell("test -e " + Tmp("paths_never")).status, 0);
+}
+
 }  // namespace

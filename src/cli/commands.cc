@@ -36,14 +36,36 @@ std::string RegisteredControllers() {
 }
 
 
+// The tracks TrackOptions chose, loaded: a user path, a folder's paths or
+// (neither) the test tracks of cfg.eval.
+struct ChosenTracks {
+  std::optional<Path> user_path;
+  std::vector<NamedPath> folder_paths;
+};
+
+ChosenTracks LoadChosenTracks(const TrackOptions& o) { return {LoadTrackPath(o), LoadTrackPaths(o)}; }
+
 EvalResult EvaluateOnChosenTracks(Controller& c, PathFollowEnv& env, const EvalParams& eval,
-                                  const std::optional<Path>& user_path) {
-  return user_path ? EvaluateOnPath(c, env, *user_path, true) : EvaluateOnSeeds(c, env, eval, true);
+                                  const ChosenTracks& chosen) {
+  if (chosen.user_path) return EvaluateOnPath(c, env, *chosen.user_path, true);
+  if (!chosen.folder_paths.empty()) return EvaluateOnPaths(c, env, chosen.folder_paths, true);
+  return EvaluateOnSeeds(c, env, eval, true);
 }
 
-std::string TracksDescription(const EvalParams& eval, const TrackOptions& o) {
+std::string TracksDescription(const EvalParams& eval, const TrackOptions& o, const ChosenTracks& chosen) {
   if (!o.path_csv.empty()) return o.path_csv;
+  if (!chosen.folder_paths.empty())
+    return std::to_string(chosen.folder_paths.size()) + (chosen.folder_paths.size() == 1 ? " path in " : " paths in ") +
+           o.paths_dir;
   return std::to_string(eval.tracks) + (eval.tracks == 1 ? " test track" : " test tracks");
+}
+
+// EvaluationProvenance of what TrackOptions chose.
+Provenance ChosenTracksProvenance(const Config& cfg, const std::string& controller_name,
+                                  const std::string& policy_file, const TrackOptions& o, const ChosenTracks& chosen) {
+  Provenance p = EvaluationProvenance(cfg, controller_name, policy_file, o.path_csv);
+  if (!chosen.folder_paths.empty()) DescribePathFolder(o.paths_dir, chosen.folder_paths, &p);
+  return p;
 }
 
 }  // namespace
@@ -147,7 +169,7 @@ int RunCompare(const CompareOptions& o) {
   if (o.shield && o.policy_file.empty()) throw UsageError("compare: --shield wraps the --policy; give one");
   Config cfg = o.config.Resolve();
   ApplyTrackOptions(o.tracks, cfg.eval);
-  const std::optional<Path> user_path = LoadTrackPath(o.tracks);
+  const ChosenTracks chosen = LoadChosenTracks(o.tracks);
   std::vector<std::string> names;
   for (const std::string& n : o.controllers)
     if (!n.empty()) names.push_back(n);  // "a,,b" and a trailing comma are harmless
@@ -156,9 +178,9 @@ int RunCompare(const CompareOptions& o) {
   PathFollowEnv env = MakeEnv(cfg);
   auto run = [&](std::unique_ptr<Controller> c, const std::string& policy_file) {
     std::fprintf(stderr, "pathfollow: evaluating %s on %s\n", c->name().c_str(),
-                 TracksDescription(cfg.eval, o.tracks).c_str());
-    EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, user_path);
-    r.provenance = EvaluationProvenance(cfg, c->name(), policy_file, o.tracks.path_csv);
+                 TracksDescription(cfg.eval, o.tracks, chosen).c_str());
+    EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, chosen);
+    r.provenance = ChosenTracksProvenance(cfg, c->name(), policy_file, o.tracks, chosen);
     WriteEvalResults(r, o.out + "/" + r.controller);
     results.push_back(std::move(r));
   };
@@ -237,10 +259,10 @@ int RunEval(const EvalOptions& o) {
   ApplyTrackOptions(o.tracks, cfg.eval);
   std::unique_ptr<Controller> controller = MakeDriver(o.controller, o.policy_file, cfg, o.shield);
   const std::string out = EvalOutputFolder(o, *controller);
-  const std::optional<Path> user_path = LoadTrackPath(o.tracks);
+  const ChosenTracks chosen = LoadChosenTracks(o.tracks);
   PathFollowEnv env = MakeEnv(cfg);
-  EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, user_path);
-  result.provenance = EvaluationProvenance(cfg, controller->name(), o.policy_file, o.tracks.path_csv);
+  EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, chosen);
+  result.provenance = ChosenTracksProvenance(cfg, controller->name(), o.policy_file, o.tracks, chosen);
   WriteEvalResults(result, out);
   SaveConfig(cfg, out);
   if (!o.quiet) std::fputs(ResultsMarkdown(result).c_str(), stdout);

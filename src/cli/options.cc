@@ -60,11 +60,22 @@ void AddTrackOptions(CLI::App& app, TrackOptions& o) {
           ->type_name("S")
           ->check(kUnsigned64)
           ->check(kTestSeed);
-  app.add_option("--path", o.path_csv,
-                 "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
-      ->type_name("FILE.csv")
+  CLI::Option* path =
+      app.add_option("--path", o.path_csv,
+                     "drive this path (x,y,v_ref CSV) instead of the test tracks (not with --tracks, --first-seed)")
+          ->type_name("FILE.csv")
+          ->excludes(tracks)
+          ->excludes(first_seed);
+  app.add_option("--paths", o.paths_dir,
+                 "drive every *.csv path in DIR, in file-name order, instead of the test tracks (not with "
+                 "--tracks, --first-seed, --path)")
+      ->type_name("DIR")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string { return s.empty() ? "expected a folder of x,y,v_ref CSV files" : ""; },
+          "", "DIR"))
       ->excludes(tracks)
-      ->excludes(first_seed);
+      ->excludes(first_seed)
+      ->excludes(path);
 }
 
 void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval) {
@@ -84,6 +95,11 @@ void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval) {
 std::optional<Path> LoadTrackPath(const TrackOptions& o) {
   if (o.path_csv.empty()) return std::nullopt;
   return LoadPathCsv(o.path_csv);
+}
+
+std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o) {
+  if (o.paths_dir.empty()) return {};
+  return LoadPathFolder(o.paths_dir);
 }
 
 }  // namespace pf::cli

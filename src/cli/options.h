@@ -11,6 +11,7 @@
 
 #include "config/config.h"
 #include "track/path.h"
+#include "track/path_folder.h"
 
 namespace pf::cli {
 
@@ -24,11 +25,13 @@ struct ConfigOptions {
 void AddConfigOptions(CLI::App& app, ConfigOptions& o, const std::string& set_example = "vehicle.dt=0.05");
 
 // Which tracks to drive: --tracks N and --first-seed S (test tracks S .. S+N-1),
-// or --path FILE.csv (one user path, excludes the other two).
+// --path FILE.csv (one user path) or --paths DIR (every *.csv in DIR); each
+// of the last two excludes the others.
 struct TrackOptions {
   std::optional<int> tracks;
   std::optional<std::uint64_t> first_seed;
   std::string path_csv;
+  std::string paths_dir;
 };
 void AddTrackOptions(CLI::App& app, TrackOptions& o);
 
@@ -38,6 +41,9 @@ void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval);
 
 // The user's path if --path was given.
 std::optional<Path> LoadTrackPath(const TrackOptions& o);
+
+// The folder's paths if --paths was given (LoadPathFolder), else none.
+std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o);
 
 // Adds a positive integer option limited to [1, hi]; `what` is its help.
 CLI::Option* AddCountOption(CLI::App& app, const std::string& name, std::optional<int>& value, int hi,

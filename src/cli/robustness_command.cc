@@ -26,26 +26,32 @@ struct RobustnessOptions {
 };
 
 int RunRobustnessCommand(const RobustnessOptions& o) {
-  if (!o.tracks.path_csv.empty()) throw UsageError("robustness: drives test tracks only (no --path)");
+  if (!o.tracks.path_csv.empty())
+    throw UsageError("robustness: drives test tracks or a folder of paths (--paths DIR), not --path");
   Config base = o.config.Resolve();
   ApplyTrackOptions(o.tracks, base.eval);
+  const std::vector<NamedPath> paths = LoadTrackPaths(o.tracks);
   const std::vector<Condition> conditions =
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
   if (o.shield && o.policies.empty()) throw UsageError("robustness: --shield wraps each --policy; give one");
   const std::vector<Entrant> entrants = DefaultEntrants(o.policies, o.shield);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
-  std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
-               conditions.size(), base.eval.tracks);
+  if (paths.empty())
+    std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
+                 conditions.size(), base.eval.tracks);
+  else
+    std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %zu paths in %s\n", entrants.size(),
+                 conditions.size(), paths.size(), o.tracks.paths_dir.c_str());
   RobustnessResult r =
       RunRobustness(base, conditions, entrants, base.eval, o.threads.value_or(2), [&](const RobustnessRow& row) {
         ++done;
         std::fprintf(stderr, "pathfollow: [%zu/%zu] %-22s %-28s %2d/%zu completed, avg cte %.3f m\n", done, total,
                      row.entrant.c_str(), conditions[row.condition].name.c_str(), CompletedTracks(row.result),
                      row.result.tracks.size(), row.result.average.avg_cte);
-      });
+      }, paths);
   r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
-                                               RecordedCommandLine());
+                                               RecordedCommandLine(), o.tracks.paths_dir, paths);
   WriteRobustness(r, o.out);
   SaveConfig(base, o.out);
   std::fputs(RobustnessMarkdown(r).c_str(), stdout);

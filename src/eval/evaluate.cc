@@ -208,17 +208,45 @@ EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const Eva
   return r;
 }
 
-EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log) {
-  EvalResult r;
-  r.controller = controller.name();
-  env.Reset(path);
+namespace {
+
+// One episode on `path` with sensor noise from `noise_seed`; its seed is 0.
+TrackResult RunOnPath(Controller& controller, PathFollowEnv& env, const Path& path, std::uint64_t noise_seed,
+                      bool keep_log) {
+  env.Reset(path, noise_seed);
   TrackResult t = RunEpisode(env, controller, keep_log);
   t.metrics.seed = 0;
   t.path = env.path();
-  r.tracks.push_back(std::move(t));
+  return t;
+}
+
+EvalResult Finish(const std::string& controller, std::vector<TrackResult> tracks) {
+  EvalResult r;
+  r.controller = controller;
+  r.tracks = std::move(tracks);
   r.average = AverageMetrics(r.tracks);
   SummariseTiming(&r);
   return r;
+}
+
+}  // namespace
+
+EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log) {
+  std::vector<TrackResult> tracks;
+  tracks.push_back(RunOnPath(controller, env, path, 0, keep_log));
+  return Finish(controller.name(), std::move(tracks));
+}
+
+EvalResult EvaluateOnPaths(Controller& controller, PathFollowEnv& env, const std::vector<NamedPath>& paths,
+                           bool keep_log) {
+  if (paths.empty()) throw Error("no paths to evaluate on");
+  std::vector<TrackResult> tracks;
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    TrackResult t = RunOnPath(controller, env, paths[k].path, kTestSeedBase + k, keep_log);
+    t.name = paths[k].name;
+    tracks.push_back(std::move(t));
+  }
+  return Finish(controller.name(), std::move(tracks));
 }
 
 }  // namespace pf

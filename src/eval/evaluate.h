@@ -16,6 +16,7 @@
 #include "control/controller.h"
 #include "env/env.h"
 #include "eval/provenance.h"
+#include "track/path_folder.h"
 
 namespace pf {
 
@@ -73,6 +74,7 @@ struct TrackMetrics {
 
 struct TrackResult {
   TrackMetrics metrics;
+  std::string name;                   // a user path's name (its file's stem); empty: a test track, by its seed
   Path path;
   std::vector<StepRecord> log;        // empty unless requested
   double act_seconds_sum = 0.0;       // wall time spent in Controller::Act
@@ -130,5 +132,12 @@ EvalResult EvaluateOnSeeds(Controller& controller, PathFollowEnv& env, const Eva
 
 // Evaluates on one given path (e.g. loaded from a user's CSV); its seed is 0.
 EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path& path, bool keep_log);
+
+// Evaluates on the given paths in order (e.g. a folder's, track/path_folder.h):
+// track k is named paths[k].name, its seed is 0 and its sensor noise is that
+// of test track k (noise seed kTestSeedBase + k), so a folder holding the
+// generated test tracks 1..N is driven exactly as EvaluateOnSeeds drives them.
+EvalResult EvaluateOnPaths(Controller& controller, PathFollowEnv& env, const std::vector<NamedPath>& paths,
+                           bool keep_log);
 
 }  // namespace pf

@@ -32,9 +32,13 @@ std::string ProvenanceJson(const Provenance& p) {
   } else {
     j["policy"] = {{"file", p.policy_file}, {"sha256", p.policy_sha256}, {"selection", p.policy_selection}};
   }
-  if (!p.path_file.empty())
+  if (!p.path_file.empty()) {
     j["path"] = {{"file", p.path_file}, {"sha256", p.path_sha256}};
-  else
+  } else if (!p.paths_folder.empty()) {
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const Provenance::PathRecord& r : p.paths) files.push_back({{"file", r.file}, {"sha256", r.sha256}});
+    j["paths"] = {{"folder", p.paths_folder}, {"files", files}};
+  } else
     j["test_tracks"] = {{"first_seed", p.first_seed}, {"count", p.tracks}};
   j["config_sha256"] = p.config_sha256;
   return j.dump();

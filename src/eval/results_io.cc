@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/arithmetic.h"
+#include "common/csv.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "common/one_line.h"
@@ -17,9 +18,13 @@ namespace {
 // Rounded to 6 decimals: enough for metres and m/s, stable across runs.
 double R6(double v) { return std::stod(FormatFixed(v, 6)); }
 
-nlohmann::ordered_json MetricsJson(const TrackMetrics& m, bool with_seed) {
+// `name`: a user path's (written in place of the seed); empty: by its seed.
+nlohmann::ordered_json MetricsJson(const TrackMetrics& m, bool with_seed, const std::string& name = "") {
   nlohmann::ordered_json j;
-  if (with_seed) j["seed"] = m.seed;
+  if (with_seed && !name.empty())
+    j["path"] = name;
+  else if (with_seed)
+    j["seed"] = m.seed;
   j["avg_cte"] = R6(m.avg_cte);
   j["max_cte"] = R6(m.max_cte);
   j["avg_abs_dv"] = R6(m.avg_abs_dv);
@@ -57,6 +62,12 @@ nlohmann::ordered_json SupervisionJson(const SupervisionSummary& s) {
   return j;
 }
 
+// Whether the tracks are named paths (a folder of paths) rather than test
+// tracks: the files then name each track by its path instead of its seed.
+bool NamedTracks(const EvalResult& r) {
+  return std::any_of(r.tracks.begin(), r.tracks.end(), [](const TrackResult& t) { return !t.name.empty(); });
+}
+
 std::string TrackName(std::size_t i) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "track_%02zu", i + 1);
@@ -72,7 +83,7 @@ std::string ResultsJson(const EvalResult& r) {
   j["arithmetic"] = nlohmann::ordered_json::parse(ArithmeticJson(ThisBuildArithmetic()));
   j["tracks"] = nlohmann::ordered_json::array();
   for (const TrackResult& t : r.tracks) {
-    nlohmann::ordered_json m = MetricsJson(t.metrics, true);
+    nlohmann::ordered_json m = MetricsJson(t.metrics, true, t.name);
     if (t.supervision.active) {
       m["intervention_rate"] = R6(t.supervision.intervention_rate());
       m["handovers"] = t.supervision.handovers;
@@ -86,14 +97,18 @@ std::string ResultsJson(const EvalResult& r) {
 
 std::string ResultsMarkdown(const EvalResult& r) {
   const SupervisionSummary total = TotalSupervision(r);
+  const bool named = NamedTracks(r);
   std::string out = "Performance of `" + r.controller + "` over " + std::to_string(r.tracks.size()) +
-                    " test tracks\n\n"
-                    "| Track | Seed | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |";
-  out += total.active ? " Fallback [% of steps] | Hand-overs |\n|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|\n"
-                      : "\n|---:|---:|---:|---:|---:|---:|---:|:---|\n";
+                    (named ? " paths" : " test tracks") + "\n\n| Track | " + (named ? "Path" : "Seed") +
+                    " | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |";
+  // Seeds right-aligned, path names left-aligned.
+  const std::string rule = named ? "|---:|:---|---:|---:|---:|---:|---:|:---|" : "|---:|---:|---:|---:|---:|---:|---:|:---|";
+  out += total.active ? " Fallback [% of steps] | Hand-overs |\n" + rule + "---:|---:|\n" : "\n" + rule + "\n";
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const TrackMetrics& m = r.tracks[i].metrics;
-    out += "| " + std::to_string(i + 1) + " | " + std::to_string(m.seed) + " | " + FormatFixed(m.avg_cte, 3) +
+    std::string label = named ? r.tracks[i].name : std::to_string(m.seed);
+    for (std::size_t at = 0; (at = label.find('|', at)) != std::string::npos; at += 2) label.replace(at, 1, "\\|");
+    out += "| " + std::to_string(i + 1) + " | " + label + " | " + FormatFixed(m.avg_cte, 3) +
            " | " + FormatFixed(m.max_cte, 3) + " | " + FormatFixed(m.avg_abs_dv, 3) + " | " +
            FormatFixed(m.max_abs_dv, 3) + " | " + FormatFixed(m.completion_pct, 1) + " | " +
            EndReasonName(m.end_reason) + " |";
@@ -119,7 +134,8 @@ std::string ResultsMarkdown(const EvalResult& r) {
 
 std::string ResultsCsv(const EvalResult& r) {
   const bool supervised = AnySupervised({r});
-  std::string out = "track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  const bool named = NamedTracks(r);
+  std::string out = std::string(named ? "track,path" : "track,seed") + ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
   out += supervised ? ",intervention_rate,handovers\n" : "\n";
   auto row = [](const std::string& name, const std::string& seed, const TrackMetrics& m, const std::string& end) {
     return name + "," + seed + "," + FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," +
@@ -128,13 +144,14 @@ std::string ResultsCsv(const EvalResult& r) {
   };
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const TrackMetrics& m = r.tracks[i].metrics;
-    out += row(std::to_string(i + 1), std::to_string(m.seed), m, EndReasonName(m.end_reason));
+    out += row(std::to_string(i + 1), named ? CsvField(r.tracks[i].name) : std::to_string(m.seed), m,
+               EndReasonName(m.end_reason));
     const SupervisionSummary& sv = r.tracks[i].supervision;
     if (supervised) out += "," + FormatFixed(sv.intervention_rate(), 6) + "," + std::to_string(sv.handovers);
     out += "\n";
   }
   // No average row: every row is one track, so pandas reads `track` and
-  // `seed` as integers; the average is in results.json and results.md.
+  // `seed` as integers (`path`, for a folder of paths, as its names); the average is in results.json and results.md.
   return out;
 }
 
@@ -301,12 +318,14 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
 
 std::string ComparisonCsv(const std::vector<EvalResult>& results) {
   const bool supervised = AnySupervised(results);
-  std::string out = "controller,track,seed,avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  const bool named = std::any_of(results.begin(), results.end(), NamedTracks);
+  std::string out = std::string(named ? "controller,track,path" : "controller,track,seed") + ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
   out += supervised ? ",intervention_rate,handovers\n" : "\n";
   for (const EvalResult& r : results)
     for (std::size_t i = 0; i < r.tracks.size(); ++i) {
       const TrackMetrics& m = r.tracks[i].metrics;
-      out += r.controller + "," + std::to_string(i + 1) + "," + std::to_string(m.seed) + "," +
+      out += r.controller + "," + std::to_string(i + 1) + "," +
+             (named ? CsvField(r.tracks[i].name) : std::to_string(m.seed)) + "," +
              FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," + FormatFixed(m.avg_abs_dv, 6) +
              "," + FormatFixed(m.max_abs_dv, 6) + "," + FormatFixed(m.completion_pct, 6) + "," +
              std::to_string(m.steps) + "," + EndReasonName(m.end_reason);

@@ -195,26 +195,59 @@ std::string TrackFigures(const std::string& title, const std::string& file_prefi
   return html;
 }
 
+// The name of track k (from 1) in a results.json's "tracks": a user path's
+// name (a folder of paths, `--paths`), or "" for a test track.
+std::string PathNameOf(const nlohmann::json& results, int k) {
+  if (!results.is_object() || !results.contains("tracks") || !results.at("tracks").is_array()) return "";
+  const nlohmann::json& tracks = results.at("tracks");
+  if (k < 1 || static_cast<std::size_t>(k) > tracks.size()) return "";
+  const nlohmann::json& t = tracks[static_cast<std::size_t>(k - 1)];
+  return t.is_object() && t.contains("path") && t.at("path").is_string() ? t.at("path").get<std::string>() : "";
+}
+
+// "Test track k", or "Path NAME" for a user path.
+std::string TrackTitle(int k, const std::string& path_name) {
+  return path_name.empty() ? "Test track " + std::to_string(k) : "Path " + path_name;
+}
+
 // Test track k of an evaluation folder, or a note when it holds no logs
-// (e.g. models/default/eval, which ships the results only).
-std::string EvalTrackSection(const std::string& eval_dir, int k, const std::string& controller, ReportFiles* out) {
+// (e.g. models/default/eval, which ships the results only). `path_name`:
+// track k is that user path.
+std::string EvalTrackSection(const std::string& eval_dir, int k, const std::string& controller, ReportFiles* out,
+                             const std::string& path_name = "") {
   const std::string log_file = eval_dir + "/" + TrackName(k) + ".csv";
   const std::string path_file = eval_dir + "/" + TrackName(k) + "_path.csv";
-  std::string html = "<h2>Test track " + std::to_string(k) + " (Figure 4)</h2>\n";
+  std::string html = "<h2>" + HtmlEscape(TrackTitle(k, path_name)) + " (Figure 4)</h2>\n";
   if (!FileExists(log_file) || !FileExists(path_file))
     return html + "<p class=\"note\">" + HtmlEscape(eval_dir) + " holds no track logs (" + TrackName(k) +
            ".csv); <code>pathfollow eval --out " + HtmlEscape(eval_dir) + "</code> writes them.</p>\n";
   const Csv ref = ReadCsv(path_file);
-  return html + TrackFigures("Test track " + std::to_string(k), TrackName(k), ref, path_file,
+  return html + TrackFigures(TrackTitle(k, path_name), TrackName(k), ref, path_file,
                              {ReadTrackLog(log_file, controller)}, out);
 }
 
-// Table I (per track and average) beside the paper's.
+// Table I (per track and average) beside the paper's; for user paths (a
+// folder of paths) one row per path, named, and no paper columns.
 std::string TableOneHtml(const nlohmann::json& results, const std::string& file) {
   if (!results.is_object() || !results.contains("tracks") || !results.at("tracks").is_array() ||
       !results.contains("average"))
     throw Error(file + ": expected 'tracks' and 'average'");
   const auto& tracks = results.at("tracks");
+  if (!PathNameOf(results, 1).empty()) {
+    std::string table =
+        "<table class=\"results\" id=\"table1\">\n<tr><th>Path</th><th>Avg cte [m]</th><th>Max cte [m]</th>"
+        "<th>Avg |Δv| [m/s]</th><th>Max |Δv| [m/s]</th><th>% of path</th></tr>\n";
+    auto cells = [&](const nlohmann::json& t) {
+      return "<td>" + F(JsonNumber(t, "avg_cte", file), 3) + "</td><td>" + F(JsonNumber(t, "max_cte", file), 3) +
+             "</td><td>" + F(JsonNumber(t, "avg_abs_dv", file), 3) + "</td><td>" +
+             F(JsonNumber(t, "max_abs_dv", file), 3) + "</td><td>" + F(JsonNumber(t, "completion_pct", file), 1) +
+             "</td>";
+    };
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+      table += "<tr><td>" + HtmlEscape(PathNameOf(results, static_cast<int>(i + 1))) + "</td>" + cells(tracks[i]) +
+               "</tr>\n";
+    return table + "<tr class=\"avg\"><td>Avg</td>" + cells(results.at("average")) + "</tr>\n</table>\n";
+  }
   std::string table =
       "<table class=\"results\" id=\"table1\">\n<tr><th rowspan=\"2\">Track</th><th colspan=\"5\">pathfollow</th>"
       "<th colspan=\"5\">paper (Table I)</th></tr>\n<tr>";
@@ -242,15 +275,59 @@ std::string TableOneHtml(const nlohmann::json& results, const std::string& file)
   return table;
 }
 
+// For a compare folder over user paths (`--paths`): one row per path, a
+// column per controller (average cte and % of the path from its
+// results.json), and the controllers' averages. "" for test tracks.
+std::string PerPathComparison(const std::string& dir, const std::vector<ComparisonRow>& rows,
+                              std::vector<std::string>* path_names) {
+  std::vector<nlohmann::json> results;
+  for (const ComparisonRow& row : rows) {
+    const std::string file = dir + "/" + row.controller + "/results.json";
+    if (!FileExists(file)) return "";
+    results.push_back(ReadJson(file));
+    if (PathNameOf(results.back(), 1).empty()) return "";
+  }
+  if (results.empty()) return "";
+  const std::string first = dir + "/" + rows[0].controller + "/results.json";
+  const std::size_t n = results[0].at("tracks").size();
+  for (std::size_t i = 0; i < n; ++i) path_names->push_back(PathNameOf(results[0], static_cast<int>(i + 1)));
+  TextTable t;
+  t.header = {"Path"};
+  for (const ComparisonRow& row : rows) t.header.push_back(row.controller + ": avg cte [m] · % of path");
+  auto cell = [](const nlohmann::json& m, const std::string& file) {
+    return F(JsonNumber(m, "avg_cte", file), 3) + " · " + F(JsonNumber(m, "completion_pct", file), 1);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<std::string> cells = {(*path_names)[i]};
+    for (std::size_t c = 0; c < rows.size(); ++c) {
+      const std::string file = dir + "/" + rows[c].controller + "/results.json";
+      if (results[c].at("tracks").size() != n || PathNameOf(results[c], static_cast<int>(i + 1)) != (*path_names)[i])
+        throw Error(file + ": its paths are not those of " + first);
+      cells.push_back(cell(results[c].at("tracks")[i], file));
+    }
+    t.rows.push_back(std::move(cells));
+  }
+  std::vector<std::string> avg = {"Avg"};
+  for (std::size_t c = 0; c < rows.size(); ++c) {
+    const std::string file = dir + "/" + rows[c].controller + "/results.json";
+    if (!results[c].contains("average")) throw Error(file + ": expected 'average'");
+    avg.push_back(cell(results[c].at("average"), file));
+  }
+  t.rows.push_back(std::move(avg));
+  return "<h3>Per path</h3>\n" + HtmlTable(t);
+}
+
 // A compare folder (from `pathfollow compare`): the table, and every
 // controller on track k with its cte along the path, if the folder holds
-// the controllers' track logs.
+// the controllers' track logs; over user paths also the table per path.
 std::string ComparisonSection(const std::string& dir, int k, ReportFiles* out) {
   std::string html = "<h2>Comparison of the controllers on the same tracks</h2>\n";
   if (!FileExists(dir + "/comparison.json")) return html;
   const std::string file = dir + "/comparison.json";
   const std::vector<ComparisonRow> rows = ParseComparisonRows(ReadFile(file), file);
   html += HtmlTable(ComparisonTable(rows));
+  std::vector<std::string> path_names;
+  html += PerPathComparison(dir, rows, &path_names);
   std::vector<TrackLog> logs;
   std::string ref_file;
   int tracks = 0;
@@ -264,13 +341,77 @@ std::string ComparisonSection(const std::string& dir, int k, ReportFiles* out) {
   }
   if (logs.empty() || !FileExists(ref_file)) return html;
   const int shown = std::clamp(k, 1, std::max(tracks, 1));
-  html += "<h3>All controllers on track " + std::to_string(shown) + "</h3>\n";
-  return html + TrackFigures("Track " + std::to_string(shown) + ", all controllers",
+  const std::string title = static_cast<std::size_t>(shown) <= path_names.size()
+                                ? "Path " + path_names[static_cast<std::size_t>(shown - 1)]
+                                : "Track " + std::to_string(shown);
+  html += "<h3>All controllers on " + HtmlEscape(path_names.empty() ? "track " + std::to_string(shown) : title) +
+          "</h3>\n";
+  return html + TrackFigures(title + ", all controllers",
                              "compare_" + TrackName(shown), ReadCsv(ref_file), ref_file, logs, out);
 }
 
+// For a robustness study over user paths (`--paths`): one row per path, a
+// column per controller: in how many conditions it completed the path and
+// its average cte there, mean over the conditions; then the same over all
+// paths. "" for test tracks.
+std::string PerPathRobustness(const std::string& file) {
+  const nlohmann::json j = ReadJson(file);
+  if (!j.is_object() || !j.contains("paths")) return "";
+  auto array = [&](const nlohmann::json& o, const char* key) -> const nlohmann::json& {
+    if (!o.is_object() || !o.contains(key) || !o.at(key).is_array())
+      throw Error(file + ": expected an array '" + std::string(key) + "'");
+    return o.at(key);
+  };
+  const nlohmann::json& paths = array(j, "paths");
+  const nlohmann::json& controllers = array(j, "controllers");
+  const nlohmann::json& results = array(j, "results");
+  const std::size_t np = paths.size(), ne = controllers.size();
+  std::map<std::string, std::size_t> column;
+  for (std::size_t e = 0; e < ne; ++e) column[controllers[e].is_string() ? controllers[e].get<std::string>() : ""] = e;
+  // completed[p][e], cte_sum[p][e] and the number of conditions of each.
+  std::vector<std::vector<int>> completed(np, std::vector<int>(ne, 0)), runs(np, std::vector<int>(ne, 0));
+  std::vector<std::vector<double>> cte_sum(np, std::vector<double>(ne, 0.0));
+  for (const nlohmann::json& row : results) {
+    const auto it = row.is_object() && row.contains("controller") && row.at("controller").is_string()
+                        ? column.find(row.at("controller").get<std::string>())
+                        : column.end();
+    if (it == column.end()) throw Error(file + ": a result names no controller of 'controllers'");
+    const nlohmann::json& tracks = array(row, "tracks");
+    if (tracks.size() != np) throw Error(file + ": a result has " + std::to_string(tracks.size()) +
+                                         " tracks, expected one per path (" + std::to_string(np) + ")");
+    for (std::size_t p = 0; p < np; ++p) {
+      const nlohmann::json& t = tracks[p];
+      if (!t.is_object() || !t.contains("path") || t.at("path") != paths[p])
+        throw Error(file + ": track " + std::to_string(p + 1) + " of a result is not path " + paths[p].dump());
+      completed[p][it->second] += t.contains("completed") && t.at("completed") == true;
+      cte_sum[p][it->second] += JsonNumber(t, "avg_cte", file);
+      ++runs[p][it->second];
+    }
+  }
+  TextTable t;
+  t.header = {"Path"};
+  for (const nlohmann::json& c : controllers) t.header.push_back(c.is_string() ? c.get<std::string>() : "");
+  std::vector<int> all_completed(ne, 0), all_runs(ne, 0);
+  std::vector<double> all_cte(ne, 0.0);
+  for (std::size_t p = 0; p < np; ++p) {
+    t.rows.push_back({paths[p].is_string() ? paths[p].get<std::string>() : paths[p].dump()});
+    for (std::size_t e = 0; e < ne; ++e) {
+      const double mean = runs[p][e] > 0 ? cte_sum[p][e] / runs[p][e] : 0.0;
+      t.rows.back().push_back(std::to_string(completed[p][e]) + "/" + std::to_string(runs[p][e]) + " · " + F(mean, 3));
+      all_completed[e] += completed[p][e];
+      all_runs[e] += runs[p][e];
+      all_cte[e] += mean;
+    }
+  }
+  t.rows.push_back({"Avg"});
+  for (std::size_t e = 0; e < ne; ++e)
+    t.rows.back().push_back(std::to_string(all_completed[e]) + "/" + std::to_string(all_runs[e]) + " · " +
+                            F(np > 0 ? all_cte[e] / static_cast<double>(np) : 0.0, 3));
+  return "<h3>Per path: conditions completed · average cte [m] over the conditions</h3>\n" + HtmlTable(t);
+}
+
 // The robustness study in `dir` (from `pathfollow robustness`): its table
-// and its figures, inlined.
+// and its figures, inlined; over user paths also the table per path.
 std::string RobustnessSection(const std::string& dir) {
   std::string md = ReadFile(dir + "/robustness.md");
   std::string plain;
@@ -278,6 +419,7 @@ std::string RobustnessSection(const std::string& dir) {
     if (!(md[i] == '*' && i + 1 < md.size() && md[i + 1] == '*')) plain += md[i]; else ++i;
   std::string html = "<h2>Robustness: tracks completed · average cte [m] per condition</h2>\n<p>" +
                      HtmlEscape(plain.substr(0, plain.find('\n'))) + "</p>\n" + MarkdownTableToHtml(plain);
+  if (FileExists(dir + "/robustness.json")) html += PerPathRobustness(dir + "/robustness.json");
   std::vector<std::string> figures;
   if (std::filesystem::is_directory(dir + "/figures"))
     for (const auto& e : std::filesystem::directory_iterator(dir + "/figures"))
@@ -425,7 +567,7 @@ std::string EvalPage(const ReportOptions& opts, ReportFiles* out) {
                                                                              : "controller";
   const std::string table = TableOneHtml(results, results_file);
   const int k = std::min<int>(opts.figure_track, static_cast<int>(results.at("tracks").size()));
-  const std::string track = k >= 1 ? EvalTrackSection(dir, k, controller, out) : "";
+  const std::string track = k >= 1 ? EvalTrackSection(dir, k, controller, out, PathNameOf(results, k)) : "";
   std::string provenance;
   if (results.contains("provenance"))
     provenance = "<h2>What was evaluated</h2>\n<pre id=\"provenance\">" + HtmlEscape(results.at("provenance").dump(2)) +

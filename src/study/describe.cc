@@ -50,9 +50,29 @@ Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_n
   return p;
 }
 
+namespace {
+
+std::vector<Provenance::PathRecord> HashPaths(const std::vector<NamedPath>& paths) {
+  std::vector<Provenance::PathRecord> out;
+  for (const NamedPath& p : paths) out.push_back({p.file, Sha256Hex(ReadFile(p.file))});
+  return out;
+}
+
+}  // namespace
+
+void DescribePathFolder(const std::string& folder, const std::vector<NamedPath>& paths, Provenance* p) {
+  p->path_file.clear();
+  p->path_sha256.clear();
+  p->paths_folder = folder;
+  p->paths = HashPaths(paths);
+  p->first_seed = 0;
+  p->tracks = 0;
+}
+
 std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::string>& policy_files,
                                      const std::string& conditions_file, const std::string& version,
-                                     const std::string& command_line) {
+                                     const std::string& command_line, const std::string& paths_folder,
+                                     const std::vector<NamedPath>& paths) {
   nlohmann::ordered_json j;
   if (!version.empty()) j["pathfollow_version"] = version;
   if (!command_line.empty()) j["command"] = command_line;
@@ -63,7 +83,13 @@ std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::s
     j["conditions"] = "built-in";
   else
     j["conditions"] = {{"file", conditions_file}, {"sha256", Sha256Hex(ReadFile(conditions_file))}};
-  j["test_tracks"] = {{"first_seed", cfg.eval.first_seed}, {"count", cfg.eval.tracks}};
+  if (paths.empty()) {
+    j["test_tracks"] = {{"first_seed", cfg.eval.first_seed}, {"count", cfg.eval.tracks}};
+  } else {
+    nlohmann::ordered_json files = nlohmann::ordered_json::array();
+    for (const Provenance::PathRecord& r : HashPaths(paths)) files.push_back({{"file", r.file}, {"sha256", r.sha256}});
+    j["paths"] = {{"folder", paths_folder}, {"files", files}};
+  }
   j["config_sha256"] = Sha256Hex(ConfigToToml(cfg));
   return j.dump();
 }

@@ -162,11 +162,14 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
 
 RobustnessResult RunRobustness(const Config& base, const std::vector<Condition>& conditions,
                                const std::vector<Entrant>& entrants, const EvalParams& tracks, int threads,
-                               const std::function<void(const RobustnessRow&)>& progress) {
-  if (const std::string err = tracks.Validate(); !err.empty()) throw Error(err);
+                               const std::function<void(const RobustnessRow&)>& progress,
+                               const std::vector<NamedPath>& paths) {
+  if (paths.empty())
+    if (const std::string err = tracks.Validate(); !err.empty()) throw Error(err);
   RobustnessResult r;
   r.conditions = conditions;
   r.tracks = tracks;
+  for (const NamedPath& p : paths) r.paths.push_back(p.name);
   for (const Entrant& e : entrants) r.entrants.push_back(e.name);
   std::vector<Config> configs;
   for (const Condition& c : conditions) configs.push_back(ApplyCondition(base, c));
@@ -182,7 +185,9 @@ RobustnessResult RunRobustness(const Config& base, const std::vector<Condition>&
       try {
         PathFollowEnv env = MakeEnv(configs[ci]);
         std::unique_ptr<Controller> controller = entrants[ei].make(configs[ci]);
-        RobustnessRow row{entrants[ei].name, ci, EvaluateOnSeeds(*controller, env, tracks, /*keep_log=*/false)};
+        RobustnessRow row{entrants[ei].name, ci,
+                          paths.empty() ? EvaluateOnSeeds(*controller, env, tracks, /*keep_log=*/false)
+                                        : EvaluateOnPaths(*controller, env, paths, /*keep_log=*/false)};
         row.result.controller = entrants[ei].name;
         std::lock_guard<std::mutex> lock(mu);
         r.rows[j] = std::move(row);
@@ -230,8 +235,13 @@ std::string RobustnessCsv(const RobustnessResult& r) {
 
 std::string RobustnessJson(const RobustnessResult& r) {
   nlohmann::ordered_json j;
-  j["tracks"] = r.tracks.tracks;
-  j["first_seed"] = r.tracks.first_seed;
+  if (r.paths.empty()) {
+    j["tracks"] = r.tracks.tracks;
+    j["first_seed"] = r.tracks.first_seed;
+  } else {
+    j["tracks"] = r.paths.size();
+    j["paths"] = r.paths;
+  }
   if (!r.provenance_json.empty()) j["provenance"] = nlohmann::ordered_json::parse(r.provenance_json);
   j["arithmetic"] = nlohmann::ordered_json::parse(ArithmeticJson(ThisBuildArithmetic()));
   j["controllers"] = r.entrants;
@@ -243,13 +253,19 @@ std::string RobustnessJson(const RobustnessResult& r) {
   for (const RobustnessRow& row : r.rows) {
     const TrackMetrics& a = row.result.average;
     nlohmann::ordered_json per_track = nlohmann::ordered_json::array();
-    for (const TrackResult& t : row.result.tracks)
-      per_track.push_back({{"seed", t.metrics.seed},
-                           {"completed", t.metrics.end_reason == EndReason::kPathCompleted},
-                           {"completion_pct", t.metrics.completion_pct},
-                           {"avg_cte", t.metrics.avg_cte},
-                           {"max_cte", t.metrics.max_cte},
-                           {"end_reason", EndReasonName(t.metrics.end_reason)}});
+    for (const TrackResult& t : row.result.tracks) {
+      nlohmann::ordered_json e;
+      if (t.name.empty())
+        e["seed"] = t.metrics.seed;
+      else
+        e["path"] = t.name;
+      e["completed"] = t.metrics.end_reason == EndReason::kPathCompleted;
+      e["completion_pct"] = t.metrics.completion_pct;
+      e["avg_cte"] = t.metrics.avg_cte;
+      e["max_cte"] = t.metrics.max_cte;
+      e["end_reason"] = EndReasonName(t.metrics.end_reason);
+      per_track.push_back(e);
+    }
     rows.push_back({{"controller", row.entrant},
                     {"condition", r.conditions[row.condition].name},
                     {"completed", CompletedTracks(row.result)},
@@ -272,8 +288,13 @@ std::string RobustnessJson(const RobustnessResult& r) {
 
 std::string RobustnessMarkdown(const RobustnessResult& r) {
   const std::size_t n = r.entrants.size();
-  std::string out = "Tracks completed and average cte [m] on " + std::to_string(r.tracks.tracks) +
-                    " test tracks (seeds " + std::to_string(r.tracks.first_seed) + " ...); " +
+  std::string on = std::to_string(r.tracks.tracks) + " test tracks (seeds " + std::to_string(r.tracks.first_seed) + " ...)";
+  if (!r.paths.empty()) {
+    on = std::to_string(r.paths.size()) + (r.paths.size() == 1 ? " path (" : " paths (");
+    for (std::size_t i = 0; i < r.paths.size() && i < 5; ++i) on += (i ? ", " : "") + r.paths[i];
+    on += r.paths.size() > 5 ? ", …)" : ")";
+  }
+  std::string out = "Tracks completed and average cte [m] on " + on + "; " +
                     "\"+dc\": dead-time compensation with the condition's nominal delay; \"+model\": the MPC told the "
                     "condition's dead time and lags (on the dynamic car: the dynamic model).\n\n| Condition |";
   for (const std::string& e : r.entrants) out += " " + e + " |";

@@ -63,17 +63,21 @@ struct RobustnessRow {
 struct RobustnessResult {
   std::vector<Condition> conditions;
   std::vector<std::string> entrants;
-  EvalParams tracks;
+  EvalParams tracks;                // the test tracks, unless `paths` names them
+  std::vector<std::string> paths;   // the user paths' names in order (track/path_folder.h); empty: test tracks
   std::vector<RobustnessRow> rows;  // condition-major, entrants in order
   std::string provenance_json;      // a JSON object (eval/provenance.h); empty: not recorded
 };
 
 // Drives every entrant in every condition on the same tracks; `threads`
 // workers (results do not depend on it). `progress` (may be empty) is told
-// each finished row.
+// each finished row. With `paths` (not empty) the tracks are those paths in
+// order (EvaluateOnPaths: a user path keeps its own v_ref, so a condition's
+// path.* settings do not change it) and `tracks` is unused.
 RobustnessResult RunRobustness(const Config& base, const std::vector<Condition>& conditions,
                                const std::vector<Entrant>& entrants, const EvalParams& tracks, int threads,
-                               const std::function<void(const RobustnessRow&)>& progress);
+                               const std::function<void(const RobustnessRow&)>& progress,
+                               const std::vector<NamedPath>& paths = {});
 
 std::string RobustnessCsv(const RobustnessResult& r);       // long format, one row per entrant x condition
 std::string RobustnessJson(const RobustnessResult& r);
