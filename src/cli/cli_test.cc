@@ -554,12 +554,32 @@ TEST(Cli, RobustnessOverAFolderOfPaths) {
   ASSERT_EQ(p["paths"]["files"].size(), 3u);
   EXPECT_EQ(p["paths"]["files"][1]["sha256"], Sha256Of(dir + "/road_b.csv"));
   EXPECT_NE(Slurp(out + "/robustness.md").find("on 3 paths (road_a, road_b, road_c)"), std::string::npos);
-  // The same study on test tracks 1..3 gives the same table.
+  // The same study on test tracks 1..3 gives the same table; only the % of
+  // a path not completed may differ in its last digits (a generated path
+  // measures progress along the curve it was resampled from, a file along
+  // its chords).
   ASSERT_EQ(Cli("robustness --tracks 3 " + std::string(kShortPaths) + " --conditions " + conditions + " --out " +
                 seeds)
                 .status,
             0);
-  EXPECT_EQ(Slurp(out + "/robustness.csv"), Slurp(seeds + "/robustness.csv"));
+  const std::vector<std::string> a = CsvWithoutColumns(Slurp(out + "/robustness.csv"), 0);
+  const std::vector<std::string> b = CsvWithoutColumns(Slurp(seeds + "/robustness.csv"), 0);
+  ASSERT_EQ(a.size(), b.size());
+  int not_completed = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    std::vector<std::string> fa, fb;
+    std::istringstream sa(a[i]), sb(b[i]);
+    for (std::string f; std::getline(sa, f, ',');) fa.push_back(f);
+    for (std::string f; std::getline(sb, f, ',');) fb.push_back(f);
+    ASSERT_EQ(fa.size(), fb.size()) << a[i];
+    for (std::size_t k = 0; k < fa.size(); ++k)
+      if (k == 6 && i > 0)  // completion_pct
+        EXPECT_NEAR(std::stod(fa[k]), std::stod(fb[k]), 0.01) << a[i];
+      else
+        EXPECT_EQ(fa[k], fb[k]) << a[i] << " vs " << b[i];
+    not_completed += i > 0 && fa[5] != "3";
+  }
+  EXPECT_GT(not_completed, 0);  // the noise condition makes some fail: the comparison covers them
 
   ASSERT_EQ(Cli("report " + out).status, 0);
   const std::string html = Slurp(out + "/report.html");

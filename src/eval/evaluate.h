@@ -136,7 +136,9 @@ EvalResult EvaluateOnPath(Controller& controller, PathFollowEnv& env, const Path
 // Evaluates on the given paths in order (e.g. a folder's, track/path_folder.h):
 // track k is named paths[k].name, its seed is 0 and its sensor noise is that
 // of test track k (noise seed kTestSeedBase + k), so a folder holding the
-// generated test tracks 1..N is driven exactly as EvaluateOnSeeds drives them.
+// generated test tracks 1..N is driven exactly as EvaluateOnSeeds drives them
+// (only the progress of a track not completed can differ in its last digits:
+// a generated path measures it along the curve it was resampled from).
 EvalResult EvaluateOnPaths(Controller& controller, PathFollowEnv& env, const std::vector<NamedPath>& paths,
                            bool keep_log);
 

@@ -32,7 +32,7 @@ TEST(PathFolder, EveryCsvInFileNameOrderNamedByItsStem) {
   fs::create_directories(dir + "/sub.csv");
   const std::vector<NamedPath> paths = LoadPathFolder(dir);
   ASSERT_EQ(paths.size(), 5u);
-  const char* names[] = {"B", "a", "a.b", "b", "c"};  // byte order: upper case first
+  const char* names[] = {"B", "a.b", "a", "b", "c"};  // byte order of the file names: "." < "c", upper case first
   for (std::size_t i = 0; i < paths.size(); ++i) {
     EXPECT_EQ(paths[i].name, names[i]);
     EXPECT_EQ(paths[i].file, dir + "/" + names[i] + ".csv");
@@ -48,13 +48,13 @@ TEST(PathFolder, ErrorsNameTheFolderOrTheFileAndLine) {
   std::ofstream(other + "/notes.txt") << "hello\n";
   std::ofstream(bad + "/a.csv") << kLine;
   std::ofstream(bad + "/b.csv") << "x,y,v_ref\n0,0,5\n1,zz,5\n";
-  EXPECT_EQ(ErrorOf([&] { LoadPathFolder(empty); }), empty + ": the folder is empty (expected x,y,v_ref CSV files)");
-  EXPECT_EQ(ErrorOf([&] { LoadPathFolder(other); }),
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(empty); }), empty + ": the folder is empty (expected x,y,v_ref CSV files)");
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(other); }),
             other + ": no *.csv file in the folder (expected x,y,v_ref CSV files)");
-  EXPECT_EQ(ErrorOf([&] { LoadPathFolder(bad); }), bad + "/b.csv:3: column 2 'zz' is not a number");
-  EXPECT_EQ(ErrorOf([&] { LoadPathFolder(bad + "/a.csv"); }),
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(bad); }), bad + "/b.csv:3: column 2 'zz' is not a number");
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(bad + "/a.csv"); }),
             bad + "/a.csv: not a folder (expected a folder of x,y,v_ref CSV files)");
-  EXPECT_EQ(ErrorOf([&] { LoadPathFolder(bad + "/none"); }), bad + "/none: no such folder");
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(bad + "/none"); }), bad + "/none: no such folder");
 }
 
 }  // namespace
