@@ -613,9 +613,10 @@ TEST(Cli, BadFoldersOfPathsAreOneLineErrors) {
     EXPECT_TRUE(IsOneLine(r.out)) << args << ": " << r.out;
     EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
   }
-  for (const std::string& args : {"compare --paths " + bad + " --tracks 2", "robustness --paths " + bad + " --first-seed 1000000000000",
-                                  "eval --controller stanley --paths " + bad + " --path " + bad + "/a.csv",
-                                  std::string("compare --paths ''"), "robustness --path " + bad + "/a.csv"}) {
+  for (const std::string& args :
+       {"compare --paths " + bad + " --tracks 2", "robustness --paths " + bad + " --first-seed 1000000000000",
+        "eval --controller stanley --paths " + bad + " --path " + bad + "/a.csv", std::string("compare --paths ''"),
+        "robustness --path " + bad + "/a.csv"}) {
     const CliRun r = Cli(args + " --out " + Tmp("paths_never"));
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
     EXPECT_TRUE(IsOneLine(r.out)) << args << ": " << r.out;

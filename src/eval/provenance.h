@@ -1,7 +1,8 @@
 // What an evaluation drove, written into its results.json ("provenance") so
 // that a results file names its inputs: the controller and its settings, or
 // the policy file with its SHA-256; the path file with its SHA-256, the
-// folder of paths with each file's SHA-256, or the test seeds; the SHA-256 of the resolved config.toml written beside it;
+// folder of paths with each file's SHA-256, or the test seeds; the SHA-256
+// of the resolved config.toml written beside it;
 // the pathfollow version and the command line (filled in by the front end).
 // Filled in from a Config by study/describe.h.
 // Every hash is of the file's bytes, so `sha256sum FILE` checks it.

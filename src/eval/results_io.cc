@@ -102,7 +102,8 @@ std::string ResultsMarkdown(const EvalResult& r) {
                     (named ? " paths" : " test tracks") + "\n\n| Track | " + (named ? "Path" : "Seed") +
                     " | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |";
   // Seeds right-aligned, path names left-aligned.
-  const std::string rule = named ? "|---:|:---|---:|---:|---:|---:|---:|:---|" : "|---:|---:|---:|---:|---:|---:|---:|:---|";
+  const std::string rule =
+      named ? "|---:|:---|---:|---:|---:|---:|---:|:---|" : "|---:|---:|---:|---:|---:|---:|---:|:---|";
   out += total.active ? " Fallback [% of steps] | Hand-overs |\n" + rule + "---:|---:|\n" : "\n" + rule + "\n";
   for (std::size_t i = 0; i < r.tracks.size(); ++i) {
     const TrackMetrics& m = r.tracks[i].metrics;
@@ -135,7 +136,8 @@ std::string ResultsMarkdown(const EvalResult& r) {
 std::string ResultsCsv(const EvalResult& r) {
   const bool supervised = AnySupervised({r});
   const bool named = NamedTracks(r);
-  std::string out = std::string(named ? "track,path" : "track,seed") + ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  std::string out = std::string(named ? "track,path" : "track,seed") +
+                    ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
   out += supervised ? ",intervention_rate,handovers\n" : "\n";
   auto row = [](const std::string& name, const std::string& seed, const TrackMetrics& m, const std::string& end) {
     return name + "," + seed + "," + FormatFixed(m.avg_cte, 6) + "," + FormatFixed(m.max_cte, 6) + "," +
@@ -319,7 +321,8 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
 std::string ComparisonCsv(const std::vector<EvalResult>& results) {
   const bool supervised = AnySupervised(results);
   const bool named = std::any_of(results.begin(), results.end(), NamedTracks);
-  std::string out = std::string(named ? "controller,track,path" : "controller,track,seed") + ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
+  std::string out = std::string(named ? "controller,track,path" : "controller,track,seed") +
+                    ",avg_cte,max_cte,avg_abs_dv,max_abs_dv,completion_pct,steps,end_reason";
   out += supervised ? ",intervention_rate,handovers\n" : "\n";
   for (const EvalResult& r : results)
     for (std::size_t i = 0; i < r.tracks.size(); ++i) {

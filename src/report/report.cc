@@ -233,16 +233,16 @@ std::string TableOneHtml(const nlohmann::json& results, const std::string& file)
       !results.contains("average"))
     throw Error(file + ": expected 'tracks' and 'average'");
   const auto& tracks = results.at("tracks");
+  auto cells = [&](const nlohmann::json& t) {
+    return "<td>" + F(JsonNumber(t, "avg_cte", file), 3) + "</td><td>" + F(JsonNumber(t, "max_cte", file), 3) +
+           "</td><td>" + F(JsonNumber(t, "avg_abs_dv", file), 3) + "</td><td>" +
+           F(JsonNumber(t, "max_abs_dv", file), 3) + "</td><td>" + F(JsonNumber(t, "completion_pct", file), 1) +
+           "</td>";
+  };
+  const std::string headers =
+      "<th>Avg cte [m]</th><th>Max cte [m]</th><th>Avg |Δv| [m/s]</th><th>Max |Δv| [m/s]</th><th>% of path</th>";
   if (!PathNameOf(results, 1).empty()) {
-    std::string table =
-        "<table class=\"results\" id=\"table1\">\n<tr><th>Path</th><th>Avg cte [m]</th><th>Max cte [m]</th>"
-        "<th>Avg |Δv| [m/s]</th><th>Max |Δv| [m/s]</th><th>% of path</th></tr>\n";
-    auto cells = [&](const nlohmann::json& t) {
-      return "<td>" + F(JsonNumber(t, "avg_cte", file), 3) + "</td><td>" + F(JsonNumber(t, "max_cte", file), 3) +
-             "</td><td>" + F(JsonNumber(t, "avg_abs_dv", file), 3) + "</td><td>" +
-             F(JsonNumber(t, "max_abs_dv", file), 3) + "</td><td>" + F(JsonNumber(t, "completion_pct", file), 1) +
-             "</td>";
-    };
+    std::string table = "<table class=\"results\" id=\"table1\">\n<tr><th>Path</th>" + headers + "</tr>\n";
     for (std::size_t i = 0; i < tracks.size(); ++i)
       table += "<tr><td>" + HtmlEscape(PathNameOf(results, static_cast<int>(i + 1))) + "</td>" + cells(tracks[i]) +
                "</tr>\n";
@@ -251,16 +251,8 @@ std::string TableOneHtml(const nlohmann::json& results, const std::string& file)
   std::string table =
       "<table class=\"results\" id=\"table1\">\n<tr><th rowspan=\"2\">Track</th><th colspan=\"5\">pathfollow</th>"
       "<th colspan=\"5\">paper (Table I)</th></tr>\n<tr>";
-  const std::string headers =
-      "<th>Avg cte [m]</th><th>Max cte [m]</th><th>Avg |Δv| [m/s]</th><th>Max |Δv| [m/s]</th><th>% of path</th>";
   table += headers + headers + "</tr>\n";
   const auto& paper = PaperTable1();
-  auto cells = [&](const nlohmann::json& t) {
-    return "<td>" + F(JsonNumber(t, "avg_cte", file), 3) + "</td><td>" + F(JsonNumber(t, "max_cte", file), 3) +
-           "</td><td>" + F(JsonNumber(t, "avg_abs_dv", file), 3) + "</td><td>" +
-           F(JsonNumber(t, "max_abs_dv", file), 3) + "</td><td>" + F(JsonNumber(t, "completion_pct", file), 1) +
-           "</td>";
-  };
   auto paper_cells = [](const PaperRow& r) {
     return "<td>" + F(r.avg_cte, 3) + "</td><td>" + F(r.max_cte, 3) + "</td><td>" + F(r.avg_dv, 3) + "</td><td>" +
            F(r.max_dv, 3) + "</td><td>" + F(r.pct, 1) + "</td>";

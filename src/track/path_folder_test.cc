@@ -48,7 +48,8 @@ TEST(PathFolder, ErrorsNameTheFolderOrTheFileAndLine) {
   std::ofstream(other + "/notes.txt") << "hello\n";
   std::ofstream(bad + "/a.csv") << kLine;
   std::ofstream(bad + "/b.csv") << "x,y,v_ref\n0,0,5\n1,zz,5\n";
-  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(empty); }), empty + ": the folder is empty (expected x,y,v_ref CSV files)");
+  EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(empty); }),
+            empty + ": the folder is empty (expected x,y,v_ref CSV files)");
   EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(other); }),
             other + ": no *.csv file in the folder (expected x,y,v_ref CSV files)");
   EXPECT_EQ(test::ErrorOf([&] { LoadPathFolder(bad); }), bad + "/b.csv:3: column 2 'zz' is not a number");
