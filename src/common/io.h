@@ -25,6 +25,7 @@ struct FileLimit {
 inline constexpr std::size_t kMiB = std::size_t{1} << 20;
 inline constexpr FileLimit kConfigFileLimit{16 * kMiB, "a config, conditions or sweep file"};
 inline constexpr FileLimit kPathFileLimit{256 * kMiB, "a path CSV"};
+inline constexpr FileLimit kRoadMapFileLimit{512 * kMiB, "an OpenDRIVE map"};
 inline constexpr FileLimit kPolicyFileLimit{1024 * kMiB, "a policy file"};
 inline constexpr FileLimit kCheckpointFileLimit{32 * 1024 * kMiB, "a checkpoint"};
 inline constexpr FileLimit kDataFileLimit{1024 * kMiB, "a result or log file"};

@@ -455,7 +455,7 @@ const OdrRoad* OdrMap::Find(const std::string& id) const {
 
 OdrMap ParseOpenDrive(const std::string& xml, const std::string& file) { return Parser(file).Map(xml); }
 
-OdrMap LoadOpenDrive(const std::string& file) { return ParseOpenDrive(ReadFile(file), file); }
+OdrMap LoadOpenDrive(const std::string& file) { return ParseOpenDrive(ReadFile(file, kRoadMapFileLimit), file); }
 
 OdrPose EvalGeometry(const OdrGeometry& g, double ds) {
   ds = std::clamp(ds, 0.0, g.length);
