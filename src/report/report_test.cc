@@ -261,6 +261,19 @@ TEST(Report, RendersInHeadlessChromium) {
   validation = std::regex_replace(validation, std::regex(",1\n"), ",0\n");
   validation.replace(validation.size() - 2, 1, "1");
   WriteFileAtomic(run + "/validation.csv", validation);
+  // A compare folder too: its figures share titles and axis labels with
+  // Figure 4, and a shared clip-path id once cut Figure 4's curves short.
+  {
+    Config cfg;
+    PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
+    std::vector<EvalResult> results;
+    for (const char* name : {"pure_pursuit", "stanley"}) {
+      std::unique_ptr<Controller> c = MakeController(name, cfg);
+      results.push_back(EvaluateOnSeeds(*c, env, cfg.eval, true));
+      WriteEvalResults(results.back(), run + "/compare/" + name);
+    }
+    WriteFileAtomic(run + "/compare/comparison.json", ComparisonJson(results));
+  }
   const std::string report_file = WriteReport(o);
   // A copy of the page that lists every text of every figure whose box
   // leaves its figure (clipped), into the DOM that Chromium dumps.
@@ -272,7 +285,21 @@ TEST(Report, RendersInHeadlessChromium) {
               "  for (const t of svg.querySelectorAll('text')) { const b = t.getBoundingClientRect();"
               "    if (b.width > 0 && (b.left < r.left - 0.5 || b.right > r.right + 0.5 || b.top < r.top - 0.5 ||"
               "        b.bottom > r.bottom + 0.5)) bad.push(t.textContent); } }"
-              "document.body.setAttribute('data-clipped', bad.length ? bad.join('|') : 'none');</script>");
+              "document.body.setAttribute('data-clipped', bad.length ? bad.join('|') : 'none');"
+              // Every series reaches its last point: the clip rectangle the
+              // browser resolves for it (the first element of its id in the
+              // page) holds the last point's x. Insets clip by design.
+              "const cut = [];"
+              "for (const pl of document.querySelectorAll('polyline.series')) {"
+              "  const m = /url\\(#([^)]+)\\)/.exec(pl.getAttribute('clip-path') || '');"
+              "  if (!m || m[1].endsWith('i')) continue;"
+              "  const rect = document.getElementById(m[1]).querySelector('rect');"
+              "  const pts = pl.getAttribute('points').trim().split(/\\s+/);"
+              "  const x = Number(pts[pts.length - 1].split(',')[0]);"
+              "  const x0 = Number(rect.getAttribute('x')), w = Number(rect.getAttribute('width'));"
+              "  if (x < x0 - 0.5 || x > x0 + w + 0.5)"
+              "    cut.push(pl.closest('svg').querySelector('text').textContent + ' ' + x + ' > ' + (x0 + w)); }"
+              "document.body.setAttribute('data-cut', cut.length ? cut.join('|') : 'none');</script>");
   WriteFileAtomic(html_file, page);
   const std::string flags =
       "--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
@@ -291,6 +318,9 @@ TEST(Report, RendersInHeadlessChromium) {
   EXPECT_NE(rendered.find("data-clipped=\"none\""), std::string::npos)
       << "texts leaving their figure: " << rendered.substr(rendered.find("data-clipped"), 300);
   EXPECT_NE(rendered.find(">selected policy</text>"), std::string::npos);
+  EXPECT_NE(rendered.find("data-cut=\"none\""), std::string::npos)
+      << "series cut short by another figure's clip path: " << rendered.substr(rendered.find("data-cut"), 300);
+  EXPECT_NE(rendered.find("All controllers on track"), std::string::npos) << "the compare figures are on the page";
 
   // A screenshot of the report against one of an empty page of the same size:
   // a blank PNG compresses to a few kilobytes.

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "report/html_escape.h"
@@ -93,6 +95,25 @@ std::string ClipPath(const std::string& id, double x, double y, double w, double
          N(h) + "\"/></clipPath>\n";
 }
 
+// Never in a figure's text: HtmlEscape replaces control characters.
+constexpr const char* kClipIdPlaceholder = "\x01clip\x01";
+
+// `svg` with kClipIdPlaceholder replaced by "c" + 16 hex digits of its FNV-1a
+// hash: stable across runs and machines, so reports stay byte-identical.
+std::string WithClipIds(const std::string& svg) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const char c : svg) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  char id[24];
+  std::snprintf(id, sizeof id, "c%016llx", static_cast<unsigned long long>(h));
+  std::string out;
+  out.reserve(svg.size() + 64);
+  const std::string placeholder = kClipIdPlaceholder;
+  std::size_t from = 0;
+  for (std::size_t at; (at = svg.find(placeholder, from)) != std::string::npos; from = at + placeholder.size())
+    out.append(svg, from, at - from).append(id);
+  return out.append(svg, from, std::string::npos);
+}
+
 }  // namespace
 
 std::string RenderSvg(const PlotSpec& p) {
@@ -140,9 +161,11 @@ std::string RenderSvg(const PlotSpec& p) {
   }
   auto X = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
   auto Y = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
-  // Ids of clip paths must be unique within a page that inlines many plots.
-  const std::string id =
-      "c" + std::to_string(std::hash<std::string>{}(p.title + "|" + p.x_label + "|" + p.y_label) % 1000000);
+  // Ids of clip paths must be unique within a page that inlines many plots
+  // (a browser clips with the first element of an id): the placeholder is
+  // replaced by a hash of the whole figure once it is drawn, so two figures
+  // share an id only if they are the same figure.
+  const std::string id = kClipIdPlaceholder;
 
   std::string o = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(p.width) + "\" height=\"" +
                   std::to_string(p.height) + "\" viewBox=\"0 0 " + std::to_string(p.width) + " " +
@@ -247,7 +270,7 @@ std::string RenderSvg(const PlotSpec& p) {
     }
   }
   o += "</svg>\n";
-  return o;
+  return WithClipIds(o);
 }
 
 std::string SvgFile(const PlotSpec& spec) { return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + RenderSvg(spec); }
