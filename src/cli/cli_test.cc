@@ -488,7 +488,7 @@ TEST(Cli, AnEndlessInputIsRefusedAtItsKindsLimit) {
     EXPECT_TRUE(IsOneLine(r.out)) << cmd << ": " << r.out;
     EXPECT_NE(r.out.find("'/dev/zero' is larger than"), std::string::npos) << cmd << ": " << r.out;
   }
-
+}
 
 // ---- a folder of paths (--paths DIR) ----
 
