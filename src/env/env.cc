@@ -100,6 +100,7 @@ void PathFollowEnv::StartEpisode(std::uint64_t noise_seed) {
   state_.delta = 0.0;
   steps_ = 0;
   done_ = false;
+  started_ = true;
   last_action_ = {0.0, 0.0};
   applied_action_ = {0.0, 0.0};
   history_.fill(0.0);

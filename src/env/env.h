@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/error.h"
 #include "common/range_check.h"
 #include "control/observation.h"
 #include "env/episode_path.h"
@@ -118,7 +119,10 @@ class PathFollowEnv {
   const Projection& estimated_projection() const {
     return sensors_.noisy() ? est_tracker_.projection() : tracker_.projection();
   }
+  // What a controller acts on. Throws pf::Error before the first Reset:
+  // there is no path yet, and every controller would act on nothing.
   ControlInput control_input() const {
+    if (!started_) throw Error("env: no episode has started (no path to act on); call reset first");
     return ControlInput{estimated_, path(), estimated_projection(), vehicle_, time(), obs_};
   }
   // The last env.action_history actions, newest first (2 numbers each).
@@ -175,6 +179,7 @@ class PathFollowEnv {
   ActionHistory history_{};
   int steps_ = 0;
   bool done_ = true;
+  bool started_ = false;  // an episode has started (there is a path)
 };
 
 }  // namespace pf

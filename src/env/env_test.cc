@@ -236,5 +236,16 @@ TEST(Env, InvalidParamsAreAnError) {
   EXPECT_THROW(PathFollowEnv(VehicleParams{}, ep, PathGenParams{}), Error);
 }
 
+// Before the first Reset there is no path: a controller given the input
+// would project onto nothing (a crash in every classical controller).
+TEST(Env, ControlInputBeforeTheFirstResetIsAnError) {
+  PathFollowEnv env = MakeEnv();
+  EXPECT_THROW(env.control_input(), Error);
+  EXPECT_THROW(env.Reset(Path{}), Error);  // a refused path starts nothing
+  EXPECT_THROW(env.control_input(), Error);
+  env.Reset(StraightPath(20, 5.0));
+  EXPECT_EQ(env.control_input().path.size(), 20u);
+}
+
 }  // namespace
 }  // namespace pf
