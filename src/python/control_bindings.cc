@@ -4,6 +4,7 @@
 #include <optional>
 #include <cstddef>
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 #include <memory>
 #include <string>
@@ -17,6 +18,7 @@
 #include "common/io.h"
 #include "config/controller_factory.h"
 #include "env_handle.h"
+#include "object_lock.h"
 #include "eval/evaluate.h"
 #include "eval/provenance.h"
 #include "eval/results_io.h"
@@ -156,8 +158,10 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
                   const std::string& out_dir) {
   const Config cfg = ResolveFromPython(config_file, overrides);
   std::unique_ptr<Controller> adapter;
+  std::optional<ObjectGuard> guard;  // one evaluation (or act) at a time per controller
   Controller* c = nullptr;
   if (py::isinstance<Controller>(controller)) {
+    guard.emplace(controller);
     c = controller.cast<Controller*>();
   } else if (PyCallable_Check(controller.ptr())) {
     adapter = std::make_unique<CallableController>(controller, cfg.env.action_history);
@@ -206,20 +210,66 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
   return d;
 }
 
+// The environment a controller's reset or act is given: a PathFollowEnv or
+// its .core (an _core.Env).
+EnvHandle& EnvArgument(const py::handle env, const char* what) {
+  if (py::isinstance<EnvHandle>(env)) return env.cast<EnvHandle&>();
+  if (py::hasattr(env, "core")) {
+    const py::object core = env.attr("core");
+    if (py::isinstance<EnvHandle>(core)) return core.cast<EnvHandle&>();
+  }
+  throw Error(std::string(what) + ": give the environment (a pathfollow.PathFollowEnv or its .core), got " +
+              py::str(py::type::of(env).attr("__name__")).cast<std::string>());
+}
+
+// An argument as float64 numbers (any array-like of numbers).
+F64Array NumberArray(const py::handle value, const char* what) {
+  F64Array a = F64Array::ensure(value);
+  if (!a) throw Error(std::string(what) + " must be numbers, got " +
+                      py::str(py::type::of(value).attr("__name__")).cast<std::string>());
+  return a;
+}
+
 }  // namespace
 
 void BindControl(py::module_& m) {
-  py::class_<Controller>(m, "Controller")
-      .def_property_readonly("name", &Controller::name)
-      .def("reset", [](Controller& c, EnvHandle& e) { c.Reset(e.env().control_input()); }, py::arg("env"))
-      .def("act", [](Controller& c, EnvHandle& e) { return ActionArray(c.Act(e.env().control_input())); },
-           py::arg("env"));
+  BindObjectLock(m);
+  // Every method takes the object's lock (object_lock.h) before it reads
+  // or changes the controller, so one controller is never driven by two
+  // threads at once; the environment is read with the GIL held.
+  py::class_<Controller>(m, "Controller", py::dynamic_attr())
+      .def_property_readonly("name",
+                             [](py::object self) {
+                               const ObjectGuard guard(self);
+                               return self.cast<Controller&>().name();
+                             })
+      .def(
+          "reset",
+          [](py::object self, py::handle env) {
+            const ObjectGuard guard(self);
+            self.cast<Controller&>().Reset(EnvArgument(env, "Controller.reset").env().control_input());
+          },
+          py::arg("env"))
+      .def(
+          "act",
+          [](py::object self, py::handle env) {
+            const ObjectGuard guard(self);
+            return ActionArray(self.cast<Controller&>().Act(EnvArgument(env, "Controller.act").env().control_input()));
+          },
+          py::arg("env"));
 
-  py::class_<PolicyController, Controller>(m, "Policy")
+  py::class_<PolicyController, Controller>(m, "Policy", py::dynamic_attr())
       .def("act_on_observation",
-           [](PolicyController& p, const F64Array& obs, std::optional<F64Array> base_action) {
+           [](py::object self, py::handle obs_arg, py::handle base_arg) {
+             const F64Array obs = NumberArray(obs_arg, "policy: the observation");
+             std::optional<F64Array> base_action;
+             if (!base_arg.is_none()) base_action = NumberArray(base_arg, "policy: base_action");
+             const ObjectGuard guard(self);
+             PolicyController& p = self.cast<PolicyController&>();
              if (obs.ndim() != 1 || obs.size() != kObsSize)
                throw Error("policy: the observation must have shape (77,)");
+             if (!std::all_of(obs.data(), obs.data() + kObsSize, [](double v) { return std::isfinite(v); }))
+               throw Error("policy: the observation holds a NaN or an infinity");
              const bool residual = p.settings().residual.has_value();
              if (residual != base_action.has_value())
                throw Error(residual ? "policy: a residual policy needs its base's action (base_action=...)"
@@ -229,6 +279,8 @@ void BindControl(py::module_& m) {
                if (base_action->ndim() != 1 || base_action->size() != 2)
                  throw Error("policy: base_action must have shape (2,)");
                base = {base_action->at(0), base_action->at(1)};
+               if (!std::isfinite(base[0]) || !std::isfinite(base[1]))
+                 throw Error("policy: base_action holds a NaN or an infinity");
              }
              Observation o;
              std::copy(obs.data(), obs.data() + kObsSize, o.begin());
@@ -240,10 +292,15 @@ void BindControl(py::module_& m) {
                              [](const PolicyController& p) {
                                return p.settings().residual ? p.settings().residual->params.base : std::string("none");
                              })
-      .def_property_readonly("base_action", [](const PolicyController& p) { return ActionArray(p.base_action()); });
+      .def_property_readonly("base_action", [](py::object self) {
+        const ObjectGuard guard(self);
+        return ActionArray(self.cast<PolicyController&>().base_action());
+      });
 
-  py::class_<AdaptiveMpcController, Controller>(m, "AdaptiveMpc")
-      .def_property_readonly("estimate", [](const AdaptiveMpcController& c) {
+  py::class_<AdaptiveMpcController, Controller>(m, "AdaptiveMpc", py::dynamic_attr())
+      .def_property_readonly("estimate", [](py::object self) {
+        const ObjectGuard guard(self);
+        const AdaptiveMpcController& c = self.cast<AdaptiveMpcController&>();
         return std::make_pair(c.estimate()[0], c.estimate()[1]);
       });
 

@@ -1,6 +1,7 @@
 // _core.Env (one environment, wrapped by pathfollow.PathFollowEnv) and
 // _core.VectorEnv (wrapped by pathfollow.VectorEnv).
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -53,6 +54,7 @@ class VectorHandle {
     const std::uint64_t* s = seeds ? seeds->data() : nullptr;
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);  // taken without the GIL (object_lock.h)
       vec_.Reset(s, out);
     }
     return a.Tuple();
@@ -70,12 +72,14 @@ class VectorHandle {
       const auto f = py::array_t<float>::ensure(actions);
       const float* p = f.data();
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     } else {
       const auto d = F64Array::ensure(actions);
       if (!d) throw Error("VectorEnv.step: actions must be numbers");
       const double* p = d.data();
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     }
     return a.Tuple();
@@ -99,6 +103,9 @@ class VectorHandle {
 
   Config cfg_;
   VectorEnv vec_;
+  // Serialises Reset and Step, which run with the GIL released (the
+  // configuration and num_envs never change and are read without it).
+  std::mutex mutex_;
 };
 
 }  // namespace

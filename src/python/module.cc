@@ -1,6 +1,10 @@
 // pathfollow._core: see bindings.h.
 #include "bindings.h"
 
+#include <exception>
+#include <string>
+#include <string_view>
+
 #include "common/arithmetic.h"
 #include "common/error.h"
 #include "env/env.h"
@@ -12,8 +16,22 @@ PYBIND11_MODULE(_core, m) {
   // line, before anything runs the missing instructions.
   if (const std::string cpu = pf::CpuSupportError(); !cpu.empty()) throw py::import_error(cpu);
   // Every pf::Error (bad config, path, policy file, action) arrives as
-  // pathfollow.Error with the same one-line message the CLI prints.
-  py::register_exception<pf::Error>(m, "Error", PyExc_ValueError);
+  // pathfollow.Error with the same one-line message the CLI prints. A
+  // message is UTF-8 except where it quotes a user's bytes (a file name, a
+  // key): those that are not UTF-8 appear as \xNN escapes rather than
+  // emptying the message.
+  static py::exception<pf::Error> error(m, "Error", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const pf::Error& e) {
+      const std::string_view what = e.what();
+      PyObject* text = PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()), "backslashreplace");
+      if (!text) return;  // out of memory: that error is already set
+      PyErr_SetObject(error.ptr(), text);
+      Py_DECREF(text);
+    }
+  });
   m.attr("__version__") = PATHFOLLOW_VERSION;
   {
     const pf::BuildArithmetic& a = pf::ThisBuildArithmetic();
