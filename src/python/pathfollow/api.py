@@ -3,13 +3,12 @@
 same harness and metrics as `pathfollow eval`."""
 
 import json
-import os
 import threading
 
 import numpy as np
 
 from . import _core
-from ._config import config_args
+from ._config import config_args, file_arg, float_arg, int_arg, text_arg
 from .env import _path_arrays
 
 
@@ -20,7 +19,7 @@ def controller_names():
 
 def make_controller(name, config=None, overrides=None):
     """A registered controller with the settings of its config section."""
-    return _core.make_controller(name, *config_args(config, overrides))
+    return _core.make_controller(text_arg("make_controller: name", name), *config_args(config, overrides))
 
 
 def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
@@ -33,7 +32,9 @@ def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
     a residual policy's base controller is told them, an adaptive MPC starts
     from them, another policy acts on the state predicted through the dead
     time."""
-    return _core.load_policy(os.fspath(file), float(delay_compensation), float(steer_lag), float(accel_lag))
+    return _core.load_policy(file_arg("load_policy: file", file, allow_none=False),
+                             float_arg("load_policy: delay_compensation", delay_compensation),
+                             float_arg("load_policy: steer_lag", steer_lag), float_arg("load_policy: accel_lag", accel_lag))
 
 
 class EvalResult:
@@ -91,19 +92,18 @@ def evaluate(controller, tracks=None, first_seed=None, path=None, config=None, o
     """
     extra = []
     if tracks is not None:
-        extra.append(f"eval.tracks={int(tracks)}")
+        extra.append(f"eval.tracks={int_arg('evaluate: tracks', tracks)}")
     if first_seed is not None:
-        extra.append(f"eval.first_seed={int(first_seed)}")
+        extra.append(f"eval.first_seed={int_arg('evaluate: first_seed', first_seed)}")
     file, sets = config_args(config, overrides, extra)
-    if isinstance(controller, str):
-        controller = _core.make_controller(controller, file, sets)
-    path_csv, path_arrays = "", None
+    if isinstance(controller, (str, bytes)):
+        controller = _core.make_controller(text_arg("evaluate: controller", controller), file, sets)
+    path_csv, path_arrays = b"", None
     if path is not None:
         path_arrays = _path_arrays(path)
         if path_arrays is None:
-            path_csv = os.fspath(path)
-    raw = _core.evaluate(controller, file, sets, path_csv, path_arrays, bool(keep_log),
-                         "" if out is None else os.fspath(out))
+            path_csv = file_arg("evaluate: path", path, allow_none=False)
+    raw = _core.evaluate(controller, file, sets, path_csv, path_arrays, bool(keep_log), file_arg("evaluate: out", out))
     return EvalResult(raw)
 
 
@@ -112,6 +112,6 @@ def train(out, config=None, overrides=None, resume=False, stop_after_episodes=No
     as `pathfollow train --no-eval` does; returns its summary as a dict.
     Ctrl-C writes a checkpoint and raises KeyboardInterrupt."""
     file, sets = config_args(config, overrides)
-    return _core.train(os.fspath(out), file, sets, bool(resume),
-                       -1 if stop_after_episodes is None else int(stop_after_episodes), not quiet,
+    stop = -1 if stop_after_episodes is None else int_arg("train: stop_after_episodes", stop_after_episodes, 0, 2**31 - 1)
+    return _core.train(file_arg("train: out", out, allow_none=False), file, sets, bool(resume), stop, not quiet,
                        threading.current_thread() is threading.main_thread())
