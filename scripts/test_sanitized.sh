@@ -13,10 +13,11 @@ JOBS="${JOBS:-$(nproc)}"
 NICE="${NICE:-0}"
 ./scripts/install_deps.sh
 # RelWithDebInfo: optimised enough for the training tests, with line numbers
-# in the sanitizer reports. The Python module and the benchmarks are not
-# built (they are not part of the suite).
+# in the sanitizer reports. The benchmarks are not built (they are not part
+# of the suite); the Python module is, for its misuse, thread and fuzz tests
+# (src/python/CMakeLists.txt).
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPATHFOLLOW_SANITIZE=ON \
-      -DPATHFOLLOW_BUILD_PYTHON=OFF -DPATHFOLLOW_BUILD_BENCH=OFF >/dev/null
+      -DPATHFOLLOW_BUILD_BENCH=OFF >/dev/null
 nice -n "$NICE" cmake --build build-asan -j"$JOBS"
 cd build-asan
 # detect_leaks: the suite must also be free of leaks. halt_on_error is the

@@ -24,14 +24,28 @@ add_dependencies(_core pathfollow_python_files)
 # clone (pytest looks for them up to the file system's root).
 if(PATHFOLLOW_BUILD_TESTS)
   file(GLOB PF_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  set(PF_PYTHON_TEST_ENV "PYTHONPATH=${PF_PYTHON_DIR};PATHFOLLOW_CLI=$<TARGET_FILE:pathfollow>;PYTHONDONTWRITEBYTECODE=1")
+  if(PATHFOLLOW_SANITIZE)
+    # The sanitizer build (docs/reliability.md) runs the tests of misuse,
+    # threads and random calls on the sanitized module: the interpreter is
+    # not instrumented, so the sanitizer runtimes are preloaded (ASan's
+    # first), and CPython's own allocations at exit are not leaks of ours.
+    # The subprocesses of the fuzz test inherit this environment.
+    set(PF_PYTHON_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_fuzz_stress.py
+                        ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_threads_and_bad_calls.py)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE PF_LIBASAN
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE PF_LIBUBSAN
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND PF_PYTHON_TEST_ENV "LD_PRELOAD=${PF_LIBASAN}:${PF_LIBUBSAN}"
+         "ASAN_OPTIONS=detect_leaks=0:abort_on_error=0" "UBSAN_OPTIONS=print_stacktrace=1")
+  endif()
   foreach(test_file ${PF_PYTHON_TESTS})
     get_filename_component(test_name ${test_file} NAME_WE)
     add_test(NAME python.${test_name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      --confcutdir=${CMAKE_CURRENT_SOURCE_DIR}/tests ${test_file}
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-    set_tests_properties(python.${test_name} PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${PF_PYTHON_DIR};PATHFOLLOW_CLI=$<TARGET_FILE:pathfollow>;PYTHONDONTWRITEBYTECODE=1"
-      TIMEOUT 600)
+    set_tests_properties(python.${test_name} PROPERTIES ENVIRONMENT "${PF_PYTHON_TEST_ENV}" TIMEOUT 600)
   endforeach()
 endif()
