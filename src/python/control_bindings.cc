@@ -40,7 +40,7 @@ class CallableController : public Controller {
                 : py::str(py::type::of(fn_).attr("__name__")).cast<std::string>();
   }
   ~CallableController() override {
-    py::gil_scoped_acquire gil;
+    const HeldGil gil;
     fn_ = py::object();
   }
 
@@ -48,12 +48,12 @@ class CallableController : public Controller {
 
   void Reset(const ControlInput&) override {
     history_.fill(0.0);
-    py::gil_scoped_acquire gil;
+    const HeldGil gil;
     if (py::hasattr(fn_, "reset")) fn_.attr("reset")();
   }
 
   Action Act(const ControlInput& in) override {
-    py::gil_scoped_acquire gil;
+    const HeldGil gil;
     F32Array obs(kObsSize + history_len_);
     float* o = obs.mutable_data();
     for (int k = 0; k < kObsSize; ++k) o[k] = static_cast<float>(in.observation[static_cast<std::size_t>(k)]);
@@ -186,7 +186,7 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
   PathFollowEnv env = MakeEnv(cfg);
   EvalResult r;
   {
-    py::gil_scoped_release release;  // a callable takes it back for each step
+    const ReleasedGil release;  // a callable takes it back for each step
     r = path ? EvaluateOnPath(*c, env, *path, keep_log) : EvaluateOnSeeds(*c, env, cfg.eval, keep_log);
   }
   r.provenance = DescribePythonEvaluation(cfg, *c, path_csv, path_arrays ? &*path : nullptr);

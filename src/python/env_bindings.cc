@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bindings.h"
+#include "object_lock.h"
 #include "env_handle.h"
 #include "common/error.h"
 #include "env/env.h"
@@ -53,7 +54,7 @@ class VectorHandle {
     const VectorEnvOutput out = a.Output();
     const std::uint64_t* s = seeds ? seeds->data() : nullptr;
     {
-      py::gil_scoped_release release;
+      const ReleasedGil release;
       const std::lock_guard<std::mutex> lock(mutex_);  // taken without the GIL (object_lock.h)
       vec_.Reset(s, out);
     }
@@ -71,14 +72,14 @@ class VectorHandle {
     if (py::isinstance<py::array_t<float>>(actions) && (actions.flags() & py::array::c_style)) {
       const auto f = py::array_t<float>::ensure(actions);
       const float* p = f.data();
-      py::gil_scoped_release release;
+      const ReleasedGil release;
       const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     } else {
       const auto d = F64Array::ensure(actions);
       if (!d) throw Error("VectorEnv.step: actions must be numbers");
       const double* p = d.data();
-      py::gil_scoped_release release;
+      const ReleasedGil release;
       const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     }

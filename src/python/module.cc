@@ -20,7 +20,9 @@ PYBIND11_MODULE(_core, m) {
   // message is UTF-8 except where it quotes a user's bytes (a file name, a
   // key): those that are not UTF-8 appear as \xNN escapes rather than
   // emptying the message.
-  static py::exception<pf::Error> error(m, "Error", PyExc_ValueError);
+  // The type as a plain pointer: the module holds it until the process
+  // ends, and no static py::object is destroyed after the interpreter.
+  static PyObject* error = py::exception<pf::Error>(m, "Error", PyExc_ValueError).ptr();
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -28,7 +30,7 @@ PYBIND11_MODULE(_core, m) {
       const std::string_view what = e.what();
       PyObject* text = PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()), "backslashreplace");
       if (!text) return;  // out of memory: that error is already set
-      PyErr_SetObject(error.ptr(), text);
+      PyErr_SetObject(error, text);
       Py_DECREF(text);
     }
   });

@@ -6,6 +6,7 @@
 
 #include "train/trainer.h"
 #include "bindings.h"
+#include "object_lock.h"
 #include "common/error.h"
 #include "common/io.h"
 
@@ -61,7 +62,7 @@ py::dict Train(const std::string& out, const std::string& config_file, const std
   bool interrupted = false;
   {
     InterruptScope scope(handle_sigint);
-    py::gil_scoped_release release;
+    const ReleasedGil release;
     s = pf::Train(cfg, opts);
     interrupted = g_interrupt.load();
   }

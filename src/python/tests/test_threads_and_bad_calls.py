@@ -251,3 +251,33 @@ def test_one_env_stepped_from_two_threads_keeps_each_step_whole():
         t.join()
     assert errors == []
     assert len(env._trace) == env.core.steps + 1
+
+
+def test_the_interpreter_exits_while_daemon_threads_are_in_cpp():
+    # A daemon thread stepping a VectorEnv or evaluating (the GIL released)
+    # when the interpreter exits used to abort the process (SIGABRT,
+    # "terminate called without an active exception") in 4 runs of 5: it
+    # was ended by CPython as it took the GIL back inside C++.
+    code = """
+        import threading, time
+        import numpy as np
+        import pathfollow
+        vec = pathfollow.VectorEnv(256)
+        vec.reset(seed=0)
+        actions = np.zeros((256, 2))
+        def steps():
+            while True:
+                vec.step(actions)
+        def evaluations():
+            while True:
+                pathfollow.evaluate("mpc", tracks=1, keep_log=False)
+        def callable_evaluations():
+            while True:
+                pathfollow.evaluate(lambda obs: np.array([0.0, 0.1]), tracks=1, keep_log=False)
+        for f in (steps, steps, evaluations, callable_evaluations):
+            threading.Thread(target=f, daemon=True).start()
+        time.sleep(0.5)
+        print("exit")
+    """
+    for _ in range(4):
+        assert run_isolated(code, timeout=60) == "exit\n"
