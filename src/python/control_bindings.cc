@@ -156,6 +156,7 @@ Provenance DescribePythonEvaluation(const Config& cfg, const Controller& c, cons
 py::dict Evaluate(py::object controller, const std::string& config_file, const std::vector<std::string>& overrides,
                   const std::string& path_csv, const std::optional<py::tuple>& path_arrays, bool keep_log,
                   const std::string& out_dir) {
+  const CallScope call;  // releases the GIL and drives callables (object_lock.h)
   const Config cfg = ResolveFromPython(config_file, overrides);
   std::unique_ptr<Controller> adapter;
   std::optional<ObjectGuard> guard;  // one evaluation (or act) at a time per controller

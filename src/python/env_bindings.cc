@@ -50,6 +50,7 @@ class VectorHandle {
   py::tuple Reset(const std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>>& seeds) {
     if (seeds && (seeds->ndim() != 1 || seeds->size() != vec_.num_envs()))
       throw Error("VectorEnv.reset: give one seed per environment (" + std::to_string(vec_.num_envs()) + ")");
+    const CallScope call;  // releases the GIL (object_lock.h)
     VectorArrays a(vec_.num_envs(), vec_.obs_size());
     const VectorEnvOutput out = a.Output();
     const std::uint64_t* s = seeds ? seeds->data() : nullptr;
@@ -67,6 +68,7 @@ class VectorHandle {
     if (actions.ndim() != 2 || actions.shape(0) != vec_.num_envs() || actions.shape(1) != kActionSize)
       throw Error("VectorEnv.step: actions must have shape (" + std::to_string(vec_.num_envs()) + ", 2), got " +
                   ShapeText(actions));
+    const CallScope call;
     VectorArrays a(vec_.num_envs(), vec_.obs_size());
     const VectorEnvOutput out = a.Output();
     if (py::isinstance<py::array_t<float>>(actions) && (actions.flags() & py::array::c_style)) {

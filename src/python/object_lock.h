@@ -11,13 +11,16 @@
 // the GIL.
 //
 // Releasing and retaking the GIL goes through ReleasedGil and HeldGil, not
-// pybind11's guards: when the interpreter exits while a daemon thread is in
-// C++ without the GIL, CPython 3.11 ends that thread (pthread_exit) as it
-// retakes the GIL, and the forced unwind through a C++ destructor aborts the
-// process ("terminate called without an active exception"). Instead, once
-// the interpreter has begun to exit (BeforeInterpreterExit, an atexit
-// handler), such a thread never re-enters Python: it sleeps until the
-// process ends.
+// pybind11's guards, and every call that releases it is a CallScope. When
+// the interpreter exits while a daemon thread is inside such a call,
+// CPython 3.11 ends that thread (pthread_exit) as it retakes the GIL, and
+// the forced unwind through C++ frames aborts or crashes the process. So
+// the exit (BeforeInterpreterExit, an atexit handler) first waits, with the
+// GIL released, until every such call has returned to Python or reached a
+// point where it would retake the GIL; there the thread sleeps until the
+// process ends instead of re-entering Python. The wait lasts at most the
+// rest of the calls in progress (a Python callable's act, an evaluation; a
+// training run stops after its episode, as on Ctrl-C).
 #pragma once
 
 #include <chrono>
@@ -33,46 +36,56 @@ namespace pf::python {
 namespace gil_detail {
 struct ExitState {
   std::mutex mutex;
-  std::condition_variable retaken;
+  std::condition_variable changed;
   bool exiting = false;
   std::thread::id exiting_thread;
-  int retaking = 0;  // threads between the check below and holding the GIL
+  int calls = 0;   // CallScopes alive
+  int parked = 0;  // of them, asleep for good
 };
 inline ExitState& State() {
   static ExitState* s = new ExitState();  // never destroyed: used until the process ends
   return *s;
 }
-// With s.mutex held: after the interpreter began to exit, a thread other
-// than the exiting one sleeps for good; else it is counted as retaking.
-inline void BeginRetake(std::unique_lock<std::mutex>& lock) {
+// Before retaking the GIL: after the exit began, a thread other than the
+// exiting one sleeps for good.
+inline void ParkIfExiting() {
   ExitState& s = State();
-  if (s.exiting && std::this_thread::get_id() != s.exiting_thread) {
-    lock.unlock();
-    for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
-  }
-  ++s.retaking;
-}
-inline void EndRetake() {
-  ExitState& s = State();
-  {
-    const std::lock_guard<std::mutex> lock(s.mutex);
-    --s.retaking;
-  }
-  s.retaken.notify_all();
+  std::unique_lock<std::mutex> lock(s.mutex);
+  if (!s.exiting || std::this_thread::get_id() == s.exiting_thread) return;
+  ++s.parked;
+  lock.unlock();
+  s.changed.notify_all();
+  for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
 }
 }  // namespace gil_detail
+
+// A binding call that releases the GIL (or runs Python callables from a
+// thread without it); construct it with the GIL held, first thing.
+class CallScope {
+ public:
+  CallScope() {
+    const std::lock_guard<std::mutex> lock(gil_detail::State().mutex);
+    ++gil_detail::State().calls;
+  }
+  ~CallScope() {
+    gil_detail::ExitState& s = gil_detail::State();
+    {
+      const std::lock_guard<std::mutex> lock(s.mutex);
+      --s.calls;
+    }
+    s.changed.notify_all();
+  }
+  CallScope(const CallScope&) = delete;
+  CallScope& operator=(const CallScope&) = delete;
+};
 
 // Releases the GIL for its lifetime (the calling thread must hold it).
 class ReleasedGil {
  public:
   ReleasedGil() : state_(PyEval_SaveThread()) {}
   ~ReleasedGil() {
-    {
-      std::unique_lock<std::mutex> lock(gil_detail::State().mutex);
-      gil_detail::BeginRetake(lock);
-    }
+    gil_detail::ParkIfExiting();
     PyEval_RestoreThread(state_);
-    gil_detail::EndRetake();
   }
   ReleasedGil(const ReleasedGil&) = delete;
   ReleasedGil& operator=(const ReleasedGil&) = delete;
@@ -81,20 +94,13 @@ class ReleasedGil {
   PyThreadState* state_;
 };
 
-// Holds the GIL for its lifetime, from a thread that may not hold it.
+// Holds the GIL for its lifetime, from a thread that may not hold it (a
+// Python callable driven by the harness, inside a CallScope).
 class HeldGil {
  public:
   HeldGil() {
-    if (PyGILState_Check()) {  // already held by this thread: nothing to wait for
-      state_ = PyGILState_Ensure();
-      return;
-    }
-    {
-      std::unique_lock<std::mutex> lock(gil_detail::State().mutex);
-      gil_detail::BeginRetake(lock);
-    }
+    if (!PyGILState_Check()) gil_detail::ParkIfExiting();
     state_ = PyGILState_Ensure();
-    gil_detail::EndRetake();
   }
   ~HeldGil() { PyGILState_Release(state_); }
   HeldGil(const HeldGil&) = delete;
@@ -105,8 +111,7 @@ class HeldGil {
 };
 
 // The atexit handler (registered by the module, called with the GIL held
-// before the interpreter finalises): from now on no other thread re-enters
-// Python from C++, and those already retaking the GIL get it first.
+// before the interpreter finalises): see above.
 inline void BeforeInterpreterExit() {
   gil_detail::ExitState& s = gil_detail::State();
   {
@@ -114,17 +119,23 @@ inline void BeforeInterpreterExit() {
     s.exiting = true;
     s.exiting_thread = std::this_thread::get_id();
   }
-  const ReleasedGil release;
-  std::unique_lock<std::mutex> lock(s.mutex);
-  s.retaken.wait(lock, [&s] { return s.retaking == 0; });
+  const PyThreadState* self = PyEval_SaveThread();
+  {
+    std::unique_lock<std::mutex> lock(s.mutex);
+    s.changed.wait(lock, [&s] { return s.calls == s.parked; });
+  }
+  PyEval_RestoreThread(const_cast<PyThreadState*>(self));
 }
 
 // Call with the GIL held; returns with the GIL held and `m` locked.
-inline std::unique_lock<std::mutex> LockReleasingGil(std::mutex& m) {
-  std::unique_lock<std::mutex> lock(m, std::try_to_lock);
+// While it waits, it parks if the interpreter exits (the holder may have
+// parked with the lock).
+inline std::unique_lock<std::timed_mutex> LockReleasingGil(std::timed_mutex& m) {
+  std::unique_lock<std::timed_mutex> lock(m, std::try_to_lock);
   if (!lock.owns_lock()) {
+    const CallScope call;
     const ReleasedGil release;
-    lock.lock();
+    while (!lock.try_lock_for(std::chrono::milliseconds(20))) gil_detail::ParkIfExiting();
   }
   return lock;
 }
@@ -134,7 +145,7 @@ inline std::unique_lock<std::mutex> LockReleasingGil(std::mutex& m) {
 // use (under the GIL, so by one thread). The returned handle keeps it alive
 // for the call, whatever happens to the attribute meanwhile.
 struct ObjectLock {
-  std::mutex mutex;
+  std::timed_mutex mutex;
 };
 
 inline py::object ObjectLockOf(py::handle self) {
@@ -156,7 +167,7 @@ class ObjectGuard {
 
  private:
   py::object handle_;
-  std::unique_lock<std::mutex> lock_;
+  std::unique_lock<std::timed_mutex> lock_;
 };
 
 // Binds _core._ObjectLock (never made from Python) and registers

@@ -43,6 +43,7 @@ class InterruptScope {
 
 py::dict Train(const std::string& out, const std::string& config_file, const std::vector<std::string>& overrides,
                bool resume, int stop_after_episodes, bool progress_line, bool handle_sigint) {
+  const CallScope call;  // releases the GIL (object_lock.h)
   TrainOptions opts;
   opts.run_dir = out;
   opts.resume = resume;
@@ -87,6 +88,10 @@ py::dict Train(const std::string& out, const std::string& config_file, const std
 }  // namespace
 
 void BindTrain(py::module_& m) {
+  // When the interpreter exits during a run in a daemon thread, the run
+  // stops after its episode with a checkpoint, as on Ctrl-C (registered
+  // after BindControl's handler, so atexit calls it first).
+  py::module_::import("atexit").attr("register")(py::cpp_function([] { g_interrupt.store(true); }));
   m.def("train", &Train, py::arg("out"), py::arg("config_file"), py::arg("overrides"), py::arg("resume"),
         py::arg("stop_after_episodes"), py::arg("progress_line"), py::arg("handle_sigint"));
 }

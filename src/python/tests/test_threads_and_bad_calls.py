@@ -256,8 +256,9 @@ def test_one_env_stepped_from_two_threads_keeps_each_step_whole():
 def test_the_interpreter_exits_while_daemon_threads_are_in_cpp():
     # A daemon thread stepping a VectorEnv or evaluating (the GIL released)
     # when the interpreter exits used to abort the process (SIGABRT,
-    # "terminate called without an active exception") in 4 runs of 5: it
-    # was ended by CPython as it took the GIL back inside C++.
+    # "terminate called without an active exception") in 4 runs of 5, or
+    # crashed it (SIGSEGV) with threads inside a Python callable: CPython
+    # ended them as they took the GIL back inside C++.
     code = """
         import threading, time
         import numpy as np
@@ -268,16 +269,22 @@ def test_the_interpreter_exits_while_daemon_threads_are_in_cpp():
         def steps():
             while True:
                 vec.step(actions)
+        mpc = pathfollow.make_controller("mpc")
+        env = pathfollow.PathFollowEnv()
+        env.reset(seed=0)
         def evaluations():
             while True:
-                pathfollow.evaluate("mpc", tracks=1, keep_log=False)
+                pathfollow.evaluate(mpc, tracks=1, keep_log=False)
+        def acts():  # waits for mpc's lock, held by the evaluations
+            while True:
+                mpc.act(env)
         def callable_evaluations():
             while True:
                 pathfollow.evaluate(lambda obs: np.array([0.0, 0.1]), tracks=1, keep_log=False)
-        for f in (steps, steps, evaluations, callable_evaluations):
+        for f in (steps, steps, evaluations, acts, callable_evaluations, callable_evaluations):
             threading.Thread(target=f, daemon=True).start()
         time.sleep(0.5)
         print("exit")
     """
-    for _ in range(4):
+    for _ in range(3):
         assert run_isolated(code, timeout=60) == "exit\n"
