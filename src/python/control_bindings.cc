@@ -77,6 +77,31 @@ class CallableController : public Controller {
   ActionHistory history_{};
 };
 
+// A controller as the harness drives it from Python: the controller itself,
+// except that once the interpreter exits (object_lock.h) the evaluation's
+// thread parks before the next step instead of finishing the evaluation.
+class ParkingController : public Controller {
+ public:
+  explicit ParkingController(Controller& c) : c_(c) {}
+  std::string name() const override { return c_.name(); }
+  void Reset(const ControlInput& in) override {
+    gil_detail::ParkIfExiting();
+    c_.Reset(in);
+  }
+  Action Act(const ControlInput& in) override {
+    gil_detail::ParkIfExiting();
+    return c_.Act(in);
+  }
+  void Sent(const Action& sent) override { c_.Sent(sent); }
+  const Observation* acted_on_observation() const override { return c_.acted_on_observation(); }
+  const Supervision* supervision() const override { return c_.supervision(); }
+  std::string primary_name() const override { return c_.primary_name(); }
+  std::string fallback_name() const override { return c_.fallback_name(); }
+
+ private:
+  Controller& c_;
+};
+
 py::array_t<double> ActionArray(const Action& a) { return py::array_t<double>(2, a.data()); }
 
 // The per-step log as named float64 columns (the columns of track_NN.csv).
@@ -188,7 +213,8 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
   EvalResult r;
   {
     const ReleasedGil release;  // a callable takes it back for each step
-    r = path ? EvaluateOnPath(*c, env, *path, keep_log) : EvaluateOnSeeds(*c, env, cfg.eval, keep_log);
+    ParkingController driven(*c);
+    r = path ? EvaluateOnPath(driven, env, *path, keep_log) : EvaluateOnSeeds(driven, env, cfg.eval, keep_log);
   }
   r.provenance = DescribePythonEvaluation(cfg, *c, path_csv, path_arrays ? &*path : nullptr);
   if (!out_dir.empty()) {

@@ -17,12 +17,14 @@
 // the forced unwind through C++ frames aborts or crashes the process. So
 // the exit (BeforeInterpreterExit, an atexit handler) first waits, with the
 // GIL released, until every such call has returned to Python or reached a
-// point where it would retake the GIL; there the thread sleeps until the
-// process ends instead of re-entering Python. The wait lasts at most the
-// rest of the calls in progress (a Python callable's act, an evaluation; a
-// training run stops after its episode, as on Ctrl-C).
+// point where it would retake the GIL, or the next step of an evaluation;
+// there the thread sleeps until the process ends instead of re-entering
+// Python. The wait lasts at most a step (a VectorEnv step, a controller's
+// act, a Python callable's act); a training run stops after its episode,
+// with a checkpoint, as on Ctrl-C.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -37,6 +39,7 @@ namespace gil_detail {
 struct ExitState {
   std::mutex mutex;
   std::condition_variable changed;
+  std::atomic<bool> exiting_now{false};  // `exiting`, for a check without the mutex
   bool exiting = false;
   std::thread::id exiting_thread;
   int calls = 0;   // CallScopes alive
@@ -50,6 +53,7 @@ inline ExitState& State() {
 // exiting one sleeps for good.
 inline void ParkIfExiting() {
   ExitState& s = State();
+  if (!s.exiting_now.load(std::memory_order_acquire)) return;
   std::unique_lock<std::mutex> lock(s.mutex);
   if (!s.exiting || std::this_thread::get_id() == s.exiting_thread) return;
   ++s.parked;
@@ -118,6 +122,7 @@ inline void BeforeInterpreterExit() {
     const std::lock_guard<std::mutex> lock(s.mutex);
     s.exiting = true;
     s.exiting_thread = std::this_thread::get_id();
+    s.exiting_now.store(true, std::memory_order_release);
   }
   const PyThreadState* self = PyEval_SaveThread();
   {
