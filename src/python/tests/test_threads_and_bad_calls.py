@@ -136,21 +136,24 @@ def test_a_wrong_argument_is_an_error_naming_it(call, message):
 
 def test_vector_env_reset_and_step_from_two_threads():
     # Both release the GIL: without a lock this corrupted the heap
-    # (SIGABRT / SIGSEGV), in a subprocess here so that a regression fails.
+    # ("double free or corruption", SIGABRT) in 2 runs of 3, or raised
+    # "the episode has ended"; in a subprocess, so that a regression fails.
     out = run_isolated("""
-        import threading
+        import threading, time
         import numpy as np
         import pathfollow
-        vec = pathfollow.VectorEnv(64, path_seeds=4)
+        n = 256
+        vec = pathfollow.VectorEnv(n)
         vec.reset(seed=0)
         errors = []
+        stop = time.time() + 2.0
         def loop(f):
             try:
-                for _ in range(150):
+                while time.time() < stop:
                     f()
             except Exception as e:
                 errors.append(repr(e))
-        actions = np.zeros((64, 2))
+        actions = np.full((n, 2), 0.3)
         threads = [threading.Thread(target=loop, args=(lambda: vec.reset(),)),
                    threading.Thread(target=loop, args=(lambda: vec.step(actions),)),
                    threading.Thread(target=loop, args=(lambda: vec._core.step(actions),)),
@@ -164,32 +167,35 @@ def test_vector_env_reset_and_step_from_two_threads():
 
 
 def test_two_threads_stepping_one_vector_env_step_it_in_turn():
-    # Two threads stepping used to leave it raising "the episode has ended"
-    # forever. Serialised, 2 x 200 steps of the same actions are 400 steps.
-    n, steps = 16, 200
-    vec = pathfollow.VectorEnv(n)
-    vec.reset(seed=5)
-    actions = np.tile([0.05, 0.3], (n, 1))
-    errors = []
-
-    def stepper():
-        try:
-            for _ in range(steps):
-                vec.step(actions)
-        except Exception as e:  # noqa: BLE001 - any error is the failure
-            errors.append(e)
-
-    threads = [threading.Thread(target=stepper) for _ in range(2)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    assert errors == []
-    ref = pathfollow.VectorEnv(n)
-    ref.reset(seed=5)
-    for _ in range(2 * steps):
-        ref.step(actions)
-    assert np.array_equal(vec.step(actions)[0], ref.step(actions)[0])
+    # Two threads stepping used to corrupt the heap or leave it raising
+    # "the episode has ended" for good. Serialised, 2 x 300 steps of the
+    # same actions are 600 steps, autoresets included.
+    out = run_isolated("""
+        import threading
+        import numpy as np
+        import pathfollow
+        n, steps = 256, 300
+        vec = pathfollow.VectorEnv(n)
+        vec.reset(seed=5)
+        actions = np.tile([1.0, 0.3], (n, 1))  # ends episodes often
+        errors = []
+        def stepper():
+            try:
+                for _ in range(steps):
+                    vec.step(actions)
+            except Exception as e:
+                errors.append(repr(e))
+        threads = [threading.Thread(target=stepper) for _ in range(2)]
+        for t in threads: t.start()
+        for t in threads: t.join()
+        ref = pathfollow.VectorEnv(n)
+        ref.reset(seed=5)
+        for _ in range(2 * steps):
+            ref.step(actions)
+        print(errors)
+        print(np.array_equal(vec.step(actions)[0], ref.step(actions)[0]))
+    """)
+    assert out.split("\n")[:2] == ["[]", "True"]
 
 
 def test_one_controller_evaluated_from_several_threads_gives_the_sequential_metrics():
@@ -213,44 +219,56 @@ def test_one_controller_evaluated_from_several_threads_gives_the_sequential_metr
 
 def test_a_controller_acting_while_another_thread_evaluates_it():
     # Controller.act waits for the evaluation (without the GIL, so the
-    # evaluation and other Python threads go on) and then acts.
-    stanley = pathfollow.make_controller("stanley")
+    # evaluation and other Python threads go on) and then acts; before, the
+    # acts changed the MPC's state in the middle of the evaluation.
+    mpc = pathfollow.make_controller("mpc")
     kwargs = dict(tracks=1, overrides={"path.length": 80.0}, keep_log=False)
-    expected = pathfollow.evaluate(stanley, **kwargs).tracks
+    expected = pathfollow.evaluate(mpc, **kwargs).tracks
     env = pathfollow.PathFollowEnv()
-    env.reset(options={"path_seed": 10**12})
+    env.reset(options={"path_seed": 10**12 + 3})
     result = {}
-    t = threading.Thread(target=lambda: result.setdefault("r", pathfollow.evaluate(stanley, **kwargs).tracks))
+    t = threading.Thread(target=lambda: result.setdefault("r", pathfollow.evaluate(mpc, **kwargs).tracks))
     t.start()
-    actions = [stanley.act(env.core) for _ in range(200)]
+    actions = []
+    while t.is_alive() or len(actions) < 20:
+        actions.append(mpc.act(env.core))
     t.join()
     assert result["r"] == expected
     assert all(np.all(np.isfinite(a)) for a in actions)
 
 
-def test_one_env_stepped_from_two_threads_keeps_each_step_whole():
-    # A step's observation and info are that step's: the trace of a
-    # rendering env has exactly one point per step and reset.
-    env = pathfollow.PathFollowEnv(render_mode="rgb_array")
+def test_a_step_is_not_cut_by_another_threads_reset():
+    # A step's observation and info are that step's: a reset from another
+    # thread waits for the step (before, it could come between the step
+    # and the reading of its observation, which then was the new episode's
+    # first, with s = 0).
+    env = pathfollow.PathFollowEnv()
     env.reset(seed=1)
-    errors = []
+    cut = []
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # switch threads as often as possible
 
     def stepper():
-        try:
-            for _ in range(100):
-                _, _, terminated, truncated, _ = env.step(np.array([0.0, 0.1]))
-                if terminated or truncated:
-                    env.reset()
-        except Exception as e:  # noqa: BLE001
-            errors.append(e)
+        for _ in range(20000):
+            _, _, terminated, truncated, info = env.step(np.array([0.0, 0.5]))
+            if info["s"] == 0.0:
+                cut.append(info)
+            if terminated or truncated:
+                env.reset()
 
-    threads = [threading.Thread(target=stepper) for _ in range(3)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    assert errors == []
-    assert len(env._trace) == env.core.steps + 1
+    def resetter():
+        for i in range(20000):
+            env.reset(seed=i)
+
+    try:
+        threads = [threading.Thread(target=stepper), threading.Thread(target=resetter)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        sys.setswitchinterval(switch)
+    assert cut == []
 
 
 def test_the_interpreter_exits_while_daemon_threads_are_in_cpp():
