@@ -64,14 +64,18 @@ inline void ParkIfExiting() {
 }  // namespace gil_detail
 
 // A binding call that releases the GIL (or runs Python callables from a
-// thread without it); construct it with the GIL held, first thing.
+// thread without it); construct it with the GIL held, first thing. A thread
+// counts once, however deep its scopes nest (an evaluation waiting for its
+// controller's lock, a callable that evaluates), as it parks once.
 class CallScope {
  public:
   CallScope() {
+    if (depth()++ > 0) return;
     const std::lock_guard<std::mutex> lock(gil_detail::State().mutex);
     ++gil_detail::State().calls;
   }
   ~CallScope() {
+    if (--depth() > 0) return;
     gil_detail::ExitState& s = gil_detail::State();
     {
       const std::lock_guard<std::mutex> lock(s.mutex);
@@ -81,6 +85,12 @@ class CallScope {
   }
   CallScope(const CallScope&) = delete;
   CallScope& operator=(const CallScope&) = delete;
+
+ private:
+  static int& depth() {
+    thread_local int d = 0;
+    return d;
+  }
 };
 
 // Releases the GIL for its lifetime (the calling thread must hold it).
