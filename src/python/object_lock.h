@@ -134,12 +134,12 @@ inline void BeforeInterpreterExit() {
     s.exiting_thread = std::this_thread::get_id();
     s.exiting_now.store(true, std::memory_order_release);
   }
-  const PyThreadState* self = PyEval_SaveThread();
+  PyThreadState* const self = PyEval_SaveThread();
   {
     std::unique_lock<std::mutex> lock(s.mutex);
     s.changed.wait(lock, [&s] { return s.calls == s.parked; });
   }
-  PyEval_RestoreThread(const_cast<PyThreadState*>(self));
+  PyEval_RestoreThread(self);
 }
 
 // Call with the GIL held; returns with the GIL held and `m` locked.
