@@ -2,10 +2,12 @@
 // _core.VectorEnv (wrapped by pathfollow.VectorEnv).
 #include <algorithm>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <string>
 
 #include "bindings.h"
+#include "object_lock.h"
 #include "env_handle.h"
 #include "common/error.h"
 #include "env/env.h"
@@ -50,11 +52,13 @@ class VectorHandle {
   py::tuple Reset(const std::optional<py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>>& seeds) {
     if (seeds && (seeds->ndim() != 1 || seeds->size() != vec_.num_envs()))
       throw Error("VectorEnv.reset: give one seed per environment (" + std::to_string(vec_.num_envs()) + ")");
+    const CallScope call;  // releases the GIL (object_lock.h)
     VectorArrays a(vec_.num_envs(), vec_.obs_size());
     const VectorEnvOutput out = a.Output();
     const std::uint64_t* s = seeds ? seeds->data() : nullptr;
     {
-      py::gil_scoped_release release;
+      const ReleasedGil release;
+      const std::lock_guard<std::mutex> lock(mutex_);  // taken without the GIL (object_lock.h)
       vec_.Reset(s, out);
     }
     return a.Tuple();
@@ -66,18 +70,21 @@ class VectorHandle {
     if (actions.ndim() != 2 || actions.shape(0) != vec_.num_envs() || actions.shape(1) != kActionSize)
       throw Error("VectorEnv.step: actions must have shape (" + std::to_string(vec_.num_envs()) + ", 2), got " +
                   ShapeText(actions));
+    const CallScope call;
     VectorArrays a(vec_.num_envs(), vec_.obs_size());
     const VectorEnvOutput out = a.Output();
     if (py::isinstance<py::array_t<float>>(actions) && (actions.flags() & py::array::c_style)) {
       const auto f = py::array_t<float>::ensure(actions);
       const float* p = f.data();
-      py::gil_scoped_release release;
+      const ReleasedGil release;
+      const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     } else {
       const auto d = F64Array::ensure(actions);
       if (!d) throw Error("VectorEnv.step: actions must be numbers");
       const double* p = d.data();
-      py::gil_scoped_release release;
+      const ReleasedGil release;
+      const std::lock_guard<std::mutex> lock(mutex_);
       vec_.Step(p, out);
     }
     return a.Tuple();
@@ -101,6 +108,9 @@ class VectorHandle {
 
   Config cfg_;
   VectorEnv vec_;
+  // Serialises Reset and Step, which run with the GIL released (the
+  // configuration and num_envs never change and are read without it).
+  std::mutex mutex_;
 };
 
 }  // namespace
