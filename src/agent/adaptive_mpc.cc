@@ -115,7 +115,7 @@ TensorFile ExportAdaptiveMpc(const std::vector<nn::Tensor>& net, const Estimator
   j["mpc"] = MpcToJson(mpc);
   f.metadata["format"] = "pathfollow-adaptive-mpc";
   f.metadata["version"] = "1";
-  f.metadata["settings"] = j.dump();
+  f.metadata["settings"] = DumpJson(j);
   f.metadata["config"] = config_toml;
   return f;
 }

@@ -37,7 +37,7 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
                   {"max_accel", s.vehicle.max_accel}};
   f.metadata["format"] = "pathfollow-policy";
   f.metadata["version"] = "1";
-  f.metadata["settings"] = j.dump();
+  f.metadata["settings"] = DumpJson(j);
   f.metadata["config"] = config_toml;
   if (s.obs_stats) f.metadata["obs_stats"] = ObsStatsToJson(*s.obs_stats);
   return f;

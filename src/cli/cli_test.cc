@@ -477,6 +477,18 @@ TEST(Cli, AnOutputThatIsNotARegularFileIsRefusedAndLeftAsItIs) {
   EXPECT_EQ(Shell("test -L " + d + "/link").status, 0);
 }
 
+// A file name that is not UTF-8 reaches results.json as U+FFFD, instead of
+// failing the write with an internal error.
+TEST(Cli, AFileNameThatIsNotUtf8IsRecordedNotAnInternalError) {
+  const std::string d = Tmp("not_utf8");
+  Shell("rm -rf " + d + " && mkdir -p " + d);
+  const std::string path = d + "/\xff.csv";
+  ASSERT_EQ(Cli("path generate --seed 1000000000000 --set path.length=80 --out '" + path + "'").status, 0);
+  const CliRun r = Cli("eval --controller stanley --quiet --path '" + path + "' --out " + d + "/eval");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(Slurp(d + "/eval/results.json").find("/\xEF\xBF\xBD.csv"), std::string::npos);
+}
+
 // An input without an end (or too large for its kind) is a one-line error,
 // not std::bad_alloc or a machine out of memory.
 TEST(Cli, AnEndlessInputIsRefusedAtItsKindsLimit) {

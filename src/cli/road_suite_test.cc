@@ -109,8 +109,12 @@ TEST(RoadSuite, EverySegmentIsItsImportAndTheMpcCompletesIt) {
     const std::vector<std::string> row = Split(results.substr(results.find('\n') + 1));
     ASSERT_EQ(header.size(), row.size()) << results;
     for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == "completion_pct") EXPECT_EQ(std::stod(row[i]), 100.0) << name;
-      if (header[i] == "end_reason") EXPECT_EQ(row[i].substr(0, 14), "path_completed") << name;
+      if (header[i] == "completion_pct") {
+        EXPECT_EQ(std::stod(row[i]), 100.0) << name;
+      }
+      if (header[i] == "end_reason") {
+        EXPECT_EQ(row[i].substr(0, 14), "path_completed") << name;
+      }
     }
   }
   EXPECT_GE(names.size(), 30u);

@@ -1,4 +1,5 @@
 #include "common/arithmetic.h"
+#include "common/json_strict.h"
 
 #include <cmath>
 #include <cstdint>
@@ -211,7 +212,7 @@ std::string ArithmeticJson(const BuildArithmetic& a) {
   j["eigen"] = a.eigen;
   j["simd"] = a.simd;
   j["fingerprint"] = a.fingerprint;
-  return j.dump();
+  return DumpJson(j);
 }
 
 std::optional<BuildArithmetic> RecordedArithmetic(const std::string& results_json) {

@@ -12,6 +12,14 @@
 
 namespace pf {
 
+// The JSON text of `j` for a file (indent < 0: one line). A string that is
+// not UTF-8 (a file name given in another encoding) is written with U+FFFD
+// for its bad bytes instead of failing the whole write.
+template <typename Json>
+std::string DumpJson(const Json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 // Parses `text`; throws pf::Error "<where>: ..." if it is not JSON or if any
 // object holds a key twice (naming the key).
 nlohmann::json ParseJsonStrict(std::string_view text, const std::string& where);

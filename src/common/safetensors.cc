@@ -72,7 +72,7 @@ std::string EncodeRawSafetensors(const RawTensorFile& f) {
     offset += bytes;
   }
   header["__metadata__"] = f.metadata;
-  std::string h = header.dump();
+  std::string h = DumpJson(header);
   while ((8 + h.size()) % 8 != 0) h += ' ';  // align the data (the format allows trailing spaces)
   std::string out(8, '\0');
   const std::uint64_t n = h.size();

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/io.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -41,7 +42,7 @@ std::string ProvenanceJson(const Provenance& p) {
   } else
     j["test_tracks"] = {{"first_seed", p.first_seed}, {"count", p.tracks}};
   j["config_sha256"] = p.config_sha256;
-  return j.dump();
+  return DumpJson(j);
 }
 
 std::string QuotedCommandLine(int argc, const char* const* argv) {

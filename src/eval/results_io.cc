@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "common/io.h"
 #include "common/one_line.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -93,7 +94,7 @@ std::string ResultsJson(const EvalResult& r) {
   }
   j["average"] = MetricsJson(r.average, false);
   if (const SupervisionSummary total = TotalSupervision(r); total.active) j["shield"] = SupervisionJson(total);
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 std::string ResultsMarkdown(const EvalResult& r) {
@@ -187,7 +188,7 @@ std::string TimingJson(const EvalResult& r) {
   j["act_ms_mean"] = r.act_seconds_mean * 1e3;
   j["act_ms_median"] = r.act_seconds_median * 1e3;
   j["act_ms_max"] = r.act_seconds_max * 1e3;
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 ComparisonRow ComparisonRowOf(const EvalResult& r) {
@@ -316,7 +317,7 @@ std::string ComparisonJson(const std::vector<EvalResult>& results) {
     if (const SupervisionSummary sv = TotalSupervision(r); sv.active) e["shield"] = SupervisionJson(sv);
     j.push_back(e);
   }
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 std::string ComparisonCsv(const std::vector<EvalResult>& results) {

@@ -11,6 +11,7 @@
 #include "common/csv.h"
 #include "report/seed_stats.h"
 #include "report/svg_plot.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -169,7 +170,7 @@ std::string SummaryJson(const std::vector<RunSummary>& runs) {
                  {"meets_paper_bar", r.bar_failure.empty()},
                  {"bar_failure", r.bar_failure}});
   }
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 // ---- groups ----
@@ -284,7 +285,7 @@ std::string GroupSummaryJson(const std::vector<GroupSummary>& groups) {
     settings.push_back(s);
   }
   j["settings"] = settings;
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 namespace {

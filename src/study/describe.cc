@@ -7,6 +7,7 @@
 #include "agent/policy_file.h"
 #include "common/checksum.h"
 #include "common/io.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -31,7 +32,7 @@ Provenance DescribeEvaluation(const Config& cfg, const std::string& controller_n
   Provenance p;
   if (policy_file.empty()) {
     p.controller = controller_name;
-    p.settings_json = ControllerSettings(cfg, controller_name).dump();
+    p.settings_json = DumpJson(ControllerSettings(cfg, controller_name));
   } else {
     p.policy_file = policy_file;
     const std::string bytes = ReadFile(policy_file, kPolicyFileLimit);
@@ -91,7 +92,7 @@ std::string RobustnessProvenanceJson(const Config& cfg, const std::vector<std::s
     j["paths"] = {{"folder", paths_folder}, {"files", files}};
   }
   j["config_sha256"] = Sha256Hex(ConfigToToml(cfg));
-  return j.dump();
+  return DumpJson(j);
 }
 
 }  // namespace pf

@@ -15,6 +15,7 @@
 #include "common/rng.h"
 #include "eval/parallel.h"
 #include "eval/results_io.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -415,7 +416,7 @@ std::string FalsifyJson(const FalsifyResult& r) {
                       {"trace_file", RankFile(k, "trace")}});
   }
   j["ranked"] = ranked;
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 std::string FalsifyMarkdown(const FalsifyResult& r) {

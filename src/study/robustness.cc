@@ -19,6 +19,7 @@
 #include "control/shield.h"
 #include "common/csv.h"
 #include "report/svg_plot.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -283,7 +284,7 @@ std::string RobustnessJson(const RobustnessResult& r) {
     }
   }
   j["results"] = rows;
-  return j.dump(2) + "\n";
+  return DumpJson(j, 2) + "\n";
 }
 
 std::string RobustnessMarkdown(const RobustnessResult& r) {

@@ -10,6 +10,7 @@
 #include "common/io.h"
 #include "config/config.h"
 #include "config/toml_file.h"
+#include "common/json_strict.h"
 
 namespace pf {
 
@@ -137,7 +138,7 @@ std::string SweepLogFile(const std::string& dir, const SweepRun& run) { return M
 bool IsSweepFolder(const std::string& dir) { return FileExists(MetaFile(dir, "plan.json")); }
 
 void WritePlan(const SweepPlan& plan, const std::string& sweep_file_text, const std::string& dir) {
-  const std::string plan_text = PlanJson(plan).dump(2) + "\n";
+  const std::string plan_text = DumpJson(PlanJson(plan), 2) + "\n";
   const std::string plan_file = MetaFile(dir, "plan.json");
   if (FileExists(plan_file)) {
     const SweepPlan old = LoadPlan(dir);
