@@ -2,7 +2,7 @@
 # Rebuilds the real-road suite tracks/roads/ (tracks/roads/README.md): cuts
 # segments of 300-500 m out of the OpenDRIVE maps in tracks/roads/sources/
 # with `pathfollow path import`, and writes each as tracks/roads/NAME.csv and
-# its row of tracks/roads/segments.csv (how it was cut, so that a test can
+# its row of tracks/roads/sources/segments.csv (how it was cut, so that a test can
 # cut it again and compare).
 #
 #   scripts/build_road_suite.sh [--esmini DIR] [--pathfollow BIN]
@@ -95,7 +95,7 @@ track_velodrome_r3_1600  velodrome   1    -   1600  $LENGTH track   25
 
 [ -x "$BIN" ] || { echo "build_road_suite.sh: no $BIN; build first (scripts/build.sh)" >&2; exit 2; }
 rm -f "$OUT"/*.csv
-MANIFEST="$OUT/segments.csv"
+MANIFEST="$SRC/segments.csv"  # not in $OUT: every *.csv there is a path (--paths DIR)
 echo "name,map,road,lane,from,length,class,speed,max_lateral_accel" > "$MANIFEST.tmp"
 count=0
 while read -r name map road lane from length class speed; do

@@ -67,8 +67,8 @@ TEST(PathImport, WritesTheLaneAndRefusesBadInputInOneLine) {
 TEST(RoadSuite, EverySegmentIsItsImportAndTheMpcCompletesIt) {
   const std::string dir = ::testing::TempDir() + "/road_suite";
   ASSERT_EQ(pf::RunShell("rm -rf " + dir + " && mkdir -p " + dir).status, 0);
-  std::ifstream manifest(kRoads + "/segments.csv");
-  ASSERT_TRUE(manifest) << kRoads << "/segments.csv";
+  std::ifstream manifest(kRoads + "/sources/segments.csv");
+  ASSERT_TRUE(manifest) << kRoads << "/sources/segments.csv";
   std::string line;
   std::getline(manifest, line);
   ASSERT_EQ(line, "name,map,road,lane,from,length,class,speed,max_lateral_accel");
@@ -120,7 +120,7 @@ TEST(RoadSuite, EverySegmentIsItsImportAndTheMpcCompletesIt) {
   EXPECT_GE(names.size(), 30u);
   EXPECT_EQ(classes, (std::set<std::string>{"highway", "rural", "track", "urban"}));
   // The folder holds exactly the segments the manifest lists.
-  const pf::ShellRun ls = pf::RunShell("ls " + kRoads + " | grep '\\.csv$' | grep -v '^segments.csv$' | wc -l");
+  const pf::ShellRun ls = pf::RunShell("ls " + kRoads + " | grep '\\.csv$' | wc -l");
   EXPECT_EQ(std::stoul(ls.out), names.size());
 }
 
