@@ -133,14 +133,32 @@ def import_opendrive(file, road=None, lane=None, start=0.0, length=None, spacing
               path.max_lateral_accel of the config; 0 turns the cap off
     speed:    [m/s] a constant v_ref instead of the map's speed limits
     """
-    file_arg, sets = config_args(config, overrides)
+    config_file, sets = config_args(config, overrides)
+    what = "import_opendrive"
     if road is None:
         roads = []
-    elif isinstance(road, (str, int)):
-        roads = [str(road)]
+    elif isinstance(road, (str, bytes)):
+        roads = [text_arg(f"{what}: road", road)]
+    elif isinstance(road, (int, np.integer)) and not isinstance(road, (bool, np.bool_)):
+        roads = [str(int(road)).encode()]
     else:
-        roads = [str(r) for r in road]
-    return _core.import_opendrive(os.fspath(file), roads, 0 if lane is None else int(lane), float(start),
-                                  0.0 if length is None else float(length), -1.0 if spacing is None else float(spacing),
-                                  -1.0 if max_lateral_accel is None else float(max_lateral_accel),
-                                  0.0 if speed is None else float(speed), file_arg, sets)
+        try:
+            items = list(road)
+        except TypeError:
+            raise _core.Error(f"{what}: road must be an id or a list of ids, got {type(road).__name__}") from None
+        roads = [text_arg(f"{what}: road", r) if isinstance(r, (str, bytes)) else str(int_arg(f"{what}: road", r)).encode()
+                 for r in items]
+    # The core takes a negative value for "the config's"; a negative one given
+    # here is an error, not the default.
+    if spacing is not None and float_arg(f"{what}: spacing", spacing) < 0:
+        raise _core.Error(f"{what}: spacing = {spacing}: must be > 0")
+    if max_lateral_accel is not None and float_arg(f"{what}: max_lateral_accel", max_lateral_accel) < 0:
+        raise _core.Error(f"{what}: max_lateral_accel = {max_lateral_accel}: must be >= 0 (0: no cap)")
+    return _core.import_opendrive(file_arg(f"{what}: file", file, allow_none=False), roads,
+                                  0 if lane is None else int_arg(f"{what}: lane", lane),
+                                  float_arg(f"{what}: start", start),
+                                  0.0 if length is None else float_arg(f"{what}: length", length),
+                                  -1.0 if spacing is None else float_arg(f"{what}: spacing", spacing),
+                                  -1.0 if max_lateral_accel is None else float_arg(f"{what}: max_lateral_accel",
+                                                                                    max_lateral_accel),
+                                  0.0 if speed is None else float_arg(f"{what}: speed", speed), config_file, sets)
