@@ -68,12 +68,19 @@ Drive LoadDrive(const RenderOptions& o) {
   for (std::size_t i = 1; i < d.theta.size(); ++i)
     d.theta[i] = d.theta[i - 1] + std::remainder(d.theta[i] - d.theta[i - 1], 2.0 * M_PI);
   std::string controller = "controller";
+  std::string track = "track " + std::to_string(o.track);
   if (FileExists(dir + "/results.json")) {
     const nlohmann::json r = nlohmann::json::parse(ReadFile(dir + "/results.json"), nullptr, /*allow_exceptions=*/false);
     if (r.is_object() && r.contains("controller") && r["controller"].is_string())
       controller = r["controller"].get<std::string>();
+    // A folder of paths (--paths): the track is named by its file.
+    if (r.is_object() && r.contains("tracks") && r["tracks"].is_array() &&
+        static_cast<std::size_t>(o.track) <= r["tracks"].size()) {
+      const nlohmann::json& t = r["tracks"][static_cast<std::size_t>(o.track - 1)];
+      if (t.is_object() && t.contains("path") && t["path"].is_string()) track = t["path"].get<std::string>();
+    }
   }
-  d.label = "track " + std::to_string(o.track) + ", " + controller;
+  d.label = track + ", " + controller;
   return d;
 }
 

@@ -76,6 +76,24 @@ TEST(Render, GifAndMp4WithFfmpeg) {
   EXPECT_FALSE(std::filesystem::exists(o.out + ".frames.tmp")) << "the frames are removed";
 }
 
+// An eval over a folder of paths names the track by its file.
+TEST(Render, APathOfAFolderIsNamedByItsFile) {
+  const std::string dir = ::testing::TempDir() + "/render_named";
+  std::filesystem::remove_all(dir);
+  Config cfg;
+  cfg.path.length = 80;
+  PathFollowEnv env = MakeEnv(cfg);
+  env.Reset(kTestSeedBase);
+  std::unique_ptr<Controller> c = MakeController("stanley", cfg);
+  WriteEvalResults(EvaluateOnPaths(*c, env, {NamedPath{"ring_road", dir + "/ring_road.csv", env.path()}}, true), dir);
+  RenderOptions o;
+  o.dir = dir;
+  o.out = dir + "/track.svg";
+  o.seconds = 1.0;
+  RenderTrack(o);
+  EXPECT_NE(ReadFile(o.out).find(">ring_road, stanley ("), std::string::npos);
+}
+
 // A name from results.json reaches the SVG escaped: no markup of its own.
 TEST(Render, NamesFromTheResultsFileAreEscaped) {
   const std::string dir = OneTrackEval("escape");
