@@ -122,6 +122,13 @@ bool FileExists(const std::string& path) {
   return std::filesystem::exists(path, ec);
 }
 
+void RemoveRegularFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(std::filesystem::symlink_status(path, ec)) &&
+      !std::filesystem::remove(path, ec))
+    throw Error("cannot remove '" + path + "': " + ec.message());
+}
+
 std::string FormatExact(double v) {
   char buf[32];
   for (int prec = 15; prec <= 17; ++prec) {

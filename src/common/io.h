@@ -43,6 +43,10 @@ void MakeDirs(const std::string& path);
 
 bool FileExists(const std::string& path);
 
+// Removes `path` if it is a regular file (a link, folder or nothing there is
+// left alone); throws pf::Error naming it if the removal fails.
+void RemoveRegularFile(const std::string& path);
+
 // Shortest round-trip-safe decimal of a double ("%.17g" trimmed); used where
 // values are read back (paths, configs).
 std::string FormatExact(double v);

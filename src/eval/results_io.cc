@@ -358,12 +358,6 @@ void WriteEvalResults(const EvalResult& r, const std::string& dir) {
 
 namespace {
 
-void RemoveFile(const std::string& file) {
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(std::filesystem::symlink_status(file, ec)) && !std::filesystem::remove(file, ec))
-    throw Error("cannot remove '" + file + "': " + ec.message());
-}
-
 bool IsTrackLog(const std::string& name) {
   return name.size() > 10 && name.rfind("track_", 0) == 0 && name.compare(name.size() - 4, 4, ".csv") == 0;
 }
@@ -374,18 +368,18 @@ void ClearEvalResults(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
-  RemoveFile(dir + "/results.json");
-  for (const char* f : {"results.md", "results.csv", "timing.json"}) RemoveFile(dir + "/" + f);
+  RemoveRegularFile(dir + "/results.json");
+  for (const char* f : {"results.md", "results.csv", "timing.json"}) RemoveRegularFile(dir + "/" + f);
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
-    if (IsTrackLog(e.path().filename().string())) RemoveFile(e.path().string());
+    if (IsTrackLog(e.path().filename().string())) RemoveRegularFile(e.path().string());
 }
 
 void ClearComparison(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
-  RemoveFile(dir + "/comparison.json");
-  for (const char* f : {"comparison.md", "comparison.csv"}) RemoveFile(dir + "/" + f);
+  RemoveRegularFile(dir + "/comparison.json");
+  for (const char* f : {"comparison.md", "comparison.csv"}) RemoveRegularFile(dir + "/" + f);
   std::vector<std::string> evals;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
     if (e.is_directory(ec) && !e.is_symlink(ec) &&

@@ -246,15 +246,10 @@ void WriteDomain(const DomainResult& r, const std::string& fallback, const std::
 void ClearDomain(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  auto remove = [](const fs::path& file) {
-    std::error_code rm;
-    if (fs::is_regular_file(fs::symlink_status(file, rm)) && !fs::remove(file, rm))
-      throw Error("cannot remove '" + file.string() + "': " + rm.message());
-  };
-  remove(dir + "/domain.md");
-  remove(dir + "/domain.csv");
+  RemoveRegularFile(dir + "/domain.md");
+  RemoveRegularFile(dir + "/domain.csv");
   for (const fs::directory_entry& e : fs::directory_iterator(dir + "/figures", ec))
-    if (e.path().filename().string().rfind("domain_", 0) == 0 && e.path().extension() == ".svg") remove(e.path());
+    if (e.path().filename().string().rfind("domain_", 0) == 0 && e.path().extension() == ".svg") RemoveRegularFile(e.path().string());
 }
 
 }  // namespace pf

@@ -468,15 +468,10 @@ void WriteFalsify(const FalsifyResult& r, const Config& cfg, const DriverFactory
 void ClearFalsify(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  auto remove = [](const fs::path& file) {
-    std::error_code rm;
-    if (fs::is_regular_file(fs::symlink_status(file, rm)) && !fs::remove(file, rm))
-      throw Error("cannot remove '" + file.string() + "': " + rm.message());
-  };
-  remove(dir + "/falsify.json");
-  for (const char* f : {"/falsify.csv", "/episodes.csv", "/falsify.md"}) remove(dir + f);
+  RemoveRegularFile(dir + "/falsify.json");
+  for (const char* f : {"/falsify.csv", "/episodes.csv", "/falsify.md"}) RemoveRegularFile(dir + f);
   for (const fs::directory_entry& e : fs::directory_iterator(dir + "/tracks", ec))
-    if (e.path().filename().string().rfind("rank_", 0) == 0 && e.path().extension() == ".csv") remove(e.path());
+    if (e.path().filename().string().rfind("rank_", 0) == 0 && e.path().extension() == ".csv") RemoveRegularFile(e.path().string());
 }
 
 }  // namespace pf

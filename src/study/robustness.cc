@@ -399,17 +399,12 @@ void ClearRobustness(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
-  auto remove = [](const std::string& file) {
-    std::error_code rm;
-    if (fs::is_regular_file(fs::symlink_status(file, rm)) && !fs::remove(file, rm))
-      throw Error("cannot remove '" + file + "': " + rm.message());
-  };
-  remove(dir + "/robustness.json");
-  remove(dir + "/robustness.csv");
-  remove(dir + "/robustness.md");
+  RemoveRegularFile(dir + "/robustness.json");
+  RemoveRegularFile(dir + "/robustness.csv");
+  RemoveRegularFile(dir + "/robustness.md");
   for (const fs::directory_entry& e : fs::directory_iterator(dir + "/figures", ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("robustness_", 0) == 0 && e.path().extension() == ".svg") remove(e.path().string());
+    if (name.rfind("robustness_", 0) == 0 && e.path().extension() == ".svg") RemoveRegularFile(e.path().string());
   }
 }
 
