@@ -227,6 +227,7 @@ if(PATHFOLLOW_BUILD_TESTS)
   # The include graph follows the layers of docs/architecture.md.
   add_test(NAME Layers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR})
   add_test(NAME LayersCheckFailsWhereItShould COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers_test.py)
+  add_test(NAME InstallDepsGroups COMMAND ${CMAKE_SOURCE_DIR}/tests/deps/check_install_groups.sh ${CMAKE_SOURCE_DIR})
   option(PATHFOLLOW_TEST_ISA_LEVELS "Test the golden results in trees built for x86-64-v2 and native too" ON)
   if(PATHFOLLOW_TEST_ISA_LEVELS AND PATHFOLLOW_ISA STREQUAL "x86-64-v3" AND NOT PATHFOLLOW_SANITIZE)
     add_test(NAME IsaLevels COMMAND ${CMAKE_SOURCE_DIR}/tests/isa/check_isa_levels.sh ${CMAKE_BINARY_DIR}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The seed study and the ablation of issue 4 (docs/training.md):
+# The seed study and the exploration ablation (docs/training.md):
 #   - the default config with train.seed = 1 (the default) .. 6 (SEEDS);
 #   - the same without the initial uniform-exploration phase
 #     (train.initial_explore_episodes = 0), seeds 1, 2, 3 (ABLATION_SEEDS);
@@ -12,7 +12,7 @@
 #   scripts/reproduce_paper.sh [OUT_DIR, default runs/paper] [extra train options]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/build.sh
+./scripts/build.sh --main
 out="${1:-runs/paper}"
 shift || true
 jobs="${JOBS:-2}"

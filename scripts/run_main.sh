@@ -9,7 +9,7 @@
 #   e.g. scripts/run_main.sh runs/quick --config configs/quick.toml
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/build.sh
+./scripts/build.sh --main
 run="${1:-runs/default}"
 shift || true
 if [ -f "$run/policy.safetensors" ]; then
