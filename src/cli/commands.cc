@@ -11,6 +11,7 @@
 #include "cli/options.h"
 #include "cli/sweep_command.h"
 #include "common/arithmetic.h"
+#include "common/console_text.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "common/run_lock.h"
@@ -161,7 +162,8 @@ struct CompareOptions {
   std::vector<std::string> controllers;  // empty: all classical ones
   std::string policy_file;
   bool shield = false;  // also the policy under the shield
-  std::string out = "runs/compare";
+  std::string out;  // empty: runs/compare, only overwritten with --force
+  bool force = false;
   TrackOptions tracks;
   ConfigOptions config;
 };
@@ -170,6 +172,7 @@ int RunCompare(const CompareOptions& o) {
   if (o.shield && o.policy_file.empty()) throw UsageError("compare: --shield wraps the --policy; give one");
   Config cfg = o.config.Resolve();
   ApplyTrackOptions(o.tracks, cfg.eval);
+  const std::string out = OutputFolderOf(o.out, "runs/compare", "comparison.json", o.force);
   const ChosenTracks chosen = LoadChosenTracks(o.tracks);
   std::vector<std::string> names;
   for (const std::string& n : o.controllers)
@@ -182,7 +185,7 @@ int RunCompare(const CompareOptions& o) {
                  TracksDescription(cfg.eval, o.tracks, chosen).c_str());
     EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, chosen);
     r.provenance = ChosenTracksProvenance(cfg, c->name(), policy_file, o.tracks, chosen);
-    WriteEvalResults(r, o.out + "/" + r.controller);
+    WriteEvalResults(r, out + "/" + r.controller);
     results.push_back(std::move(r));
   };
   // Built before any evaluation, so an unknown name fails at once.
@@ -190,15 +193,15 @@ int RunCompare(const CompareOptions& o) {
   for (const std::string& n : names) controllers.push_back(MakeController(n, cfg));
   if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
   if (o.shield) controllers.push_back(MakeDriver("", o.policy_file, cfg, true));
-  const OutputFolderLock lock(o.out, ClearComparison);
+  const OutputFolderLock lock(out, ClearComparison);
   for (std::size_t i = 0; i < controllers.size(); ++i)
     run(std::move(controllers[i]), i < names.size() ? "" : o.policy_file);
   const std::string table = ComparisonMarkdown(results);
-  SaveConfig(cfg, o.out);
-  WriteFileAtomic(o.out + "/comparison.md", table);
-  WriteFileAtomic(o.out + "/comparison.csv", ComparisonCsv(results));
-  WriteFileAtomic(o.out + "/comparison.json", ComparisonJson(results));  // last: the folder is complete
-  std::fputs(table.c_str(), stdout);
+  SaveConfig(cfg, out);
+  WriteFileAtomic(out + "/comparison.md", table);
+  WriteFileAtomic(out + "/comparison.csv", ComparisonCsv(results));
+  WriteFileAtomic(out + "/comparison.json", ComparisonJson(results));  // last: the folder is complete
+  PrintDocument(table);
   return 0;
 }
 
@@ -212,9 +215,25 @@ Command AddCompareCommand(CLI::App& root) {
   app->add_option("--policy", o->policy_file, "also evaluate this trained policy")->type_name("FILE");
   AddShieldFlag(*app, o->shield, "also evaluate the --policy");
   AddTrackOptions(*app, o->tracks);
-  app->add_option("--out", o->out, "output folder (default: runs/compare)")->type_name("DIR");
+  AddOutAndForce(*app, o->out, o->force, "runs/compare");
   AddConfigOptions(*app, o->config);
   return {app, [o] { return RunCompare(*o); }};
+}
+
+std::string OutputFolderOf(const std::string& out, const std::string& default_dir,
+                           const std::string& completion_file, bool force) {
+  if (!out.empty()) return out;
+  if (!force && FileExists(default_dir + "/" + completion_file))
+    throw Error(default_dir + " already holds results; pass --out DIR for a new folder or --force to overwrite it");
+  return default_dir;
+}
+
+void AddOutAndForce(CLI::App& app, std::string& out, bool& force, const std::string& default_dir) {
+  CLI::Option* o = app.add_option("--out", out,
+                                  "output folder, overwritten if it exists (default: " + default_dir +
+                                      ", which is only overwritten with --force)")
+                       ->type_name("DIR");
+  app.add_flag("--force", force, "without --out: overwrite the results already in " + default_dir)->excludes(o);
 }
 
 // ---- eval ----
@@ -248,11 +267,7 @@ std::string DefaultEvalName(const EvalOptions& o, const Controller& c) {
 // run would silently replace the first one's results; an explicit --out is
 // the user's choice and is always written.
 std::string EvalOutputFolder(const EvalOptions& o, const Controller& c) {
-  if (!o.out.empty()) return o.out;
-  const std::string dir = "runs/eval-" + DefaultEvalName(o, c);
-  if (!o.force && FileExists(dir + "/results.json"))
-    throw Error(dir + " already holds results; pass --out DIR for a new folder or --force to overwrite it");
-  return dir;
+  return o.out.empty() ? OutputFolderOf("", "runs/eval-" + DefaultEvalName(o, c), "results.json", o.force) : o.out;
 }
 
 int RunEval(const EvalOptions& o) {
@@ -268,7 +283,7 @@ int RunEval(const EvalOptions& o) {
   result.provenance = ChosenTracksProvenance(cfg, controller->name(), o.policy_file, o.tracks, chosen);
   SaveConfig(cfg, out);
   WriteEvalResults(result, out);
-  if (!o.quiet) std::fputs(ResultsMarkdown(result).c_str(), stdout);
+  if (!o.quiet) PrintDocument(ResultsMarkdown(result));
   std::fprintf(stderr, "pathfollow: wrote %s/results.{json,md,csv}, %zu track logs, config.toml\n", out.c_str(),
                result.tracks.size());
   return 0;
@@ -284,11 +299,7 @@ Command AddEvalCommand(CLI::App& root) {
       ->type_name("FILE")
       ->excludes(controller);
   AddTrackOptions(*app, o->tracks);
-  CLI::Option* out = app->add_option("--out", o->out,
-                                     "output folder, overwritten if it exists (default: runs/eval-NAME, "
-                                     "which is only overwritten with --force)")
-                         ->type_name("DIR");
-  app->add_flag("--force", o->force, "without --out: overwrite the results already in runs/eval-NAME")->excludes(out);
+  AddOutAndForce(*app, o->out, o->force, "runs/eval-NAME");
   app->add_flag("--quiet", o->quiet, "do not print the table");
   AddShieldFlag(*app, o->shield, "drive the controller or policy");
   AddConfigOptions(*app, o->config);
@@ -347,7 +358,7 @@ Command AddReportCommand(CLI::App& root) {
   app->add_option("dir", o->run_dir, "the output folder, e.g. runs/default or runs/compare")->type_name("DIR")->required();
   app->add_option("--track", o->figure_track, "test track shown as the paper's Figure 4 (default 6)")
       ->type_name("K")
-      ->check(CLI::Range(1, 10000).description(""));
+      ->check(IntegerIn(1, 10000));
   return {app, [o] { return RunReport(*o); }};
 }
 
@@ -358,20 +369,20 @@ Command AddRenderCommand(CLI::App& root) {
   CLI::App* app = root.add_subcommand(
       "render", "an animation of the car on one track with its look-ahead waypoints (.svg, .gif or .mp4)");
   app->add_option("dir", o->dir, "an eval folder, or a training run with eval/")->type_name("DIR")->required();
-  app->add_option("--track", o->track, "which track (default 1)")->type_name("N")->check(CLI::Range(1, 10000).description(""));
+  app->add_option("--track", o->track, "which track (default 1)")->type_name("N")->check(IntegerIn(1, 10000));
   app->add_option("--out", o->out, "FILE.svg (animated SVG), FILE.gif or FILE.mp4 (need rsvg-convert and ffmpeg)")
       ->type_name("FILE")
       ->required();
-  app->add_option("--fps", o->fps, "frames per second (default 10)")->type_name("F")->check(CLI::Range(1.0, 60.0).description(""));
+  app->add_option("--fps", o->fps, "frames per second (default 10)")->type_name("F")->check(NumberIn(1.0, 60.0));
   app->add_option("--speed", o->speed, "playback speed, 2 = twice real time (default 1)")
       ->type_name("X")
-      ->check(CLI::Range(0.1, 100.0).description(""));
+      ->check(NumberIn(0.1, 100.0));
   app->add_option("--seconds", o->seconds, "only the first S seconds of the drive (default: all)")
       ->type_name("S")
-      ->check(CLI::Range(0.0, 1e6).description(""));
+      ->check(NumberIn(0.0, 1e6));
   app->add_option("--view", o->view_m, "width of the view around the car in metres (default 50)")
       ->type_name("M")
-      ->check(CLI::Range(5.0, 1000.0).description(""));
+      ->check(NumberIn(5.0, 1000.0));
   return {app, [o] {
             const int frames = RenderTrack(*o);
             std::fprintf(stderr, "pathfollow: wrote %s (%d frames)\n", o->out.c_str(), frames);
@@ -394,7 +405,7 @@ int RunSummarize(const SummarizeOptions& o) {
   std::vector<RunSummary> runs;
   for (const std::string& dir : o.run_dirs) runs.push_back(SummarizeRun(dir, TableOneBar{}, o.eval_dir));
   const std::string md = SummaryMarkdown(runs);
-  std::fputs(md.c_str(), stdout);
+  PrintDocument(md);
   if (!o.out.empty()) {
     const std::size_t dot = o.out.rfind('.');
     const std::size_t slash = o.out.rfind('/');

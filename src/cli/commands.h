@@ -75,6 +75,18 @@ std::unique_ptr<Controller> MakeDriver(const std::string& name, const std::strin
 // missing), so that every result folder says how it was made.
 void SaveConfig(const Config& cfg, const std::string& dir);
 
+// The output folder of a command: `out` if the user gave --out (always
+// written), else `default_dir`, which every run of the command without --out
+// shares and which is therefore only overwritten with --force: if it already
+// holds `completion_file` (the file a finished run writes last), a one-line
+// error says so.
+std::string OutputFolderOf(const std::string& out, const std::string& default_dir,
+                           const std::string& completion_file, bool force);
+
+// Adds --out DIR and --force (which excludes --out) to a subcommand whose
+// output goes to `default_dir` without --out.
+void AddOutAndForce(CLI::App& app, std::string& out, bool& force, const std::string& default_dir);
+
 // Adds --shield to a subcommand; `what` says what it wraps.
 void AddShieldFlag(CLI::App& app, bool& shield, const std::string& what);
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/options.h"
+#include "common/console_text.h"
 #include "common/io.h"
 #include "config/config.h"
 #include "study/domain.h"
@@ -49,7 +50,7 @@ int RunDomainCommand(DomainOptions o) {
   });
   SaveConfig(cfg, o.out);
   WriteDomain(r, cfg.shield.fallback, o.out);
-  std::fputs(DomainMarkdown(r, cfg.shield.fallback).c_str(), stdout);
+  PrintDocument(DomainMarkdown(r, cfg.shield.fallback));
   std::fprintf(stderr, "pathfollow: wrote %s/domain.{md,csv}, figures/ and config.toml\n", o.out.c_str());
   return 0;
 }

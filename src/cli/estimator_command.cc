@@ -36,9 +36,9 @@ Command AddTrainEstimatorCommand(CLI::App& root) {
       "train-estimator", "train the adaptive MPC's actuator estimator on randomised cars ([train.randomize]); "
                          "writes DIR/policy.safetensors, which eval --policy drives");
   app->add_option("--out", o->train.out_dir, "output folder")->type_name("DIR")->required();
-  app->add_option("--seed", o->train.seed, "seed of the episodes and the network (default 1)")
+  app->add_option("--seed", o->train.seed, "seed of the episodes and the network, 0..999999 (default 1)")
       ->type_name("S")
-      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{999999}));
+      ->check(IntegerIn(0, 999999));
   AddCountOption(*app, "--episodes", o->episodes, 100000, "training episodes per round (default 300)");
   AddCountOption(*app, "--rounds", o->rounds, 20, "rounds of driving and fitting (default 2)");
   AddCountOption(*app, "--epochs", o->epochs, 10000, "passes over the windows per round (default 30)");
@@ -46,7 +46,7 @@ Command AddTrainEstimatorCommand(CLI::App& root) {
   app->add_option("--warmup", o->train.estimator.warmup,
                   "steps of an episode before the estimate replaces the told actuator (default 8)")
       ->type_name("N")
-      ->check(CLI::Range(0, 10000));
+      ->check(IntegerIn(0, 10000));
   AddConfigOptions(*app, o->config, "train.randomize.action_delay_max=0.3");
   return {app, [o] { return RunTrainEstimator(*o); }};
 }

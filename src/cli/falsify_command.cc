@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/options.h"
+#include "common/console_text.h"
 #include "common/io.h"
 #include "config/config.h"
 #include "study/falsify.h"
@@ -48,7 +49,7 @@ int RunFalsify(FalsifyOptions o) {
   });
   SaveConfig(cfg, o.out);
   WriteFalsify(r, cfg, make, o.out);
-  std::fputs(FalsifyMarkdown(r).c_str(), stdout);
+  PrintDocument(FalsifyMarkdown(r));
   std::fprintf(stderr, "pathfollow: wrote %s/falsify.{md,csv,json}, episodes.csv, tracks/ and config.toml\n",
                o.out.c_str());
   return 0;

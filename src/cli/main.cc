@@ -25,6 +25,7 @@
 #include "common/arithmetic.h"
 #include "common/error.h"
 #include "common/one_line.h"
+#include "common/suggest.h"
 
 namespace {
 
@@ -42,31 +43,10 @@ class HelpFormatter : public CLI::Formatter {
   }
 };
 
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 // " (did you mean X?)" for a small typo or an abbreviation, else "". CLI11
 // 2.1 makes no suggestions of its own.
 std::string Suggestion(const std::string& word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_distance = 3;  // more than two edits is no longer a typo
-  for (const std::string& c : candidates) {
-    const std::size_t d = c.rfind(word, 0) == 0 ? 1 : EditDistance(word, c);
-    if (d < best_distance) best = c, best_distance = d;
-  }
-  return best.empty() ? "" : " (did you mean " + best + "?)";
+  return pf::DidYouMean(word, candidates);
 }
 
 std::vector<std::string> SubcommandNames(const CLI::App& app) {

@@ -1,8 +1,10 @@
 #include "cli/options.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <sstream>
 
 #include "cli/commands.h"
 #include "common/error.h"
@@ -20,6 +22,42 @@ const CLI::Validator kUnsigned64(
       return {};
     },
     "", "UINT64");
+
+CLI::Validator IntegerIn(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        const std::size_t b = s.find_first_not_of(' ');
+        const bool digits = b != std::string::npos &&
+                            s.find_first_not_of("0123456789", b + (s[b] == '-' || s[b] == '+' ? 1 : 0)) ==
+                                std::string::npos &&
+                            s.size() > b + (s[b] == '-' || s[b] == '+' ? 1 : 0);
+        if (!digits) return "'" + s + "' is not an integer";
+        errno = 0;
+        const long long v = std::strtoll(s.c_str(), nullptr, 10);
+        if (errno == ERANGE || v < lo || v > hi)
+          return s + " is out of range: " + std::to_string(lo) + ".." + std::to_string(hi);
+        return {};
+      },
+      "", "");
+}
+
+CLI::Validator NumberIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || end == s.c_str() || *end != '\0' || std::isnan(v) || std::isinf(v))
+          return "'" + s + "' is not a number";
+        if (v < lo || v > hi) {
+          std::ostringstream range;
+          range << lo << ".." << hi;
+          return s + " is out of range: " + range.str();
+        }
+        return {};
+      },
+      "", "");
+}
 
 namespace {
 
@@ -47,7 +85,7 @@ CLI::Option* AddCountOption(CLI::App& app, const std::string& name, std::optiona
                             const std::string& what) {
   return app.add_option_function<int>(name, [&value](const int& v) { value = v; }, what)
       ->type_name("N")
-      ->check(CLI::Range(1, hi).description(""));
+      ->check(IntegerIn(1, hi));
 }
 
 void AddTrackOptions(CLI::App& app, TrackOptions& o) {

@@ -49,6 +49,12 @@ std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o);
 CLI::Option* AddCountOption(CLI::App& app, const std::string& name, std::optional<int>& value, int hi,
                             const std::string& what);
 
+// A value in [lo, hi]; first checks that the text is a number at all, so
+// that "--tracks ten" says "'ten' is not an integer", not that it is out of
+// range. Integers for an integer type, finite decimals for a floating one.
+CLI::Validator IntegerIn(long long lo, long long hi);
+CLI::Validator NumberIn(double lo, double hi);
+
 // A decimal unsigned 64-bit integer, rejected (not wrapped or saturated) when
 // negative or too large: CLI11's own conversion of "-1" to an unsigned type
 // wraps around.

@@ -58,13 +58,13 @@ Command AddPathImportCommand(CLI::App& root) {
                   "lane id in the first road; negative: right of the reference line, driven in the road's direction "
                   "(default: the rightmost driving lane in the road's direction)")
       ->type_name("ID")
-      ->check(CLI::Range(-1000, 1000).description(""));
+      ->check(IntegerIn(-1000, 1000));
   app->add_option("--from", o->from, "[m] start, arc length along the lane centre (default 0)")
       ->type_name("S")
-      ->check(CLI::Range(0.0, 1e6).description(""));
+      ->check(NumberIn(0.0, 1e6));
   app->add_option("--length", o->length, "[m] length of the path (default: to the end of the last road)")
       ->type_name("L")
-      ->check(CLI::Range(0.0, 1e6).description(""));
+      ->check(NumberIn(0.0, 1e6));
   app->add_option("--spacing", o->spacing, "[m] waypoint spacing (default: path.waypoint_spacing)")->type_name("M");
   app->add_option("--max-lateral-accel", o->max_lateral_accel,
                   "[m/s^2] v_ref capped by sqrt(A / curvature), reachable with vehicle.max_accel; 0: no cap "
@@ -72,7 +72,7 @@ Command AddPathImportCommand(CLI::App& root) {
       ->type_name("A");
   app->add_option("--speed", o->speed, "[m/s] this v_ref everywhere instead of the map's speed limits")
       ->type_name("V")
-      ->check(CLI::Range(kMinVRef, kMaxVRef).description(""));
+      ->check(NumberIn(kMinVRef, kMaxVRef));
   AddConfigOptions(*app, o->config, "path.max_lateral_accel=3");
   return {app, [o] { return RunPathImport(*o); }};
 }

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "common/console_text.h"
 #include "common/io.h"
 #include "common/run_lock.h"
 #include "config/config.h"
@@ -22,7 +23,8 @@ struct RobustnessOptions {
   std::string conditions_file;        // empty: the built-in grid
   TrackOptions tracks;
   std::optional<int> threads;
-  std::string out = "runs/robustness";
+  std::string out;  // empty: runs/robustness, only overwritten with --force
+  bool force = false;
   ConfigOptions config;
 };
 
@@ -31,12 +33,13 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
     throw UsageError("robustness: drives test tracks or a folder of paths (--paths DIR), not --path");
   Config base = o.config.Resolve();
   ApplyTrackOptions(o.tracks, base.eval);
+  const std::string out = OutputFolderOf(o.out, "runs/robustness", "robustness.json", o.force);
   const std::vector<NamedPath> paths = LoadTrackPaths(o.tracks);
   const std::vector<Condition> conditions =
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
   if (o.shield && o.policies.empty()) throw UsageError("robustness: --shield wraps each --policy; give one");
   const std::vector<Entrant> entrants = DefaultEntrants(o.policies, o.shield);
-  const OutputFolderLock lock(o.out, ClearRobustness);
+  const OutputFolderLock lock(out, ClearRobustness);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
   if (paths.empty())
@@ -54,10 +57,10 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
       }, paths);
   r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
                                                RecordedCommandLine(), o.tracks.paths_dir, paths);
-  SaveConfig(base, o.out);
-  WriteRobustness(r, o.out);
-  std::fputs(RobustnessMarkdown(r).c_str(), stdout);
-  std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json}, figures/ and config.toml\n", o.out.c_str());
+  SaveConfig(base, out);
+  WriteRobustness(r, out);
+  PrintDocument(RobustnessMarkdown(r));
+  std::fprintf(stderr, "pathfollow: wrote %s/robustness.{md,csv,json}, figures/ and config.toml\n", out.c_str());
   return 0;
 }
 
@@ -75,7 +78,7 @@ Command AddRobustnessCommand(CLI::App& root) {
       ->type_name("FILE");
   AddTrackOptions(*app, o->tracks);
   AddCountOption(*app, "--threads", o->threads, 64, "worker threads (default 2; the results do not depend on it)");
-  app->add_option("--out", o->out, "output folder (default: runs/robustness)")->type_name("DIR");
+  AddOutAndForce(*app, o->out, o->force, "runs/robustness");
   AddConfigOptions(*app, o->config);
   return {app, [o] { return RunRobustnessCommand(*o); }};
 }

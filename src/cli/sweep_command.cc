@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/options.h"
+#include "common/console_text.h"
 #include "common/error.h"
 #include "common/io.h"
 #include "common/run_lock.h"
@@ -133,7 +134,7 @@ int RunSweep(const SweepOptions& o) {
 
 int RunSweepStatus(const StatusOptions& o) {
   const SweepPlan plan = LoadPlan(o.dir);
-  std::fputs(SweepStatusTable(o.dir, plan).c_str(), stdout);
+  PrintDocument(SweepStatusTable(o.dir, plan));
   return 0;
 }
 
@@ -185,7 +186,7 @@ int RunSummarizeSweep(const std::string& dir, const std::string& eval_dir, const
   const std::vector<GroupSummary> summary = SummarizeGroups(groups, TableOneBar{}, eval_dir);
   const std::string md = "# Sweep " + plan.name + (eval_dir == "eval" ? "" : " (" + eval_dir + ")") + "\n\n" +
                          GroupSummaryMarkdown(summary);
-  std::fputs(md.c_str(), stdout);
+  PrintDocument(md);
   const std::string folder = dir + "/summary";
   MakeDirs(folder);
   std::string stem = out.empty() ? folder + "/summary" + (eval_dir == "eval" ? "" : "_" + eval_dir) : out;
@@ -229,7 +230,7 @@ Command AddSweepCommand(CLI::App& root) {
   task_app->add_option_function<int>("--index", [task](const int& k) { task->index = k; },
                                      "the run's position in the plan, from 0 (Slurm's array task id)")
       ->type_name("K")
-      ->check(CLI::Range(0, 1000000).description(""));
+      ->check(IntegerIn(0, 1000000));
 
   return {app, [=] {
             if (status->parsed()) return RunSweepStatus(*st);

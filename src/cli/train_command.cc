@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "agent/policy.h"
+#include "common/console_text.h"
 #include "train/trainer.h"
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -85,7 +86,7 @@ int RunTrain(const TrainCommandOptions& o) {
     return g_interrupt.load() ? 130 : 0;
   }
   std::fprintf(stderr, "pathfollow: wrote %s (%s)\n", s.policy_file.c_str(), s.selection.c_str());
-  std::fputs(results_markdown.c_str(), stdout);
+  PrintDocument(results_markdown);
   return 0;
 }
 

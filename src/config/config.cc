@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "common/one_line.h"
+#include "common/suggest.h"
 #include "config/controller_factory.h"
 #include "config/toml_file.h"
 #include "common/io.h"
@@ -365,6 +366,22 @@ std::string SectionList() {
   return out;
 }
 
+// Every setting's "section.key", for suggestions.
+std::vector<std::string> FieldNames() {
+  std::vector<std::string> names;
+  for (const ConfigField& f : ConfigFields()) names.push_back(f.name());
+  return names;
+}
+
+// After "unknown section [X]": the nearest section, or the list of them.
+std::string SectionHint(const std::string& section) {
+  std::vector<std::string> sections;
+  for (const ConfigField& f : ConfigFields())
+    if (std::find(sections.begin(), sections.end(), f.section) == sections.end()) sections.push_back(f.section);
+  const std::string near = DidYouMean(section, sections);
+  return near.empty() ? " (known: " + SectionList() + ")" : near;
+}
+
 // Sets a field from text (overrides); throws with `where` as the prefix.
 void SetFromText(const ConfigField& f, Config* cfg, const std::string& text, const std::string& where) {
   const Ref ref = f.ref(*cfg);
@@ -521,13 +538,13 @@ void LoadSection(const std::string& file, const std::string& section, const toml
     const std::string at = TomlWhere(file, value);
     if (const toml::table* sub = value.as_table()) {
       const std::string name = section + "." + key;
-      if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "] (known: " + SectionList() + ")");
+      if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "]" + SectionHint(name));
       LoadSection(file, name, *sub, cfg, origins);
       continue;
     }
     const ConfigField* f = FindField(section, key);
     if (!f && IsIgnoredRemovedSetting(section, key, value, at)) continue;
-    if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
+    if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'" + DidYouMean(section + "." + key, FieldNames()));
     SetFromToml(*f, cfg, file, value);
     if (origins) (*origins)[f->name()] = at;
   }
@@ -541,7 +558,7 @@ void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins
     const std::string section(section_key.str());
     const std::string where = TomlWhere(file, section_node);
     if (!KnownSection(section))
-      throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
+      throw Error(where + ": unknown section [" + section + "]" + SectionHint(section));
     const toml::table* table = section_node.as_table();
     if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
     LoadSection(file, section, *table, cfg, origins);
@@ -557,7 +574,7 @@ void ApplyOverride(const std::string& assignment, Config* cfg) {
   const auto dot = name.rfind('.');  // sections may hold dots themselves (train.randomize)
   if (dot == std::string::npos) throw Error(where + ": expected section.key=value");
   const ConfigField* f = FindField(name.substr(0, dot), name.substr(dot + 1));
-  if (!f) throw Error(where + ": unknown key '" + name + "'");
+  if (!f) throw Error(where + ": unknown key '" + name + "'" + DidYouMean(name, FieldNames()));
   SetFromText(*f, cfg, value, where);
 }
 

@@ -43,7 +43,7 @@ TEST(Config, SetOverridesTheFile) {
 
 TEST(Config, UnknownKeyNamesFileLineAndKey) {
   const std::string f = Write("bad_key.toml", "[vehicle]\ndt = 0.1\n\nwheel_base = 3\n");
-  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":4: unknown key 'vehicle.wheel_base'");
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":4: unknown key 'vehicle.wheel_base' (did you mean vehicle.wheelbase?)");
 }
 
 TEST(Config, UnknownSection) {
@@ -88,7 +88,7 @@ TEST(Config, BadOverrides) {
 // before the checks that divide by it run.
 TEST(Config, ErrorsStayOneLineAndChecksRunInOrder) {
   EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"stan\r\rley.k=1"}); }),
-            "--set stan\\r\\rley.k=1: unknown key 'stan\\r\\rley.k'");
+            "--set stan\\r\\rley.k=1: unknown key 'stan\\r\\rley.k' (did you mean stanley.k?)");
   EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"train.select_policy=be\nst"}); }),
             "--set train.select_policy=be\\nst: train.select_policy = \"be\\nst\": must be \"best\" or \"last\"");
   EXPECT_NE(ErrorOf([] { ResolveConfig("", {"vehicle.dt=0", "perturb.action_delay=0.1"}); }).find("vehicle.dt = 0"),

@@ -6,6 +6,7 @@
 #include "agent/adaptive_mpc.h"
 #include "agent/policy.h"
 #include "common/error.h"
+#include "common/suggest.h"
 #include "control/mpc.h"
 #include "control/pure_pursuit.h"
 #include "control/stanley.h"
@@ -45,7 +46,8 @@ std::string ControllerNameList() {
 std::unique_ptr<Controller> MakeController(const std::string& name, const Config& cfg) {
   for (const ControllerEntry& e : ControllerRegistry())
     if (e.name == name) return e.make(cfg);
-  throw Error("unknown controller '" + name + "' (known: " + ControllerNameList() + ")");
+  const std::string near = DidYouMean(name, ControllerNames());
+  throw Error("unknown controller '" + name + "'" + (near.empty() ? " (known: " + ControllerNameList() + ")" : near));
 }
 
 

@@ -101,7 +101,8 @@ std::string ResultsMarkdown(const EvalResult& r) {
   const SupervisionSummary total = TotalSupervision(r);
   const bool named = NamedTracks(r);
   std::string out = "Performance of `" + r.controller + "` over " + std::to_string(r.tracks.size()) +
-                    (named ? " paths" : " test tracks") + "\n\n| Track | " + (named ? "Path" : "Seed") +
+                    (named ? (r.tracks.size() == 1 ? " path" : " paths")
+                           : (r.tracks.size() == 1 ? " test track" : " test tracks")) + "\n\n| Track | " + (named ? "Path" : "Seed") +
                     " | Avg cte [m] | Max cte [m] | Avg \\|Δv\\| [m/s] | Max \\|Δv\\| [m/s] | % of path | End |";
   // Seeds right-aligned, path names left-aligned.
   const std::string rule =

@@ -290,7 +290,7 @@ std::string RobustnessJson(const RobustnessResult& r) {
 std::string RobustnessMarkdown(const RobustnessResult& r) {
   const std::size_t n = r.entrants.size();
   std::string on =
-      std::to_string(r.tracks.tracks) + " test tracks (seeds " + std::to_string(r.tracks.first_seed) + " ...)";
+      std::to_string(r.tracks.tracks) + (r.tracks.tracks == 1 ? " test track (seed " : " test tracks (seeds ") + std::to_string(r.tracks.first_seed) + " ...)";
   if (!r.paths.empty()) {
     on = std::to_string(r.paths.size()) + (r.paths.size() == 1 ? " path (" : " paths (");
     for (std::size_t i = 0; i < r.paths.size() && i < 5; ++i) on += (i ? ", " : "") + r.paths[i];
