@@ -14,6 +14,7 @@
 #include "common/console_text.h"
 #include "common/error.h"
 #include "common/io.h"
+#include "common/progress_meter.h"
 #include "common/run_lock.h"
 #include "config/config.h"
 #include "config/controller_factory.h"
@@ -180,13 +181,15 @@ int RunCompare(const CompareOptions& o) {
   if (names.empty()) names = ControllerNames();
   std::vector<EvalResult> results;
   PathFollowEnv env = MakeEnv(cfg);
+  std::unique_ptr<ProgressMeter> meter;
   auto run = [&](std::unique_ptr<Controller> c, const std::string& policy_file) {
-    std::fprintf(stderr, "pathfollow: evaluating %s on %s\n", c->name().c_str(),
-                 TracksDescription(cfg.eval, o.tracks, chosen).c_str());
+    std::fprintf(stderr, "pathfollow: [%zu/%zu] evaluating %s on %s · %s\n", results.size() + 1, meter->total(),
+                 c->name().c_str(), TracksDescription(cfg.eval, o.tracks, chosen).c_str(), meter->TimeText().c_str());
     EvalResult r = EvaluateOnChosenTracks(*c, env, cfg.eval, chosen);
     r.provenance = ChosenTracksProvenance(cfg, c->name(), policy_file, o.tracks, chosen);
     WriteEvalResults(r, out + "/" + r.controller);
     results.push_back(std::move(r));
+    meter->Set(results.size());
   };
   // Built before any evaluation, so an unknown name fails at once.
   std::vector<std::unique_ptr<Controller>> controllers;
@@ -194,6 +197,7 @@ int RunCompare(const CompareOptions& o) {
   if (!o.policy_file.empty()) controllers.push_back(MakeControllerOrPolicy("", o.policy_file, cfg));
   if (o.shield) controllers.push_back(MakeDriver("", o.policy_file, cfg, true));
   const OutputFolderLock lock(out, ClearComparison);
+  meter = std::make_unique<ProgressMeter>(controllers.size());
   for (std::size_t i = 0; i < controllers.size(); ++i)
     run(std::move(controllers[i]), i < names.size() ? "" : o.policy_file);
   const std::string table = ComparisonMarkdown(results);

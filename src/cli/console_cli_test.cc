@@ -94,3 +94,24 @@ TEST(Console, NotANumberIsSaidSoAndTyposGetASuggestion) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Console, LongCommandsShowElapsedTimeAndTheTimeLeft) {
+  const std::string dir = Dir("eta");
+  const std::string cd = "cd '" + dir + "' && " + Cli();
+  std::ofstream(dir + "/one.toml") << "[[condition]]\nname = \"nominal\"\ngroup = \"nominal\"\nmagnitude = 0\nset = []\n";
+  const pf::ShellRun rob = pf::RunShell(cd + " robustness --tracks 1 --conditions one.toml --out r 2>&1 >/dev/null");
+  ASSERT_EQ(rob.status, 0) << rob.out;
+  EXPECT_NE(rob.out.find("[1/"), std::string::npos) << rob.out;
+  EXPECT_NE(rob.out.find(" left\n"), std::string::npos) << rob.out;  // before the last row
+  const pf::ShellRun cmp = pf::RunShell(cd + " compare --tracks 1 --out c 2>&1 >/dev/null");
+  EXPECT_NE(cmp.out.find("[2/3] evaluating stanley"), std::string::npos) << cmp.out;
+  EXPECT_NE(cmp.out.find(" left\n"), std::string::npos) << cmp.out;
+  const pf::ShellRun fz = pf::RunShell(cd + " falsify --controller stanley --budget 20 --out f 2>&1 >/dev/null");
+  ASSERT_EQ(fz.status, 0) << fz.out;
+  EXPECT_NE(fz.out.find("/40] screening done · "), std::string::npos) << fz.out;
+  EXPECT_NE(fz.out.find("[40/40] random tracks done · "), std::string::npos) << fz.out;
+}
+
+}  // namespace

@@ -7,6 +7,7 @@
 #include "cli/options.h"
 #include "common/console_text.h"
 #include "common/io.h"
+#include "common/progress_meter.h"
 #include "config/config.h"
 #include "study/domain.h"
 
@@ -42,10 +43,15 @@ int RunDomainCommand(DomainOptions o) {
                total / entrants.size(), p.tracks_per_cell);
   const OutputFolderLock lock(o.out, ClearDomain);
   std::size_t done = 0;
+  ProgressMeter meter(total);
+  double last_line = 0.0;
   const DomainResult r = RunDomain(cfg, entrants, p, [&](const DomainCell& c) {
-    ++done;
-    if (done % 20 == 0 || done == total)
-      std::fprintf(stderr, "pathfollow: [%zu/%zu] cells driven\n", done, total);
+    meter.Set(++done);
+    // A line every 20 cells or 5 s, and the last.
+    if (done % 20 == 0 || done == total || meter.ElapsedSeconds() - last_line >= 5.0) {
+      last_line = meter.ElapsedSeconds();
+      std::fprintf(stderr, "pathfollow: [%zu/%zu] cells driven · %s\n", done, total, meter.TimeText().c_str());
+    }
     (void)c;
   });
   SaveConfig(cfg, o.out);

@@ -7,6 +7,7 @@
 #include "cli/options.h"
 #include "common/console_text.h"
 #include "common/io.h"
+#include "common/progress_meter.h"
 #include "config/config.h"
 #include "study/falsify.h"
 
@@ -44,8 +45,15 @@ int RunFalsify(FalsifyOptions o) {
   std::fprintf(stderr, "pathfollow: falsifying %s: %d episodes of search and %d random tracks\n", name.c_str(),
                p.budget, p.budget);
   const OutputFolderLock lock(o.out, ClearFalsify);
-  const FalsifyResult r = Falsify(cfg, make, p, [](const std::string& phase, int done) {
-    std::fprintf(stderr, "pathfollow: %s done (%d episodes)\n", phase.c_str(), done);
+  ProgressMeter meter(static_cast<std::size_t>(2 * p.budget));
+  double last_line = 0.0;
+  const FalsifyResult r = Falsify(cfg, make, p, [&](const std::string& phase, int done, int most, bool phase_done) {
+    meter.Set(static_cast<std::size_t>(done));
+    // A line at the end of each phase, and every 5 s within one.
+    if (!phase_done && meter.ElapsedSeconds() - last_line < 5.0) return;
+    last_line = meter.ElapsedSeconds();
+    std::fprintf(stderr, "pathfollow: [%d/%d] %s%s · %s\n", done, most, phase.c_str(), phase_done ? " done" : "",
+                 meter.TimeText().c_str());
   });
   SaveConfig(cfg, o.out);
   WriteFalsify(r, cfg, make, o.out);

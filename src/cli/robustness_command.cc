@@ -8,6 +8,7 @@
 #include "cli/options.h"
 #include "common/console_text.h"
 #include "common/io.h"
+#include "common/progress_meter.h"
 #include "common/run_lock.h"
 #include "config/config.h"
 #include "eval/provenance.h"
@@ -42,6 +43,7 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
   const OutputFolderLock lock(out, ClearRobustness);
   std::size_t done = 0;
   const std::size_t total = conditions.size() * entrants.size();
+  ProgressMeter meter(total);
   if (paths.empty())
     std::fprintf(stderr, "pathfollow: %zu controllers x %zu conditions on %d tracks\n", entrants.size(),
                  conditions.size(), base.eval.tracks);
@@ -50,10 +52,10 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
                  conditions.size(), paths.size(), o.tracks.paths_dir.c_str());
   RobustnessResult r =
       RunRobustness(base, conditions, entrants, base.eval, o.threads.value_or(2), [&](const RobustnessRow& row) {
-        ++done;
-        std::fprintf(stderr, "pathfollow: [%zu/%zu] %-22s %-28s %2d/%zu completed, avg cte %.3f m\n", done, total,
-                     row.entrant.c_str(), conditions[row.condition].name.c_str(), CompletedTracks(row.result),
-                     row.result.tracks.size(), row.result.average.avg_cte);
+        meter.Set(++done);
+        std::fprintf(stderr, "pathfollow: [%zu/%zu] %-22s %-28s %2d/%zu completed, avg cte %.3f m · %s\n", done,
+                     total, row.entrant.c_str(), conditions[row.condition].name.c_str(), CompletedTracks(row.result),
+                     row.result.tracks.size(), row.result.average.avg_cte, meter.TimeText().c_str());
       }, paths);
   r.provenance_json = RobustnessProvenanceJson(base, o.policies, o.conditions_file, PATHFOLLOW_VERSION,
                                                RecordedCommandLine(), o.tracks.paths_dir, paths);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -184,6 +185,29 @@ TrackCandidate RandomCandidate(Rng& rng, const FalsifyParams& p) {
 
 // A local search over the two settings of one seed, in box coordinates
 // scaled to [0, 1]^2.
+// Counts the episodes driven by every worker and tells the progress callback,
+// one call at a time.
+class EpisodeTally {
+ public:
+  EpisodeTally(const FalsifyProgress& progress, int most) : progress_(progress), most_(most) {}
+  void Phase(const std::string& name) { phase_ = name; }
+  void Add() {
+    if (!progress_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    progress_(phase_, ++done_, most_, false);
+  }
+  void EndPhase() {
+    if (progress_) progress_(phase_, done_, most_, true);
+  }
+
+ private:
+  const FalsifyProgress& progress_;
+  int most_;
+  int done_ = 0;
+  std::string phase_;
+  std::mutex mutex_;
+};
+
 struct LocalSearch {
   const Config* cfg;
   const FalsifyParams* p;
@@ -194,6 +218,7 @@ struct LocalSearch {
   std::vector<FalsifyEpisode> episodes;
   std::string error;
   nlopt_opt opt = nullptr;
+  EpisodeTally* tally = nullptr;
 
   TrackCandidate At(const double* u) const {
     TrackCandidate c;
@@ -210,6 +235,7 @@ double LocalObjective(unsigned /*n*/, const double* u, double* /*grad*/, void* d
   auto* s = static_cast<LocalSearch*>(data);
   try {
     s->episodes.push_back(Drive(*s->cfg, *s->driver, s->At(u), FalsifyEpisode::Phase::kLocal, s->index));
+    s->tally->Add();
     return s->episodes.back().severity;
   } catch (const Error& e) {
     s->error = e.what();
@@ -275,10 +301,13 @@ FalsifyResult Falsify(const Config& cfg, const DriverFactory& make_driver, const
   std::vector<TrackCandidate> screen_candidates;
   for (int i = 0; i < screens; ++i) screen_candidates.push_back(RandomCandidate(rng, params));
   r.search.resize(static_cast<std::size_t>(screens));
+  EpisodeTally tally(progress, 2 * params.budget);
+  tally.Phase("screening");
   ParallelFor(r.search.size(), params.threads, [&](std::size_t i, int w) {
     r.search[i] = Drive(cfg, drivers[w], screen_candidates[i], FalsifyEpisode::Phase::kScreen, -1);
+    tally.Add();
   });
-  if (progress) progress("screening", screens);
+  tally.EndPhase();
 
   // 2. Local searches from the worst screened seeds, then from fresh random
   // candidates if the budget allows more searches than there are seeds.
@@ -294,12 +323,14 @@ FalsifyResult Falsify(const Config& cfg, const DriverFactory& make_driver, const
     locals[k] = LocalSearch{&cfg, &params, nullptr, starts[k].seed, static_cast<int>(k),
                             std::min(params.local_evaluations, remaining - used), {}, {}, nullptr};
   }
+  tally.Phase("local searches");
   ParallelFor(locals.size(), params.threads, [&](std::size_t k, int w) {
     locals[k].driver = &drivers[w];
+    locals[k].tally = &tally;
     RunLocalSearch(&locals[k], starts[k]);
   });
   for (LocalSearch& s : locals) r.search.insert(r.search.end(), s.episodes.begin(), s.episodes.end());
-  if (progress) progress("local searches", static_cast<int>(r.search.size()));
+  tally.EndPhase();
 
   // 3. The baseline: the configured generator's own tracks. The steering
   // range is the configured one and v_avg is the generator's first draw, so
@@ -315,10 +346,12 @@ FalsifyResult Falsify(const Config& cfg, const DriverFactory& make_driver, const
     baseline_candidates.push_back(c);
   }
   r.baseline.resize(baseline_candidates.size());
+  tally.Phase("random tracks");
   ParallelFor(r.baseline.size(), params.threads, [&](std::size_t i, int w) {
     r.baseline[i] = Drive(cfg, drivers[w], baseline_candidates[i], FalsifyEpisode::Phase::kBaseline, -1);
+    tally.Add();
   });
-  if (progress) progress("random tracks", params.budget);
+  tally.EndPhase();
 
   r.ranked = RankBySeed(r.search, params.keep);
   return r;

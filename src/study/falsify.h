@@ -117,8 +117,12 @@ struct FalsifyResult {
 
 // Builds a fresh driver for a worker (each worker drives its own).
 using DriverFactory = std::function<std::unique_ptr<Controller>()>;
-// Told after each phase: its name and the episodes done so far.
-using FalsifyProgress = std::function<void(const std::string& phase, int done)>;
+// Told after every episode (from one thread at a time): the phase's name
+// ("screening", "local searches", "random tracks"), the episodes driven so
+// far and the most there can be (2 x budget: the search and the baseline; a
+// local search that converges early drives fewer); `phase_done` is true for
+// the last call of a phase.
+using FalsifyProgress = std::function<void(const std::string& phase, int done, int most, bool phase_done)>;
 
 // Runs the search and the baseline. Throws pf::Error on invalid params.
 FalsifyResult Falsify(const Config& cfg, const DriverFactory& make_driver, const FalsifyParams& params,
