@@ -46,7 +46,9 @@ struct ChosenTracks {
   std::vector<NamedPath> folder_paths;
 };
 
-ChosenTracks LoadChosenTracks(const TrackOptions& o) { return {LoadTrackPath(o), LoadTrackPaths(o)}; }
+ChosenTracks LoadChosenTracks(const TrackOptions& o, double spacing) {
+  return {LoadTrackPath(o, spacing), LoadTrackPaths(o, spacing)};
+}
 
 EvalResult EvaluateOnChosenTracks(Controller& c, PathFollowEnv& env, const EvalParams& eval,
                                   const ChosenTracks& chosen) {
@@ -174,7 +176,7 @@ int RunCompare(const CompareOptions& o) {
   Config cfg = o.config.Resolve();
   ApplyTrackOptions(o.tracks, cfg.eval);
   const std::string out = OutputFolderOf(o.out, "runs/compare", "comparison.json", o.force);
-  const ChosenTracks chosen = LoadChosenTracks(o.tracks);
+  const ChosenTracks chosen = LoadChosenTracks(o.tracks, cfg.path.waypoint_spacing);
   std::vector<std::string> names;
   for (const std::string& n : o.controllers)
     if (!n.empty()) names.push_back(n);  // "a,,b" and a trailing comma are harmless
@@ -280,7 +282,7 @@ int RunEval(const EvalOptions& o) {
   ApplyTrackOptions(o.tracks, cfg.eval);
   std::unique_ptr<Controller> controller = MakeDriver(o.controller, o.policy_file, cfg, o.shield);
   const std::string out = EvalOutputFolder(o, *controller);
-  const ChosenTracks chosen = LoadChosenTracks(o.tracks);
+  const ChosenTracks chosen = LoadChosenTracks(o.tracks, cfg.path.waypoint_spacing);
   const OutputFolderLock lock(out, ClearEvalResults);
   PathFollowEnv env = MakeEnv(cfg);
   EvalResult result = EvaluateOnChosenTracks(*controller, env, cfg.eval, chosen);

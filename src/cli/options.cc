@@ -2,12 +2,15 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <iomanip>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "common/one_line.h"
 #include "eval/evaluate.h"
 
 namespace pf::cli {
@@ -127,14 +130,48 @@ void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval) {
   }
 }
 
-std::optional<Path> LoadTrackPath(const TrackOptions& o) {
-  if (o.path_csv.empty()) return std::nullopt;
-  return LoadPathCsv(o.path_csv);
+namespace {
+
+std::string Metres(double m) {
+  std::ostringstream o;
+  o << std::setprecision(3) << m << " m";
+  return o.str();
 }
 
-std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o) {
+std::string WhyResampled(double spacing) {
+  return "resampled to waypoints every " + Metres(spacing) +
+         " of arc length (path.waypoint_spacing: the policies read the waypoints ahead by index; docs/environment.md)";
+}
+
+}  // namespace
+
+std::optional<Path> LoadTrackPath(const TrackOptions& o, double spacing) {
+  if (o.path_csv.empty()) return std::nullopt;
+  SpacedPath p = AtWaypointSpacing(LoadPathCsv(o.path_csv), spacing);
+  if (p.resampled)
+    std::fprintf(stderr, "pathfollow: %s: waypoints %s apart (median), %s\n", OneLine(o.path_csv).c_str(),
+                 Metres(p.median_spacing).c_str(), WhyResampled(spacing).c_str());
+  return std::move(p.path);
+}
+
+std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o, double spacing) {
   if (o.paths_dir.empty()) return {};
-  return LoadPathFolder(o.paths_dir);
+  std::vector<NamedPath> paths = LoadPathFolder(o.paths_dir);
+  std::vector<std::string> resampled;
+  for (NamedPath& p : paths) {
+    SpacedPath sp = AtWaypointSpacing(p.path, spacing);
+    if (!sp.resampled) continue;
+    resampled.push_back(p.name);
+    p.path = std::move(sp.path);
+  }
+  if (!resampled.empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < resampled.size() && i < 3; ++i) names += (i ? ", " : "") + resampled[i];
+    if (resampled.size() > 3) names += ", ...";
+    std::fprintf(stderr, "pathfollow: %zu of %zu paths in %s (%s) %s\n", resampled.size(), paths.size(),
+                 OneLine(o.paths_dir).c_str(), OneLine(names).c_str(), WhyResampled(spacing).c_str());
+  }
+  return paths;
 }
 
 }  // namespace pf::cli

@@ -39,11 +39,14 @@ void AddTrackOptions(CLI::App& app, TrackOptions& o);
 // bad choice fails before any (long) evaluation starts.
 void ApplyTrackOptions(const TrackOptions& o, EvalParams& eval);
 
-// The user's path if --path was given.
-std::optional<Path> LoadTrackPath(const TrackOptions& o);
+// The user's path if --path was given, at the waypoint spacing `spacing`
+// (path.waypoint_spacing): resampled if it has another (AtWaypointSpacing,
+// track/path.h), which one line on stderr says.
+std::optional<Path> LoadTrackPath(const TrackOptions& o, double spacing);
 
-// The folder's paths if --paths was given (LoadPathFolder), else none.
-std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o);
+// The folder's paths if --paths was given (LoadPathFolder), else none; each
+// at `spacing` as above, one line on stderr naming those resampled.
+std::vector<NamedPath> LoadTrackPaths(const TrackOptions& o, double spacing);
 
 // Adds a positive integer option limited to [1, hi]; `what` is its help.
 CLI::Option* AddCountOption(CLI::App& app, const std::string& name, std::optional<int>& value, int hi,

@@ -35,7 +35,7 @@ int RunRobustnessCommand(const RobustnessOptions& o) {
   Config base = o.config.Resolve();
   ApplyTrackOptions(o.tracks, base.eval);
   const std::string out = OutputFolderOf(o.out, "runs/robustness", "robustness.json", o.force);
-  const std::vector<NamedPath> paths = LoadTrackPaths(o.tracks);
+  const std::vector<NamedPath> paths = LoadTrackPaths(o.tracks, base.path.waypoint_spacing);
   const std::vector<Condition> conditions =
       o.conditions_file.empty() ? DefaultConditions() : LoadConditions(o.conditions_file);
   if (o.shield && o.policies.empty()) throw UsageError("robustness: --shield wraps each --policy; give one");

@@ -200,6 +200,44 @@ void ArcLengthResampler::Emit(const Path& dense, bool dense_complete, Path* out)
   }
 }
 
+SpacedPath AtWaypointSpacing(const Path& given, double spacing) {
+  SpacedPath out;
+  std::vector<double> seg;
+  for (std::size_t i = 0; i + 1 < given.size(); ++i) seg.push_back(given.s[i + 1] - given.s[i]);
+  if (seg.empty() || !(spacing > 0.0)) {
+    out.path = given;
+    return out;
+  }
+  std::vector<double> sorted = seg;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  out.median_spacing = sorted[sorted.size() / 2];
+  bool fits = true;
+  for (std::size_t i = 0; i + 1 < seg.size(); ++i)  // the last segment may be shorter
+    if (std::fabs(seg[i] - spacing) > 0.01 * spacing) fits = false;
+  if (seg.back() > 1.01 * spacing) fits = false;
+  if (fits) {
+    out.path = given;
+    return out;
+  }
+  out.resampled = true;
+  Path& p = out.path;
+  const double total = given.length();
+  const std::size_t n = static_cast<std::size_t>(std::floor(total / spacing + 1e-9)) + 1;
+  std::size_t k = 0;  // segment of `given`
+  auto emit = [&](double at) {
+    while (k + 2 < given.size() && given.s[k + 1] < at) ++k;
+    const double len = given.s[k + 1] - given.s[k];
+    const double t = len > 0.0 ? std::clamp((at - given.s[k]) / len, 0.0, 1.0) : 0.0;
+    p.x.push_back(given.x[k] + t * (given.x[k + 1] - given.x[k]));
+    p.y.push_back(given.y[k] + t * (given.y[k + 1] - given.y[k]));
+    p.v_ref.push_back(given.v_ref[k] + t * (given.v_ref[k + 1] - given.v_ref[k]));
+  };
+  for (std::size_t i = 0; i < n; ++i) emit(std::min(static_cast<double>(i) * spacing, total));
+  if (total - static_cast<double>(n - 1) * spacing > 0.01 * spacing) emit(total);
+  p.ComputeArcLength();
+  return out;
+}
+
 namespace {
 
 std::string Trim(const std::string& s) {

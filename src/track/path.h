@@ -157,6 +157,21 @@ class PathGenerator {
   ArcLengthResampler resampler_;
 };
 
+// A user's path at the waypoint spacing the controllers are made for. The
+// policies' observation reads the waypoints ahead by index (a fixed number
+// of them), so a path at another spacing would be another input: a policy
+// trained at 1 m sees a 5 m-spaced curve five times as sharp. A path whose
+// segments (the last one aside) are all within 1 % of `spacing` is kept as
+// it is; any other is resampled by arc length along its polyline, waypoints
+// every `spacing` metres with x, y and v_ref interpolated linearly, plus its
+// end point (unless that is within 1 % of a spacing of the last waypoint).
+struct SpacedPath {
+  Path path;
+  bool resampled = false;
+  double median_spacing = 0.0;  // [m] of the path as given
+};
+SpacedPath AtWaypointSpacing(const Path& given, double spacing);
+
 // CSV with header `x,y,v_ref`. Errors name the file and line.
 Path LoadPathCsv(const std::string& file);
 std::string PathToCsv(const Path& path);
