@@ -330,12 +330,14 @@ Command AddPathGenerateCommand(CLI::App& root) {
 struct ReportCommandOptions {
   std::string run_dir;
   int figure_track = 6;
+  std::string out;
 };
 
 int RunReport(const ReportCommandOptions& o) {
   ReportOptions r;
   r.run_dir = o.run_dir;
   r.figure_track = o.figure_track;
+  r.out_file = o.out;
   std::fprintf(stderr, "pathfollow: wrote %s\n", WriteReport(r).c_str());
   return 0;
 }
@@ -343,11 +345,16 @@ int RunReport(const ReportCommandOptions& o) {
 Command AddReportCommand(CLI::App& root) {
   auto o = std::make_shared<ReportCommandOptions>();
   CLI::App* app =
-      root.add_subcommand("report", "write DIR/report.html and DIR/figures/*.svg for a training run, eval, compare or robustness folder");
+      root.add_subcommand("report", "write DIR/report.html and DIR/figures/*.svg for a training run, eval, compare, robustness, "
+                                    "domain or falsify folder");
   app->add_option("dir", o->run_dir, "the output folder, e.g. runs/default or runs/compare")->type_name("DIR")->required();
   app->add_option("--track", o->figure_track, "test track shown as the paper's Figure 4 (default 6)")
       ->type_name("K")
       ->check(CLI::Range(1, 10000).description(""));
+  app->add_option("--out", o->out,
+                  "write the page to FILE and its figures to figures/ beside it (needed for a folder with files "
+                  "tracked by git, e.g. models/default)")
+      ->type_name("FILE.html");
   return {app, [o] { return RunReport(*o); }};
 }
 

@@ -14,6 +14,8 @@
 #include "env/env.h"
 #include "common/csv.h"
 #include "common/process.h"
+#include "common/progress_eta.h"
+#include "report/colours.h"
 #include "report/html_escape.h"
 #include "report/svg_plot.h"
 
@@ -27,6 +29,7 @@ struct Drive {
   std::vector<double> t, x, y, theta, s, cte, v;
   std::vector<double> px, py, ps;  // the reference path's waypoints and their arc length
   std::string label;               // "track 6, ddpg"
+  std::string colour;              // the controller's, as in the report's figures
 };
 
 std::string Extension(const std::string& file) {
@@ -81,6 +84,7 @@ Drive LoadDrive(const RenderOptions& o) {
     }
   }
   d.label = track + ", " + controller;
+  d.colour = ControllerColours().Of(controller);
   return d;
 }
 
@@ -138,9 +142,9 @@ std::string Header(const RenderOptions& o) {
          "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
 }
 
-std::string Legend() {
-  return "<text x=\"10\" y=\"40\" fill=\"#888\">- - reference</text><text x=\"110\" y=\"40\" fill=\"#d62728\">"
-         "driven</text><text x=\"170\" y=\"40\" fill=\"#ff7f0e\">look-ahead waypoints</text>\n";
+std::string Legend(const Drive& d) {
+  return "<text x=\"10\" y=\"40\" fill=\"#888\">- - reference</text><text x=\"110\" y=\"40\" fill=\"" + d.colour +
+         "\">driven</text><text x=\"170\" y=\"40\" fill=\"#ff7f0e\">look-ahead waypoints</text>\n";
 }
 
 // One frame as a standalone SVG (for the gif/mp4 frames).
@@ -148,7 +152,7 @@ std::string FrameSvg(const Drive& d, std::size_t row, const RenderOptions& o) {
   const double deg = d.theta[row] * 180.0 / M_PI;
   std::string s = Header(o) + "<svg x=\"0\" y=\"0\" width=\"" + std::to_string(o.width) + "\" height=\"" +
                   std::to_string(o.height) + "\" viewBox=\"" + ViewBox(d, row, o) + "\">\n" + SceneStatic(d);
-  s += "<polyline fill=\"none\" stroke=\"#d62728\" stroke-width=\"0.2\" points=\"" +
+  s += "<polyline fill=\"none\" stroke=\"" + d.colour + "\" stroke-width=\"0.2\" points=\"" +
        PolylinePoints(d.x, d.y, row + 1) + "\"/>\n";
   s += "<g transform=\"translate(" + N(d.x[row]) + "," + N(-d.y[row]) + ") rotate(" + N(-deg) + ")\">" + kCarBody +
        "</g>\n";
@@ -157,7 +161,7 @@ std::string FrameSvg(const Drive& d, std::size_t row, const RenderOptions& o) {
   char info[128];
   std::snprintf(info, sizeof info, "  ·  t = %.1f s  ·  v = %.2f m/s  ·  cte = %.3f m", d.t[row], d.v[row],
                 d.cte[row]);
-  s += "<text x=\"10\" y=\"20\">" + HtmlEscape(d.label) + info + "</text>\n" + Legend() + "</svg>\n";
+  s += "<text x=\"10\" y=\"20\">" + HtmlEscape(d.label) + info + "</text>\n" + Legend(d) + "</svg>\n";
   return s;
 }
 
@@ -180,7 +184,7 @@ std::string AnimatedSvg(const Drive& d, const std::vector<std::size_t>& rows, co
                   std::to_string(o.height) + "\" viewBox=\"" + ViewBox(d, rows.front(), o) + "\">\n";
   s += "<animate attributeName=\"viewBox\" calcMode=\"discrete\" values=\"" + views + "\" " + anim + "/>\n";
   s += SceneStatic(d);
-  s += "<polyline fill=\"none\" stroke=\"#d62728\" stroke-width=\"0.2\" points=\"" +
+  s += "<polyline fill=\"none\" stroke=\"" + d.colour + "\" stroke-width=\"0.2\" points=\"" +
        PolylinePoints(d.x, d.y, rows.back() + 1) + "\"/>\n";
   s += "<g><animateTransform attributeName=\"transform\" type=\"translate\" calcMode=\"discrete\" values=\"" + moves +
        "\" " + anim + "/><g><animateTransform attributeName=\"transform\" type=\"rotate\" calcMode=\"discrete\" "
@@ -189,7 +193,7 @@ std::string AnimatedSvg(const Drive& d, const std::vector<std::size_t>& rows, co
        "stroke-dasharray=\"0,1.9\" points=\"" + LookaheadPoints(d, rows.front()) + "\">\n<animate "
        "attributeName=\"points\" calcMode=\"discrete\" values=\"" + lookahead + "\" " + anim + "/></polyline>\n</svg>\n";
   s += "<text x=\"10\" y=\"20\">" + HtmlEscape(d.label) + " (" + N(d.t[rows.back()] - d.t.front()) + " s, " +
-       N(o.speed) + "x)</text>\n" + Legend() + "</svg>\n";
+       N(o.speed) + "x)</text>\n" + Legend(d) + "</svg>\n";
   return s;
 }
 
@@ -219,13 +223,17 @@ void EncodeVideo(const Drive& d, const std::vector<std::size_t>& rows, const Ren
       std::filesystem::remove_all(dir, ec);
     }
   } cleanup{frames};
+  ProgressEta progress("render: frame", static_cast<int>(rows.size()), o.progress);
   for (std::size_t f = 0; f < rows.size(); ++f) {
     char name[32];
     std::snprintf(name, sizeof name, "/%05zu", f);
     const std::string svg = frames + name + ".svg";
     WriteFileAtomic(svg, FrameSvg(d, rows[f], o));
     RunOrThrow({"rsvg-convert", "--output", frames + name + ".png", svg}, "on frame " + std::to_string(f));
+    progress.Step(static_cast<int>(f + 1));
   }
+  progress.Finish();
+  if (o.progress) std::fprintf(o.progress, "render: encoding %s with ffmpeg\n", o.out.c_str());
   const std::string tmp = frames + "/out." + ext;
   std::vector<std::string> argv = {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", N(o.fps),
                                    "-i", frames + "/%05d.png"};

@@ -12,6 +12,7 @@
 // scripts/install_deps.sh).
 #pragma once
 
+#include <cstdio>
 #include <string>
 
 namespace pf {
@@ -25,6 +26,9 @@ struct RenderOptions {
   double seconds = 0.0;   // only the first this many seconds of the drive (0: all)
   double view_m = 50.0;   // width of the view around the car [m], 5..1000
   int width = 640, height = 480;  // pixels (even, for mp4)
+  // Where a .gif or .mp4 reports its frames (k/N and an ETA, one line
+  // redrawn on a terminal, plain lines otherwise); nullptr: silent.
+  std::FILE* progress = stderr;
 
   std::string Validate() const;
 };

@@ -76,16 +76,46 @@ struct Box {
   double x0, x1, y0, y1;
 };
 
+// Whether two boxes overlap.
+bool Overlap(const Box& a, const Box& b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; }
+
+// Whether the segment a-b meets the box (Liang-Barsky clipping).
+bool SegmentMeetsBox(double ax, double ay, double bx, double by, const Box& box) {
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = bx - ax, dy = by - ay;
+  const double p[4] = {-dx, dx, -dy, dy}, q[4] = {ax - box.x0, box.x1 - ax, ay - box.y0, box.y1 - ay};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0.0) {
+      if (q[k] < 0.0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0.0) t0 = std::max(t0, t); else t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 // A polyline of the series' finite points mapped through X and Y.
 template <typename MapX, typename MapY>
 std::string Polyline(const Series& s, const MapX& X, const MapY& Y, const std::string& clip, double width_scale) {
+  const std::string name = s.label.empty() ? "" : " data-name=\"" + HtmlEscape(s.label) + "\"";
+  if (s.dots) {
+    std::string g = "<g class=\"dots\"" + name + " clip-path=\"url(#" + clip + ")\" fill=\"" + s.color +
+                    "\" fill-opacity=\"" + N(s.opacity) + "\">";
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i)
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+        g += "<circle cx=\"" + N(X(s.x[i])) + "\" cy=\"" + N(Y(s.y[i])) + "\" r=\"" + N(s.width * width_scale) + "\"/>";
+    return g + "</g>\n";
+  }
   std::string pts;
   const std::size_t n = std::min(s.x.size(), s.y.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
     pts += N(X(s.x[i])) + "," + N(Y(s.y[i])) + " ";
   }
-  return "<polyline class=\"series\" clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" + s.color +
+  return "<polyline class=\"series\"" + name +
+         " clip-path=\"url(#" + clip + ")\" fill=\"none\" stroke=\"" + s.color +
          "\" stroke-width=\"" + N(s.width * width_scale) + "\" stroke-opacity=\"" + N(s.opacity) + "\"" +
          (s.dashed ? " stroke-dasharray=\"5,3\"" : "") + " points=\"" + pts + "\"/>\n";
 }
@@ -218,30 +248,51 @@ std::string RenderSvg(const PlotSpec& p) {
          (left ? " text-anchor=\"end\"" : "") + " fill=\"#d62728\">" + HtmlEscape(m.label) + "</text>\n";
   }
   if (p.inset.active()) {
-    // The corner of the plot area with the fewest points gets the inset.
-    const double iw = 0.36 * pw, ih = 0.45 * ph, gap = 6;
-    const Box corners[4] = {{ml + pw - iw - gap, ml + pw - gap, mt + gap, mt + gap + ih},
-                            {ml + gap, ml + gap + iw, mt + gap, mt + gap + ih},
-                            {ml + pw - iw - gap, ml + pw - gap, mt + ph - ih - gap, mt + ph - gap},
-                            {ml + gap, ml + gap + iw, mt + ph - ih - gap, mt + ph - gap}};
-    std::size_t best = 0, best_count = std::numeric_limits<std::size_t>::max();
-    for (std::size_t c = 0; c < 4; ++c) {
-      std::size_t count = 0;
-      for (const Series& s : p.series)
-        for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
-          const double px = X(s.x[i]), py = Y(s.y[i]);
-          count += px >= corners[c].x0 && px <= corners[c].x1 && py >= corners[c].y0 && py <= corners[c].y1;
-        }
-      if (count < best_count) best = c, best_count = count;
-    }
-    const Box b = corners[best];
+    // The inset goes where it covers no line (and not the window it
+    // magnifies): the largest box, corners first, that no segment of any
+    // series crosses; where every box is crossed, the one crossed least.
+    const double iw0 = 0.36 * pw, ih0 = 0.45 * ph, gap = 6;
     Inset w = p.inset;
     if (p.equal_aspect) {  // the same metre on both axes of the inset too
-      const double s = std::max((w.x1 - w.x0) / (b.x1 - b.x0), (w.y1 - w.y0) / (b.y1 - b.y0));
+      const double s = std::max((w.x1 - w.x0) / iw0, (w.y1 - w.y0) / ih0);
       const double cx = 0.5 * (w.x0 + w.x1), cy = 0.5 * (w.y0 + w.y1);
-      w.x0 = cx - 0.5 * s * (b.x1 - b.x0), w.x1 = cx + 0.5 * s * (b.x1 - b.x0);
-      w.y0 = cy - 0.5 * s * (b.y1 - b.y0), w.y1 = cy + 0.5 * s * (b.y1 - b.y0);
+      w.x0 = cx - 0.5 * s * iw0, w.x1 = cx + 0.5 * s * iw0;
+      w.y0 = cy - 0.5 * s * ih0, w.y1 = cy + 0.5 * s * ih0;
     }
+    const Box window = {X(w.x0) - gap, X(w.x1) + gap, Y(w.y1) - gap, Y(w.y0) + gap};
+    std::vector<Box> candidates;
+    for (const double f : {1.0, 0.85, 0.7, 0.55, 0.42}) {
+      const double iw = f * iw0, ih = f * ih0;
+      const double left = ml + gap, right = ml + pw - iw - gap, top = mt + gap, bottom = mt + ph - ih - gap;
+      for (const double cy : {top, bottom})
+        for (const double cx : {right, left}) candidates.push_back({cx, cx + iw, cy, cy + ih});
+      for (int j = 0; j <= 6; ++j)
+        for (int i = 0; i <= 8; ++i) {
+          const double cx = left + (right - left) * i / 8.0, cy = top + (bottom - top) * j / 6.0;
+          candidates.push_back({cx, cx + iw, cy, cy + ih});
+        }
+    }
+    std::size_t best = 0, best_hits = std::numeric_limits<std::size_t>::max();
+    for (std::size_t c = 0; c < candidates.size() && best_hits > 0; ++c) {
+      const Box& b = candidates[c];
+      std::size_t hits = Overlap(b, window) ? 1 : 0;
+      for (const Series& s : p.series) {
+        const std::size_t n = std::min(s.x.size(), s.y.size());
+        bool have = false;
+        double ax = 0, ay = 0;
+        for (std::size_t i = 0; i < n && hits < best_hits; ++i) {
+          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+            have = false;
+            continue;
+          }
+          const double bx = X(s.x[i]), by = Y(s.y[i]);
+          hits += SegmentMeetsBox(have ? ax : bx, have ? ay : by, bx, by, b);
+          ax = bx, ay = by, have = !s.dots;
+        }
+      }
+      if (hits < best_hits) best = c, best_hits = hits;
+    }
+    const Box b = candidates[best];
     o += "<rect class=\"inset-window\" x=\"" + N(X(w.x0)) + "\" y=\"" + N(Y(w.y1)) + "\" width=\"" +
          N(X(w.x1) - X(w.x0)) + "\" height=\"" + N(Y(w.y0) - Y(w.y1)) + "\" fill=\"none\" stroke=\"#333\"/>\n";
     o += "<rect class=\"inset\" x=\"" + N(b.x0) + "\" y=\"" + N(b.y0) + "\" width=\"" + N(b.x1 - b.x0) +
@@ -263,9 +314,11 @@ std::string RenderSvg(const PlotSpec& p) {
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
       const double lx = p.legend_outside ? ml + pw + 10 : ml + pw - legend_width;
-      o += "<line x1=\"" + N(lx) + "\" y1=\"" + N(ly) + "\" x2=\"" + N(lx + 18) + "\" y2=\"" + N(ly) +
-           "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" + (s.dashed ? " stroke-dasharray=\"5,3\"" : "") +
-           "/>\n<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + HtmlEscape(s.label) + "</text>\n";
+      o += (s.dots ? "<circle cx=\"" + N(lx + 9) + "\" cy=\"" + N(ly) + "\" r=\"3\" fill=\"" + s.color + "\"/>\n"
+                   : "<line x1=\"" + N(lx) + "\" y1=\"" + N(ly) + "\" x2=\"" + N(lx + 18) + "\" y2=\"" + N(ly) +
+                         "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" +
+                         (s.dashed ? " stroke-dasharray=\"5,3\"" : "") + "/>\n") +
+           "<text x=\"" + N(lx + 22) + "\" y=\"" + N(ly + 4) + "\">" + HtmlEscape(s.label) + "</text>\n";
       ly += 14;
     }
   }

@@ -21,6 +21,8 @@ struct Series {
   // series sets the y range (e.g. per-episode values under their moving
   // average, which stays fully visible).
   bool robust = false;
+  // A dot (radius `width`) at each point instead of a line: a scatter.
+  bool dots = false;
 };
 
 struct VMarker {
