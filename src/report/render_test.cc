@@ -1,6 +1,7 @@
 #include "report/render.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -74,6 +75,35 @@ TEST(Render, GifAndMp4WithFfmpeg) {
   const std::string mp4 = ReadFile(o.out);
   EXPECT_EQ(mp4.substr(4, 4), "ftyp");
   EXPECT_FALSE(std::filesystem::exists(o.out + ".frames.tmp")) << "the frames are removed";
+}
+
+// A .gif reports its frames on the progress stream: plain lines (the stream
+// is a file, not a terminal), the last one N/N, then the encoding.
+TEST(Render, GifReportsItsFramesAndTheEncoding) {
+  if (!ToolOnPath("ffmpeg") || !ToolOnPath("rsvg-convert"))
+    GTEST_SKIP() << "ffmpeg or rsvg-convert missing (scripts/install_deps.sh installs them)";
+  const std::string dir = OneTrackEval("progress");
+  std::FILE* log = std::tmpfile();
+  ASSERT_NE(log, nullptr);
+  RenderOptions o;
+  o.dir = dir;
+  o.seconds = 1.0;
+  o.width = 320;
+  o.height = 240;
+  o.out = dir + "/track.gif";
+  o.progress = log;
+  const int frames = RenderTrack(o);
+  std::string out;
+  std::rewind(log);
+  for (int c; (c = std::fgetc(log)) != EOF;) out += static_cast<char>(c);
+  std::fclose(log);
+  EXPECT_NE(out.find("render: frame 2/" + std::to_string(frames) + ", "), std::string::npos) << out;
+  EXPECT_NE(out.find(", ETA "), std::string::npos) << out;
+  EXPECT_NE(out.find("render: frame " + std::to_string(frames) + "/" + std::to_string(frames) + ", "),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("render: encoding " + o.out + " with ffmpeg\n"), std::string::npos) << out;
+  EXPECT_EQ(out.find('\r'), std::string::npos) << "not a terminal: no redrawn line";
 }
 
 // An eval over a folder of paths names the track by its file.

@@ -863,13 +863,20 @@ std::string InlineFigures(const std::string& dir, const std::string& prefix) {
   return html;
 }
 
-// The paragraphs of a study's Markdown (its lines outside tables).
-std::string MarkdownParagraphs(const std::string& md) {
+// A study's Markdown as HTML: each run of table lines a table, every other
+// non-empty line a paragraph, in their order.
+std::string MarkdownBlocks(const std::string& md) {
   std::istringstream in(md);
-  std::string html;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty() && line[0] != '|') html += "<p>" + HtmlEscape(line) + "</p>\n";
-  return html;
+  std::string html, table;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] == '|') {
+      table += line + "\n";
+      continue;
+    }
+    if (!table.empty()) html += MarkdownTableToHtml(table), table.clear();
+    if (!line.empty()) html += "<p>" + HtmlEscape(line) + "</p>\n";
+  }
+  return table.empty() ? html : html + MarkdownTableToHtml(table);
 }
 
 // The column of `name` in a CSV header; pf::Error naming the file if absent.
@@ -923,7 +930,7 @@ std::string DomainPage(const ReportOptions& opts, ReportFiles* out) {
   const std::string md = ReadFile(dir + "/domain.md");
   const std::string body = "<h1>Operating domain</h1>\n<p>Folder <code>" + HtmlEscape(dir) +
                            "</code>; docs/safety.md explains the map.</p>\n" + verdict + "<h2>Per controller</h2>\n" +
-                           MarkdownParagraphs(md) + MarkdownTableToHtml(md) + "<h2>Maps</h2>\n" +
+                           MarkdownBlocks(md) + "<h2>Maps</h2>\n" +
                            InlineFigures(dir, "domain_");
   return Page("pathfollow operating domain: " + dir, body, ConfigHtml(dir));
 }
@@ -999,7 +1006,7 @@ std::string FalsifyPage(const ReportOptions& opts, ReportFiles* out) {
   const std::string md = FileExists(dir + "/falsify.md") ? ReadFile(dir + "/falsify.md") : "";
   const std::string body = "<h1>Falsification of " + HtmlEscape(controller) + "</h1>\n<p>Folder <code>" +
                            HtmlEscape(dir) + "</code>; docs/safety.md explains the search.</p>\n" + verdict +
-                           MarkdownParagraphs(md) + MarkdownTableToHtml(md) + figures;
+                           MarkdownBlocks(md) + figures;
   return Page("pathfollow falsification: " + dir, body, ConfigHtml(dir));
 }
 
