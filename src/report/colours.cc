@@ -35,8 +35,11 @@ std::string ControllerColours::Fixed(const std::string& name) {
 const std::string& ControllerColours::Of(const std::string& name) {
   const auto it = given_.find(name);
   if (it != given_.end()) return it->second;
+  // A variant of a registered controller ("stanley+dc", "mpc+model") is
+  // another controller: a colour of its own, never a policy's.
+  const std::string base = name.substr(0, name.find('+'));
   std::string colour = Fixed(name);
-  if (colour.empty() && IsControllerName(name))
+  if (colour.empty() && (IsControllerName(name) || IsControllerName(base)))
     colour = kOtherColours[next_other_++ % std::size(kOtherColours)];
   else if (colour.empty())
     colour = kPolicyColours[next_policy_++ % std::size(kPolicyColours)];

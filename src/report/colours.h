@@ -16,10 +16,11 @@ inline constexpr const char* kReferenceColour = "#555555";
 class ControllerColours {
  public:
   // The colour of `name`. Registered controllers with a colour of their own
-  // in the table (colours.cc) always get it; any other name (a learned
-  // policy: "ddpg", "td3", "sac", "policy:NAME", a shielded one) gets the
-  // next of the policy colours the first time it is asked for, the first
-  // always purple, and keeps it.
+  // in the table (colours.cc) always get it; their variants ("stanley+dc")
+  // and registered controllers without one get the next of the other
+  // colours; any other name (a learned policy: "ddpg", "td3", "sac",
+  // "policy:NAME", a shielded one) gets the next of the policy colours, the
+  // first always purple. A name keeps its colour once given.
   const std::string& Of(const std::string& name);
 
   // The fixed colour of a registered controller, or "" for a name the

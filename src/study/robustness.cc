@@ -18,6 +18,7 @@
 #include "config/controller_factory.h"
 #include "control/shield.h"
 #include "common/csv.h"
+#include "report/colours.h"
 #include "report/svg_plot.h"
 #include "common/json_strict.h"
 
@@ -328,9 +329,6 @@ std::string RobustnessMarkdown(const RobustnessResult& r) {
 
 namespace {
 
-const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
 // The axis label of a group of the built-in grid (its own name otherwise).
 std::string AxisLabel(const std::string& group) {
   static const std::map<std::string, std::string> labels = {
@@ -361,6 +359,7 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
     if (c.group != "nominal" && c.group != "combined" &&
         c.group != "friction" && std::find(groups.begin(), groups.end(), c.group) == groups.end())
       groups.push_back(c.group);
+  ControllerColours colours;  // each entrant's colour, as in the report's other figures
   for (const std::string& g : groups) {
     PlotSpec completion{"tracks completed: " + AxisLabel(g), AxisLabel(g), "completed [%]", {}, {}, 760, 300};
     PlotSpec cte{"average cte: " + AxisLabel(g), AxisLabel(g), "avg cte [m]", {}, {}, 760, 300};
@@ -368,8 +367,8 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
     completion.y_lo = 0.0;
     completion.y_hi = 100.0;
     for (std::size_t ei = 0; ei < n; ++ei) {
-      Series sc{r.entrants[ei], {}, {}, kPalette[ei % 10]};
-      Series se{r.entrants[ei], {}, {}, kPalette[ei % 10]};
+      Series sc{r.entrants[ei], {}, {}, colours.Of(r.entrants[ei])};
+      Series se{r.entrants[ei], {}, {}, colours.Of(r.entrants[ei])};
       sc.dashed = se.dashed =
           r.entrants[ei].find("+dc") != std::string::npos || r.entrants[ei].find("+model") != std::string::npos;
       auto add = [&](std::size_t ci, double x) {
