@@ -1027,7 +1027,7 @@ void RefuseTrackedFolder(const std::string& dir) {
   if (ToolOnPath("git")) {
     const ToolRun r = RunTool({"git", "-C", abs, "ls-files", "--", "."}, /*keep_output=*/true);
     if (r.status != 0 || r.output.empty()) return;  // not in a work tree, or nothing tracked there
-    throw Error(dir + ": holds files tracked by git (" + r.output.substr(0, r.output.find('\n')) +
+    throw Error(dir + ": holds files tracked by git (e.g. " + r.output.substr(0, r.output.find('\n')) +
                 "); pass --out FILE to write the report outside the repository");
   }
   for (fs::path p = abs; !p.empty(); p = p.parent_path()) {
