@@ -794,7 +794,9 @@ std::string EvalPage(const ReportOptions& opts, ReportFiles* out) {
   out->colours.Of(controller);
   VerdictInput v = VerdictOf(results, results_file, controller);
   // An eval folder inside a compare folder (compare/NAME): the others.
-  const std::string parent = std::filesystem::path(dir).lexically_normal().parent_path().string();
+  std::filesystem::path folder = std::filesystem::absolute(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "DIR/"
+  const std::string parent = folder.parent_path().string();
   if (!parent.empty() && FileExists(parent + "/comparison.json")) {
     const std::string file = parent + "/comparison.json";
     v.classical = ClassicalRows(ParseComparisonRows(ReadFile(file), file), controller);

@@ -244,7 +244,7 @@ TEST(ReportPage, ColoursAndInsetOnAPageWithACompareFolder) {
   const Csv log = ReadCsv(run + "/compare/ddpg/track_06.csv");
   const std::vector<double> cte = log.Column("cte", "ddpg");
   const double worst = *std::max_element(cte.begin(), cte.end());
-  EXPECT_NE(svg.find("zoom: ddpg's largest cte, " + FormatFixed(worst, 3) + " m"), std::string::npos);
+  EXPECT_NE(svg.find("zoom: ddpg&#39;s largest cte, " + FormatFixed(worst, 3) + " m"), std::string::npos);
 }
 
 // `report` of a folder with files tracked by git is refused (it would write
@@ -279,6 +279,7 @@ TEST(ReportPage, TrackedFolderNeedsOut) {
   EXPECT_FALSE(FileExists(o.run_dir + "/figures"));
   EXPECT_FALSE(FileExists(o.run_dir + "/report.html"));
   // An untracked folder of the same repository is reported in place.
+  std::filesystem::create_directories(repo + "/runs");
   std::filesystem::copy(o.run_dir, repo + "/runs/mine", std::filesystem::copy_options::recursive);
   o.run_dir = repo + "/runs/mine";
   o.out_file.clear();
