@@ -303,8 +303,12 @@ TEST(ReportPage, VerdictAndFoldedConfigInHeadlessChromium) {
               "document.body.setAttribute('data-verdict-first', v && !late.length ? 'yes' : 'no ' + late.join(','));"
               "document.body.setAttribute('data-verdict-text', v ? v.innerText.replace(/\\s+/g, ' ') : '');"
               "const cfg = document.getElementById('config'), diff = document.getElementById('config-diff');"
-              "document.body.setAttribute('data-config-shown', cfg && cfg.getClientRects().length ? 'yes' : 'no');"
-              "document.body.setAttribute('data-diff-shown', diff && diff.getClientRects().length ? 'yes' : 'no');"
+              "const shown = (e) => e && (e.checkVisibility ? e.checkVisibility() : e.getClientRects().length > 0);"
+              "document.body.setAttribute('data-config-shown', shown(cfg) ? 'yes' : 'no');"
+              "const fold = cfg ? cfg.closest('details') : null;"
+              "if (fold) fold.open = true;"
+              "document.body.setAttribute('data-config-opened', shown(cfg) ? 'yes' : 'no');"
+              "document.body.setAttribute('data-diff-shown', shown(diff) ? 'yes' : 'no');"
               "document.body.setAttribute('data-diff-text', diff ? diff.innerText.replace(/\\s+/g, ' ') : '');"
               "</script>");
   const std::string html_file = std::filesystem::absolute(run + "/report_check.html").string();
@@ -337,6 +341,7 @@ TEST(ReportPage, VerdictAndFoldedConfigInHeadlessChromium) {
             std::string::npos)
       << verdict;
   EXPECT_EQ(attr("data-config-shown"), "no") << "the whole config is folded";
+  EXPECT_EQ(attr("data-config-opened"), "yes") << "and shown when its fold is opened";
   EXPECT_EQ(attr("data-diff-shown"), "yes");
   const std::string diff = attr("data-diff-text");
   EXPECT_NE(diff.find("train.episodes_per_epoch 6"), std::string::npos) << diff;
