@@ -301,8 +301,12 @@ std::string RenderSvg(const PlotSpec& p) {
     auto IY = [&](double y) { return b.y1 - (y - w.y0) / (w.y1 - w.y0) * (b.y1 - b.y0); };
     o += ClipPath(id + "i", b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0);
     for (const Series& s : p.series) o += Polyline(s, IX, IY, id + "i", 1.3);
+    // The label fits the inset: squeezed to its width where it is longer.
+    const double room = b.x1 - b.x0 - 8;
     if (!w.label.empty())
-      o += "<text x=\"" + N(b.x0 + 4) + "\" y=\"" + N(b.y0 + 12) + "\">" + HtmlEscape(w.label) + "</text>\n";
+      o += "<text x=\"" + N(b.x0 + 4) + "\" y=\"" + N(b.y0 + 12) + "\"" +
+           (TextWidth(w.label) > room ? " textLength=\"" + N(room) + "\" lengthAdjust=\"spacingAndGlyphs\"" : "") +
+           ">" + HtmlEscape(w.label) + "</text>\n";
   }
   if (p.legend) {
     int entries = 0;
