@@ -923,7 +923,10 @@ std::string DomainPage(const ReportOptions& opts, ReportFiles* out) {
     verdict += "; " + HtmlEscape(ranked[i].name) + " " + std::to_string(ranked[i].full) + "/" +
                std::to_string(ranked[i].cells);
   verdict += ".</p>\n<p class=\"rule\">A cell (a v_avg, a steering range";
-  verdict += csv.header.end() != std::find(csv.header.begin(), csv.header.end(), "axis") ? " and a world" : "";
+  const auto axis = std::find(csv.header.begin(), csv.header.end(), "axis");
+  const std::size_t axis_col = static_cast<std::size_t>(axis - csv.header.begin());
+  if (axis != csv.header.end() && axis_col < csv.rows[0].size() && !csv.rows[0][axis_col].empty())
+    verdict += " and a value of " + HtmlEscape(csv.rows[0][axis_col]);
   verdict += ") is in a controller's domain when it completes every track of the cell; more cells is better.</p>\n";
   for (const Domain& d : domains)
     verdict += "<p>" + HtmlEscape(d.name) + ": " + std::to_string(d.done) + "/" + std::to_string(d.tracks) +
