@@ -188,6 +188,11 @@ std::string RenderSvg(const PlotSpec& p) {
   } else {
     const double pad = 0.04 * (y1 - y0);
     y0 -= pad, y1 += pad;
+    // A scatter's dots on the data's ends stay whole inside the frame.
+    if (std::any_of(p.series.begin(), p.series.end(), [](const Series& s) { return s.dots; })) {
+      const double xpad = 0.03 * (x1 - x0);
+      x0 -= xpad, x1 += xpad;
+    }
   }
   auto X = [&](double x) { return ml + (x - x0) / (x1 - x0) * pw; };
   auto Y = [&](double y) { return mt + ph - (y - y0) / (y1 - y0) * ph; };
