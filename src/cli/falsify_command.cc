@@ -7,7 +7,7 @@
 #include "cli/options.h"
 #include "common/console_text.h"
 #include "common/io.h"
-#include "common/progress_meter.h"
+#include "common/progress_eta.h"
 #include "config/config.h"
 #include "study/falsify.h"
 

@@ -8,7 +8,7 @@
 #include "cli/options.h"
 #include "common/console_text.h"
 #include "common/io.h"
-#include "common/progress_meter.h"
+#include "common/progress_eta.h"
 #include "common/run_lock.h"
 #include "config/config.h"
 #include "eval/provenance.h"
