@@ -105,7 +105,7 @@ file(GLOB_RECURSE PF_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cc)
 set(PF_LIB_SOURCES ${PF_ALL_SOURCES})
 set(PF_TEST_SOURCES ${PF_ALL_SOURCES})
 set(PF_CLI_SOURCES ${PF_ALL_SOURCES})
-list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/cli/)|(/python/)")
+list(FILTER PF_LIB_SOURCES EXCLUDE REGEX "(_test\\.cc$)|(/src/cli/[^/]*$)|(/src/python/[^/]*$)")
 list(FILTER PF_TEST_SOURCES INCLUDE REGEX "_test\\.cc$")
 list(FILTER PF_CLI_SOURCES INCLUDE REGEX "/cli/[^/]*\\.cc$")
 list(FILTER PF_CLI_SOURCES EXCLUDE REGEX "_test\\.cc$")
@@ -165,11 +165,18 @@ target_compile_definitions(pathfollow_core PUBLIC EIGEN_NO_DEBUG
                            $<BUILD_INTERFACE:PATHFOLLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}">)
 set_target_properties(pathfollow_core PROPERTIES EXPORT_NAME core)
 
-add_executable(pathfollow ${PF_CLI_SOURCES})
+# The CLI's commands and its entry point pf::cli::Main (cli/entry.h) are a
+# library of their own, so that the Python module runs the same command
+# (`python -m pathfollow`, docs/python.md); the binary is its main() alone.
+set(PF_CLI_MAIN ${CMAKE_SOURCE_DIR}/src/cli/main.cc)
+list(REMOVE_ITEM PF_CLI_SOURCES ${PF_CLI_MAIN})
+add_library(pathfollow_cli STATIC ${PF_CLI_SOURCES})
 # CLI11 comes from an imported target, so its headers are system headers and
 # their warnings (if any) do not mix with ours.
-target_link_libraries(pathfollow PRIVATE pathfollow_core CLI11::CLI11)
-target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
+target_link_libraries(pathfollow_cli PUBLIC pathfollow_core PRIVATE CLI11::CLI11)
+target_compile_definitions(pathfollow_cli PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
+add_executable(pathfollow ${PF_CLI_MAIN})
+target_link_libraries(pathfollow PRIVATE pathfollow_cli)
 # The arithmetic the shipped results were written with (their results.json),
 # for `pathfollow --version`.
 set(PF_SHIPPED_RESULTS ${CMAKE_SOURCE_DIR}/models/default/eval/results.json)
@@ -181,7 +188,7 @@ if(PF_JSON_ERROR)
   set(PF_SHIPPED_FINGERPRINT "")
   set(PF_SHIPPED_ISA "")
 endif()
-target_compile_definitions(pathfollow PRIVATE PATHFOLLOW_SHIPPED_FINGERPRINT="${PF_SHIPPED_FINGERPRINT}"
+target_compile_definitions(pathfollow_cli PRIVATE PATHFOLLOW_SHIPPED_FINGERPRINT="${PF_SHIPPED_FINGERPRINT}"
                            PATHFOLLOW_SHIPPED_ISA="${PF_SHIPPED_ISA}")
 
 # Tuning tool of the classical controllers (docs/controllers.md); run it

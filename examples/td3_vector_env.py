@@ -3,7 +3,12 @@
 in the style of CleanRL, then measured with pathfollow.evaluate against the
 classical controllers on the test tracks.
 
-    PYTHONPATH=build/python python3 examples/td3_vector_env.py [--total-steps 200000] [--updates 1]
+    PYTHONPATH=build/python python3 examples/td3_vector_env.py [--total-steps 200000] [--updates 1] \
+        [--save runs/td3.safetensors]
+
+With --save the actor becomes a policy file (pathfollow.save_policy) that the
+C++ commands drive: `pathfollow eval --policy runs/td3.safetensors`,
+`compare`, `render`, `report`, `--shield`.
 
 A sketch to start from, not a tuned agent: the shipped DDPG (docs/training.md)
 is trained by the C++ trainer for 1.5 million steps. The default budget is
@@ -20,11 +25,10 @@ import torch.nn.functional as F
 
 import pathfollow
 
-# The fixed input scaling of the shipped policy (docs/environment.md,
-# "Observation"): positions x 0.1, speed errors x 0.2, v x 0.05, delta / max_steer.
-K = pathfollow.LOOKAHEAD_WAYPOINTS
-MAX_STEER = np.deg2rad(30.0)
-OBS_SCALE = np.concatenate([np.full(2 * K, 0.1), np.full(K, 0.2), [0.05, 1.0 / MAX_STEER]]).astype(np.float32)
+# The fixed input scaling a policy file records and applies before its
+# network (docs/environment.md, "Observation"): positions x 0.1, speed errors
+# x 0.2, v x 0.05, delta / max_steer, for the default config.
+OBS_SCALE = pathfollow.obs_scaling()
 
 
 def parse_args(argv=None):
@@ -44,20 +48,36 @@ def parse_args(argv=None):
     p.add_argument("--policy-frequency", type=int, default=2)
     p.add_argument("--updates", type=int, default=1, help="gradient steps per vector step (of num_envs env steps)")
     p.add_argument("--eval-tracks", type=int, default=10)
-    p.add_argument("--save", default="", help="save the actor's state_dict here (.pt)")
+    p.add_argument("--save", default="", help="save the actor here as a policy file (.safetensors) that "
+                                               "`pathfollow eval --policy` and the other commands drive")
     return p.parse_args(argv)
 
 
-class Actor(nn.Module):
-    def __init__(self, obs_size):
+class Head(nn.Module):
+    def __init__(self, hidden, head_hidden):
         super().__init__()
-        self.register_buffer("scale", torch.ones(obs_size))
+        self.fc, self.out = nn.Linear(hidden, head_hidden), nn.Linear(head_hidden, 1)
+
+    def forward(self, x):
+        return torch.tanh(self.out(F.relu(self.fc(x))))
+
+
+class Actor(nn.Module):
+    """The policy file's actor layout without BatchNorm (docs/python.md,
+    "Saving a policy"): fc1, fc2, then a steer and an accel head, on the
+    observation scaled as a policy file scales it. pathfollow.save_policy
+    writes its state_dict as a policy file (the scale is not part of it)."""
+
+    def __init__(self, obs_size, hidden=256, head_hidden=128):
+        super().__init__()
+        self.register_buffer("scale", torch.ones(obs_size), persistent=False)
         self.scale[: len(OBS_SCALE)] = torch.from_numpy(OBS_SCALE)
-        self.fc1, self.fc2, self.out = nn.Linear(obs_size, 256), nn.Linear(256, 256), nn.Linear(256, 2)
+        self.fc1, self.fc2 = nn.Linear(obs_size, hidden), nn.Linear(hidden, hidden)
+        self.steer, self.accel = Head(hidden, head_hidden), Head(hidden, head_hidden)
 
     def forward(self, obs):
-        x = F.relu(self.fc1(obs * self.scale))
-        return torch.tanh(self.out(F.relu(self.fc2(x))))
+        x = F.relu(self.fc2(F.relu(self.fc1(obs * self.scale))))
+        return torch.cat([self.steer(x), self.accel(x)], dim=1)
 
 
 class QNetwork(nn.Module):
@@ -188,7 +208,8 @@ def main(argv=None):
     args = parse_args(argv)
     actor = train(args)
     if args.save:
-        torch.save(actor.state_dict(), args.save)
+        pathfollow.save_policy(args.save, actor)  # the default config, as VectorEnv's
+        print(f"saved {args.save}: build/pathfollow eval --policy {args.save}")
     return compare(actor, args.eval_tracks)
 
 

@@ -128,6 +128,21 @@ namespace {
 // have: trained values are of order 1; far beyond, the network overflows.
 constexpr float kMaxPolicyValue = 1e4f;
 
+}  // namespace
+
+void CheckPolicyValues(const std::vector<nn::Tensor>& tensors, const std::string& where) {
+  // Trained weights and BatchNorm statistics are of order 1 (the shipped
+  // policies' largest is 2.8); values beyond kMaxPolicyValue are damage, and
+  // would overflow float32 in the network (docs/reliability.md).
+  for (const nn::Tensor& t : tensors)
+    for (std::size_t k = 0; k < t.data.size(); ++k)
+      if (std::abs(t.data[k]) > kMaxPolicyValue)
+        throw Error(where + ": tensor '" + t.name + "' holds " + FormatExact(t.data[k]) + " at index " +
+                    std::to_string(k) + ", beyond the +-" + FormatExact(kMaxPolicyValue) + " of any trained policy");
+}
+
+namespace {
+
 std::unique_ptr<nn::Policy> BuildPolicy(const std::vector<nn::Tensor>& tensors, const PolicySettings& s,
                                         const std::string& where) {
   for (const nn::Tensor& t : tensors)
@@ -164,14 +179,7 @@ PolicyController::PolicyController(const std::string& policy_file, const PolicyP
   if (const std::string err = params.Validate(); !err.empty()) throw Error(err);
   const TensorFile f = LoadTensorFile(policy_file);
   settings_ = PolicySettingsFrom(f, policy_file);
-  // Trained weights and BatchNorm statistics are of order 1 (the shipped
-  // policies' largest is 2.8); values beyond kMaxPolicyValue are damage, and
-  // would overflow float32 in the network (docs/reliability.md).
-  for (const nn::Tensor& t : f.tensors)
-    for (std::size_t k = 0; k < t.data.size(); ++k)
-      if (std::abs(t.data[k]) > kMaxPolicyValue)
-        throw Error(policy_file + ": tensor '" + t.name + "' holds " + FormatExact(t.data[k]) + " at index " +
-                    std::to_string(k) + ", beyond the +-" + FormatExact(kMaxPolicyValue) + " of any trained policy");
+  CheckPolicyValues(f.tensors, policy_file);
   policy_ = BuildPolicy(f.tensors, settings_, policy_file);
   if (settings_.residual) base_ = std::make_unique<ResidualBase>(TellActuator(*settings_.residual, params_));
 }
@@ -199,9 +207,10 @@ void PolicyController::Reset(const ControlInput& in) {
   base_action_ = correction_ = Action{0.0, 0.0};
 }
 
-Action PolicyController::ActOnObservation(const Observation& obs, const Action& base) {
+Action PolicyController::Forward(const Observation& obs, const double* history, const Action& base,
+                                 Action* correction) {
   const int history_len = 2 * settings_.action_history;
-  settings_.scaling.Apply(obs, history_.data(), history_len, obs_.data());
+  settings_.scaling.Apply(obs, history, history_len, obs_.data());
   if (base_) {
     obs_[kObsSize + history_len] = static_cast<float>(base[0]);
     obs_[kObsSize + history_len + 1] = static_cast<float>(base[1]);
@@ -212,9 +221,19 @@ Action PolicyController::ActOnObservation(const Observation& obs, const Action& 
     throw Error("policy: the action for this observation is not finite (the network overflows float32)");
   Action a{static_cast<double>(out[0]), static_cast<double>(out[1])};
   if (base_) {
-    base_action_ = base;
-    correction_ = a;
+    *correction = a;
     a = base_->Combine(base, a);
+  }
+  return a;
+}
+
+Action PolicyController::ActOnObservation(const Observation& obs, const Action& base) {
+  const int history_len = 2 * settings_.action_history;
+  Action correction{0.0, 0.0};
+  const Action a = Forward(obs, history_.data(), base, &correction);
+  if (base_) {
+    base_action_ = base;
+    correction_ = correction;
   }
   if (history_len > 0) {
     // The environment's history holds the clipped actions, newest first.
@@ -223,6 +242,11 @@ Action PolicyController::ActOnObservation(const Observation& obs, const Action& 
     history_[1] = std::clamp(a[1], -1.0, 1.0);
   }
   return a;
+}
+
+Action PolicyController::ActOnAgentObservation(const Observation& obs, const double* history, const Action& base) {
+  Action correction{0.0, 0.0};
+  return Forward(obs, history, base, &correction);
 }
 
 Action PolicyController::Act(const ControlInput& in) {

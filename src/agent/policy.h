@@ -48,6 +48,10 @@ TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const Poli
 // Reads the settings from a policy file's metadata; throws pf::Error naming `where`.
 PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where);
 
+// Throws pf::Error naming `where` and the tensor if a value is beyond the
+// +-1e4 of any trained policy (the loader refuses such files).
+void CheckPolicyValues(const std::vector<nn::Tensor>& tensors, const std::string& where);
+
 // How a learned policy is deployed ([policy] settings).
 struct PolicyParams {
   // [s] nominal dead time between the command and the wheels: the policy
@@ -93,6 +97,12 @@ class PolicyController : public Controller {
   // policy needs its base's action for the same input: `base` (ignored
   // otherwise), and returns the combined action.
   Action ActOnObservation(const Observation& obs, const Action& base = Action{0.0, 0.0});
+  // The same for an observation that brings its own action history
+  // (2 * settings().action_history numbers, newest first, as the
+  // environment appends them after the 77): the policy's remembered
+  // history, base action and correction are neither read nor changed, so
+  // calls on unrelated observations (a batch) are independent.
+  Action ActOnAgentObservation(const Observation& obs, const double* history, const Action& base = Action{0.0, 0.0});
   const PolicySettings& settings() const { return settings_; }
   // The raw observation the last Act acted on: the input's, or with delay
   // compensation the one of the predicted state.
@@ -105,6 +115,9 @@ class PolicyController : public Controller {
 
  private:
   Action ActOnInput(const ControlInput& input, const Action& base);
+  // The network (and a residual policy's combination) on obs and history;
+  // a residual policy's correction goes to *correction.
+  Action Forward(const Observation& obs, const double* history, const Action& base, Action* correction);
 
   PolicySettings settings_;
   PolicyParams params_;

@@ -118,6 +118,7 @@ TrackResult RunEpisode(PathFollowEnv& env, Controller& controller, bool keep_log
   }
   r.metrics = ComputeMetrics(cte, abs_dv, progress, step.info.end_reason);
   if (r.metrics.steps > 0) r.metrics.avg_reward = reward_sum / r.metrics.steps;
+  r.metrics.episode_return = reward_sum;
   return r;
 }
 
@@ -132,6 +133,7 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
     a.max_abs_dv += t.metrics.max_abs_dv;
     a.completion_pct += t.metrics.completion_pct;
     a.avg_reward += t.metrics.avg_reward;
+    a.episode_return += t.metrics.episode_return;
     steps += t.metrics.steps;
   }
   const double n = static_cast<double>(tracks.size());
@@ -141,6 +143,7 @@ TrackMetrics AverageMetrics(const std::vector<TrackResult>& tracks) {
   a.max_abs_dv /= n;
   a.completion_pct /= n;
   a.avg_reward /= n;
+  a.episode_return /= n;
   a.steps = static_cast<int>(std::lround(steps / n));
   return a;
 }

@@ -68,6 +68,10 @@ struct TrackMetrics {
   double max_abs_dv = 0.0;      // [m/s]
   double completion_pct = 0.0;  // [%] of the path's length reached
   double avg_reward = 0.0;      // mean reward per step (not in Table I; training's validation score)
+  // The sum of the environment's reward over the episode (PathFollowEnv::Reward
+  // with the config's [reward] settings); not in results.json. An average's
+  // is the mean over its tracks.
+  double episode_return = 0.0;
   int steps = 0;
   EndReason end_reason = EndReason::kNone;
 };

@@ -8,13 +8,25 @@ file(GLOB PF_PYTHON_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 # serial LTRANS step would print a warning in every build.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_core ${PF_PYTHON_BINDINGS})
-target_link_libraries(_core PRIVATE pathfollow_core)
+target_link_libraries(_core PRIVATE pathfollow_cli pathfollow_core)
 target_compile_definitions(_core PRIVATE PATHFOLLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PF_PYTHON_DIR}/pathfollow)
 
-# Copied on every build (cheap), so an edited .py file is never stale.
+# Copied on every build (cheap), so an edited .py file is never stale. The
+# shipped policies (models/*/policy.safetensors) are package data, which
+# load_policy("default") and the other names find (setup.py ships the same).
+file(GLOB PF_SHIPPED_POLICIES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*/policy.safetensors)
+set(PF_COPY_POLICIES)
+foreach(policy ${PF_SHIPPED_POLICIES})
+  get_filename_component(model_dir ${policy} DIRECTORY)
+  get_filename_component(model ${model_dir} NAME)
+  list(APPEND PF_COPY_POLICIES COMMAND ${CMAKE_COMMAND} -E make_directory ${PF_PYTHON_DIR}/pathfollow/models/${model}
+       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${policy}
+       ${PF_PYTHON_DIR}/pathfollow/models/${model}/policy.safetensors)
+endforeach()
 add_custom_target(pathfollow_python_files ALL
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/pathfollow ${PF_PYTHON_DIR}/pathfollow
+  ${PF_COPY_POLICIES}
   COMMENT "Python package files -> ${PF_PYTHON_DIR}/pathfollow")
 add_dependencies(_core pathfollow_python_files)
 

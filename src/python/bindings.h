@@ -25,5 +25,7 @@ inline Config ResolveFromPython(const std::string& config_file, const std::vecto
 void BindEnv(py::module_& m);
 void BindControl(py::module_& m);
 void BindTrain(py::module_& m);
+void BindCli(py::module_& m);
+void BindPolicyFile(py::module_& m);
 
 }  // namespace pf::python

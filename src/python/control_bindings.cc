@@ -8,6 +8,7 @@
 #include <iterator>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "study/describe.h"
 #include "agent/adaptive_mpc.h"
@@ -227,6 +228,7 @@ py::dict Evaluate(py::object controller, const std::string& config_file, const s
     d["log"] = LogColumns(t.log);
     d["path"] = PathColumns(t.path);
     d["act_seconds"] = py::array_t<double>(static_cast<py::ssize_t>(t.act_seconds.size()), t.act_seconds.data());
+    d["episode_return"] = t.metrics.episode_return;
     tracks.append(d);
   }
   py::dict d;
@@ -255,6 +257,57 @@ F64Array NumberArray(const py::handle value, const char* what) {
   if (!a) throw Error(std::string(what) + " must be numbers, got " +
                       py::str(py::type::of(value).attr("__name__")).cast<std::string>());
   return a;
+}
+
+// "(77,)", "(3, 77)": an array's shape as numpy prints it.
+std::string ShapeOf(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// policy(obs), policy.predict(obs): one observation (77 numbers, then the
+// action history the policy was trained with, as PathFollowEnv returns
+// them) -> (2,) action, or a batch (n, width) -> (n, 2) actions. Each row
+// is acted on alone (ActOnAgentObservation): the policy's own history of an
+// episode (Act, act_on_observation) is neither read nor changed.
+py::array_t<double> ActBatch(py::object self, py::handle obs_arg) {
+  const F64Array obs = NumberArray(obs_arg, "policy: the observation");
+  const ObjectGuard guard(self);
+  PolicyController& p = self.cast<PolicyController&>();
+  if (p.settings().residual)
+    throw Error("policy: a residual policy needs its base's action: use act_on_observation(observation, "
+                "base_action=...) or evaluate(...)");
+  const int history = 2 * p.settings().action_history;
+  const py::ssize_t width = kObsSize + history;
+  const bool one = obs.ndim() == 1 && obs.shape(0) == width;
+  const bool batch = obs.ndim() == 2 && obs.shape(1) == width;
+  if (!one && !batch)
+    throw Error("policy: the observation must have shape (" + std::to_string(width) + ",) or (n, " +
+                std::to_string(width) + ")" +
+                (history ? " (77 observations and an action history of " + std::to_string(history / 2) + ")" : "") +
+                ", got " + ShapeOf(obs));
+  const py::ssize_t rows = one ? 1 : obs.shape(0);
+  const double* data = obs.data();
+  for (py::ssize_t k = 0; k < rows * width; ++k)
+    if (!std::isfinite(data[k]))
+      throw Error("policy: observation" + (one ? std::string() : " row " + std::to_string(k / width)) +
+                  " holds a NaN or an infinity at index " + std::to_string(k % width));
+  std::vector<double> out(static_cast<std::size_t>(2 * rows));
+  {
+    const CallScope call;
+    const ReleasedGil release;
+    Observation o;
+    for (py::ssize_t r = 0; r < rows; ++r) {
+      const double* row = data + r * width;
+      std::copy(row, row + kObsSize, o.begin());
+      const Action a = p.ActOnAgentObservation(o, row + kObsSize);
+      out[static_cast<std::size_t>(2 * r)] = a[0];
+      out[static_cast<std::size_t>(2 * r + 1)] = a[1];
+    }
+  }
+  if (one) return py::array_t<double>(2, out.data());
+  return py::array_t<double>({rows, py::ssize_t{2}}, out.data());
 }
 
 }  // namespace
@@ -314,6 +367,9 @@ void BindControl(py::module_& m) {
              return ActionArray(p.ActOnObservation(o, base));
            },
            py::arg("observation"), py::arg("base_action") = py::none())
+      .def("_act_batch", &ActBatch, py::arg("observation"))
+      .def_property_readonly("observation_size",
+                             [](const PolicyController& p) { return kObsSize + 2 * p.settings().action_history; })
       .def_property_readonly("action_history", [](const PolicyController& p) { return p.settings().action_history; })
       .def_property_readonly("residual_base",
                              [](const PolicyController& p) {

@@ -56,4 +56,6 @@ PYBIND11_MODULE(_core, m) {
   pf::python::BindEnv(m);
   pf::python::BindControl(m);
   pf::python::BindTrain(m);
+  pf::python::BindCli(m);
+  pf::python::BindPolicyFile(m);
 }

@@ -20,6 +20,7 @@
 #include "control/obs_stats.h"
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
+#include "train/policy_settings.h"
 #include "train/progress_line.h"
 #include "agent/replay_buffer.h"
 #include "agent/replay_obs_stats.h"
@@ -43,15 +44,6 @@ constexpr const char* kValidationHeader =
     "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
     "avg_max_abs_dv,best\n";
 
-
-ObsScaling Scaling(const Config& cfg) {
-  ObsScaling s;
-  s.position = static_cast<float>(cfg.train.obs_scale_position);
-  s.speed = static_cast<float>(cfg.train.obs_scale_speed);
-  s.v = static_cast<float>(cfg.train.obs_scale_v);
-  s.delta = static_cast<float>(1.0 / cfg.vehicle.max_steer());
-  return s;
-}
 
 // What one episode leaves in progress.csv.
 struct EpisodeLog {
@@ -301,19 +293,11 @@ class TrainingRun {
         learner_(MakeLearner(tp_.learner, shape_, Rng::SplitMix64(seed_stream_))),
         buffer_(static_cast<std::size_t>(tp_.replay_capacity), shape_.obs_dim, kActionSize),
         exploration_(tp_),
-        scaling_(Scaling(cfg)),
+        scaling_(ObsScalingOf(cfg)),
         checkpoint_clock_(opts.checkpoint_seconds) {
-    policy_settings_.actor = shape_.actor_settings();
-    policy_settings_.action_history = cfg.env.action_history;
-    policy_settings_.extend_lookahead = cfg.env.extend_lookahead();
-    policy_settings_.scaling = scaling_;
-    policy_settings_.vehicle = cfg.vehicle;
-    if (tp_.residual.active()) {
-      // The base as deployed: told the nominal actuator of [policy].
-      policy_settings_.residual =
-          TellActuator(ResidualSettings{tp_.residual, cfg.stanley, cfg.pure_pursuit, cfg.mpc}, cfg.policy);
-      base_ = std::make_unique<ResidualBase>(*policy_settings_.residual);
-    }
+    policy_settings_ = PolicySettingsOf(cfg, shape_.actor_settings());
+    // A residual policy's base as deployed: told the nominal actuator of [policy].
+    if (policy_settings_.residual) base_ = std::make_unique<ResidualBase>(*policy_settings_.residual);
     st_.rng_explore.Seed(Rng::SplitMix64(seed_stream_));
     st_.rng_replay.Seed(Rng::SplitMix64(seed_stream_));
   }

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _core
 from ._config import config_args, file_arg, float_arg, int_arg, text_arg
+from ._policy import policy_file
 from .env import _path_arrays
 
 
@@ -25,29 +26,43 @@ def make_controller(name, config=None, overrides=None):
 def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
     """A trained policy (.safetensors, e.g. models/default/policy.safetensors),
     or an adaptive MPC's file (models/adaptive_mpc/policy.safetensors; its
-    `estimate` is the (dead time, steering lag) it plans with).
+    `estimate` is the (dead time, steering lag) it plans with). A shipped
+    model by its name: "default", "extended", "robust", "adaptive_mpc"
+    (pathfollow.shipped_models()).
+
+    A Policy is called as policy(obs) or policy.predict(obs) (one
+    observation or a batch, as Stable-Baselines3's predict).
 
     delay_compensation, steer_lag, accel_lag [s]: the nominal actuator it is
     told (policy.delay_compensation, policy.steer_lag, policy.accel_lag);
     a residual policy's base controller is told them, an adaptive MPC starts
     from them, another policy acts on the state predicted through the dead
     time."""
-    return _core.load_policy(file_arg("load_policy: file", file, allow_none=False),
+    return _core.load_policy(policy_file("load_policy: file", file),
                              float_arg("load_policy: delay_compensation", delay_compensation),
                              float_arg("load_policy: steer_lag", steer_lag), float_arg("load_policy: accel_lag", accel_lag))
 
 
 class EvalResult:
     """One evaluation: `metrics` is results.json as a dict (same numbers as
-    `pathfollow eval`), `tracks` its per-track rows, `average` its average,
-    `logs[i]` track i's per-step log (the columns of track_NN.csv as float64
-    arrays), `paths[i]` its waypoints, `timing` the compute time per step."""
+    `pathfollow eval`), `tracks` its per-track rows with each track's
+    `episode_return`, `average` its average, `logs[i]` track i's per-step
+    log (the columns of track_NN.csv as float64 arrays), `paths[i]` its
+    waypoints, `timing` the compute time per step.
+
+    `episode_returns` is each track's return (the sum of the environment's
+    reward over the episode, the config's [reward]), `mean_return` and
+    `std_return` their mean and standard deviation (numpy's, ddof 0, as
+    Stable-Baselines3's evaluate_policy reports them)."""
 
     def __init__(self, raw):
         self._json = raw["results_json"]
         self.metrics = json.loads(self._json)
         self.controller = self.metrics["controller"]
-        self.tracks = self.metrics["tracks"]
+        self.episode_returns = np.array([t["episode_return"] for t in raw["tracks"]], dtype=np.float64)
+        self.tracks = [dict(t, episode_return=float(r)) for t, r in zip(self.metrics["tracks"], self.episode_returns)]
+        self.mean_return = float(np.mean(self.episode_returns)) if len(self.episode_returns) else float("nan")
+        self.std_return = float(np.std(self.episode_returns)) if len(self.episode_returns) else float("nan")
         self.average = self.metrics["average"]
         self.completed = sum(t["end_reason"] == "path_completed" for t in self.tracks)
         self.logs = [t["log"] for t in raw["tracks"]]
@@ -73,7 +88,8 @@ class EvalResult:
     def __repr__(self):
         a = self.average
         return (f"EvalResult({self.controller}: {self.completed}/{len(self.tracks)} completed, "
-                f"avg cte {a['avg_cte']:.3f} m, avg |dv| {a['avg_abs_dv']:.3f} m/s)")
+                f"avg cte {a['avg_cte']:.3f} m, avg |dv| {a['avg_abs_dv']:.3f} m/s, "
+                f"return {self.mean_return:.2f} +- {self.std_return:.2f})")
 
 
 def evaluate(controller, tracks=None, first_seed=None, path=None, config=None, overrides=None,

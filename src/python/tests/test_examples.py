@@ -1,6 +1,8 @@
 """The examples in examples/, each run end to end on a tiny budget."""
 
 import importlib.util
+import json
+import subprocess
 
 import pytest
 
@@ -12,14 +14,22 @@ def load_example(repo, name):
     return module
 
 
-def test_td3_on_the_vector_env_then_compared(repo, tmp_path, capsys):
+def test_td3_on_the_vector_env_then_compared(repo, tmp_path, capsys, cli):
     td3 = load_example(repo, "td3_vector_env")
-    saved = tmp_path / "actor.pt"
+    saved = tmp_path / "actor.safetensors"
     rows = td3.main(["--total-steps", "1600", "--num-envs", "8", "--learning-starts", "800", "--batch-size", "32",
                      "--eval-tracks", "1", "--save", str(saved)])
     assert [r.split("|")[1].strip() for r in rows] == ["td3 (python)", "pure_pursuit", "stanley", "mpc"]
-    assert saved.exists()
     assert "mean return" in capsys.readouterr().out
+    # The saved actor is a policy file the C++ commands drive, with the
+    # metrics the example measured in Python (the same network in float32).
+    out = tmp_path / "eval"
+    run = subprocess.run([cli, "eval", "--policy", str(saved), "--tracks", "1", "--out", str(out)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    from_cli = json.loads((out / "results.json").read_text())["tracks"][0]
+    td3_row = [float(x) for x in rows[0].split("|")[3:7]]  # avg cte, max cte, avg |dv|, % of path
+    assert abs(from_cli["avg_cte"] - td3_row[0]) < 2e-3 and abs(from_cli["completion_pct"] - td3_row[3]) < 0.2
 
 
 def test_evaluate_from_python(repo, tmp_path):
