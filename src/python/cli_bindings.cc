@@ -50,7 +50,7 @@ int CliMain(const std::vector<py::bytes>& args) {
   static std::mutex one_command;
   const std::lock_guard<std::mutex> lock(one_command);
   const SignalHandlersKept kept;
-  return cli::Main(static_cast<int>(words.size() - 1), argv.data());
+  return cli::Main(static_cast<int>(words.size()), argv.data());
 }
 
 }  // namespace

@@ -29,8 +29,9 @@ def test_episode_returns_are_the_sums_of_the_rewards():
     assert "return" in repr(result)
     assert "episode_return" in result.tracks_frame().columns
     # results.json is as before: the return is Python's, not the file's.
-    assert "episode_return" not in result.to_json()
-    assert all("episode_return" not in t for t in json.loads(result.to_json())["tracks"])
+    written = json.loads(result.to_json())
+    assert all("episode_return" not in t for t in written["tracks"]) and "episode_return" not in written["average"]
+    assert written["tracks"] == result.metrics["tracks"]
 
 
 def test_returns_follow_the_configs_reward_and_need_no_log():

@@ -172,13 +172,15 @@ def test_bad_actors_are_one_line_errors(tmp_path):
 def test_a_torch_actor_saves_as_its_state_dict(repo, tmp_path):
     torch = pytest.importorskip("torch")
     import sys
+    dtype = torch.get_default_dtype()
     sys.path.insert(0, str(repo / "tests" / "pytorch"))
     try:
         from ddpg_step_ref import Actor
     finally:
         sys.path.pop(0)
+        torch.set_default_dtype(dtype)  # the reference module may compute in float64
     torch.manual_seed(0)
-    actor = Actor(77, 32, 16, True).eval()
+    actor = Actor(77, 32, 16, True).float().eval()
     with torch.no_grad():  # BatchNorm statistics that are not the identity
         for bn in (actor.bn1, actor.bn2, actor.steer.bn, actor.accel.bn):
             bn.running_mean.uniform_(0.0, 0.5)

@@ -66,6 +66,7 @@ def test_the_wheel_ships_the_shipped_policies(setup_py, repo, tmp_path, monkeypa
     monkeypatch.chdir(repo)
     dist = Distribution({"name": "pathfollow", "packages": ["pathfollow"],
                          "package_dir": {"pathfollow": "src/python/pathfollow"}})
+    dist.script_name = str(repo / "setup.py")
     cmd = setup_py.BuildPyWithModels(dist)
     cmd.build_lib = str(tmp_path)
     cmd.ensure_finalized()
