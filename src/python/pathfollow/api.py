@@ -38,9 +38,9 @@ def load_policy(file, delay_compensation=0.0, steer_lag=0.0, accel_lag=0.0):
     a residual policy's base controller is told them, an adaptive MPC starts
     from them, another policy acts on the state predicted through the dead
     time."""
-    return _core.load_policy(policy_file("load_policy: file", file),
-                             float_arg("load_policy: delay_compensation", delay_compensation),
-                             float_arg("load_policy: steer_lag", steer_lag), float_arg("load_policy: accel_lag", accel_lag))
+    told = (float_arg("load_policy: delay_compensation", delay_compensation),
+            float_arg("load_policy: steer_lag", steer_lag), float_arg("load_policy: accel_lag", accel_lag))
+    return _core.load_policy(policy_file("load_policy: file", file), *told)
 
 
 class EvalResult:
