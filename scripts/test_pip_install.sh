@@ -23,8 +23,11 @@ result = pathfollow.evaluate(pathfollow.load_policy("default"), tracks=10)
 print(pathfollow.__file__, result)
 assert result.completed == 10, result
 PY
-"$venv/bin/pathfollow" --version | grep -q '^pathfollow '
-"$venv/bin/python" -m pathfollow eval --controller stanley --tracks 1 | grep -q stanley
+version="$("$venv/bin/pathfollow" --version)"
+grep -q '^pathfollow ' <<<"$version"
+table="$("$venv/bin/python" -m pathfollow eval --controller stanley --tracks 1 --out "$tmp/eval")"
+grep -q 'Performance of `stanley`' <<<"$table"
+test -f "$tmp/eval/results.json"
 if "$venv/bin/pathfollow" evl 2>"$tmp/err"; then exit 1; fi
 grep -q "unknown command 'evl'" "$tmp/err"
 echo "test_pip_install: OK"
