@@ -89,7 +89,7 @@ def test_saved_numpy_actor_acts_as_its_numpy_forward_pass(repo, tmp_path, batch_
                          for o in obs], dtype=np.float64)
     # The runtime computes in float32, as numpy does here: they agree to
     # float32's rounding of the sums (not to the bit: the order differs).
-    assert np.max(np.abs(actions - expected)) < 2e-6
+    assert np.max(np.abs(actions - expected)) < 5e-7
     assert np.max(np.abs(actions)) > 0.05
 
 
@@ -193,4 +193,4 @@ def test_a_torch_actor_saves_as_its_state_dict(repo, tmp_path):
     scaled = torch.from_numpy(obs.astype(np.float32) * pathfollow.obs_scaling())
     with torch.no_grad():
         expected = actor(scaled).double().numpy()
-    assert np.max(np.abs(a(obs) - expected)) < 2e-6
+    assert np.max(np.abs(a(obs) - expected)) < 5e-7
