@@ -53,6 +53,35 @@ _core.Policy.__call__ = _call
 _core.Policy.predict = _predict
 
 
+# The bindings' methods behind Python signatures: a call with a wrong number
+# or name of arguments is Python's one-line TypeError, not the bindings'
+# "incompatible function arguments", which prints every argument (a whole
+# observation array).
+def _python_signatures():
+    reset, act = _core.Controller.reset, _core.Controller.act
+    act_on_observation = _core.Policy.act_on_observation
+
+    def controller_reset(self, env):
+        """Resets the controller for a new episode of `env` (a PathFollowEnv or its .core)."""
+        return reset(self, env)
+
+    def controller_act(self, env):
+        """The (steering, acceleration) action for `env`'s current state."""
+        return act(self, env)
+
+    def policy_act_on_observation(self, observation, base_action=None):
+        """The action for a raw 77-number observation; the policy remembers its
+        own actions since reset as its action history. A residual policy needs
+        its base's action (base_action)."""
+        return act_on_observation(self, observation, base_action)
+
+    _core.Controller.reset, _core.Controller.act = controller_reset, controller_act
+    _core.Policy.act_on_observation = policy_act_on_observation
+
+
+_python_signatures()
+
+
 # The actor's tensors (docs/python.md, "Saving a policy"): a state_dict of
 # this module layout. PyTorch's BatchNorm1d also keeps num_batches_tracked,
 # which the policy does not use.

@@ -93,7 +93,9 @@ def test_nan_and_wrong_calls_name_no_numbers():
         robust(np.zeros(77))
     assert str(e.value) == ("policy: the observation must have shape (85,) or (n, 85) (77 observations and an action "
                             "history of 4), got (77,)")
-    for call in (lambda: policy(obs, 1), lambda: policy.predict(obs, None, None, True, 5), lambda: policy()):
+    for call in (lambda: policy(obs, 1), lambda: policy.predict(obs, None, None, True, 5), lambda: policy(),
+                 lambda: policy.act_on_observation(obs[0], 1, 2), lambda: policy.act_on_observation(observation=obs[0], x=1),
+                 lambda: policy.act(obs[0], 1), lambda: policy.reset()):
         with pytest.raises(TypeError) as e:
             call()
         assert "\n" not in str(e.value) and "0.123456" not in str(e.value) and len(str(e.value)) < 120
