@@ -3,8 +3,8 @@
 # environment that sees Debian's numpy (docs/python.md, "Install"), and checks
 # that it imports, shows the build's progress, ships the policies (loaded by
 # name from outside the clone) and has the `pathfollow` command. Not part of
-# ctest: it builds the core once more (in build-pip/; about 2.5 minutes here
-# with ccache), or, with PATHFOLLOW_BUILD_DIR=build, only relinks in a
+# ctest: it builds the core once more (in build-pip/; 13 minutes here on two
+# cores, 2.5 with ccache), or, with PATHFOLLOW_BUILD_DIR=build, only relinks in a
 # configured build folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
