@@ -129,6 +129,19 @@ def test_evaluate_a_python_callable_and_a_user_path(tmp_path):
     assert pathfollow.evaluate(lambda obs: (0.0, 0.0), path=path).controller == "function"
 
 
+def test_evaluate_resamples_a_path_at_another_spacing():
+    # A 50 m-radius circle with waypoints every 5 m: the shipped policy
+    # reads the waypoints ahead by index, so it is driven at 1 m, with a warning.
+    r = 50.0
+    a = np.arange(0, int(2 * np.pi * r / 5.0) + 1) * 5.0 / r
+    path = np.stack([r * np.sin(a), r - r * np.cos(a), np.full_like(a, 8.0)], axis=1)
+    policy = pathfollow.load_policy("default")
+    with pytest.warns(UserWarning, match=r"5 m apart \(median\); resampled to every 1 m"):
+        result = pathfollow.evaluate(policy, path=path)
+    assert result.tracks[0]["end_reason"] == "path_completed"
+    assert result.average["completion_pct"] == 100.0
+
+
 def test_evaluate_errors():
     with pytest.raises(pathfollow.Error, match="must return 2 numbers"):
         pathfollow.evaluate(lambda obs: np.zeros(3), tracks=1)
