@@ -9,26 +9,21 @@
 
 #include <gtest/gtest.h>
 
+#include "support/error_of.h"
+
 #include "common/error.h"
 #include "common/process.h"
 
 namespace pf {
 namespace {
 
+using pf::test::ErrorOf;
+
 std::string Fresh(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "/io_test_" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // The atomic write renames a temporary over its target: over a link, FIFO or
@@ -62,7 +57,7 @@ TEST(WriteFileAtomic, ReplacesAStaleTemporaryButNeverFollowsALinkThere) {
   EXPECT_FALSE(FileExists(tmp));
   WriteFileAtomic(dir + "/victim", "kept");
   std::filesystem::create_symlink(dir + "/victim", tmp);
-  EXPECT_NE(ErrorOf([&] { WriteFileAtomic(dir + "/out", "x"); }), "");
+  EXPECT_NE(ErrorOf([&] { WriteFileAtomic(dir + "/out", "x"); }), "(no error)");
   EXPECT_EQ(ReadFile(dir + "/victim"), "kept");
 }
 

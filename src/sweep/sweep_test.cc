@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/error_of.h"
+
 #include "common/error.h"
 #include "common/io.h"
 #include "config/config.h"
@@ -15,6 +17,8 @@
 
 namespace pf {
 namespace {
+
+using pf::test::ErrorOf;
 
 namespace fs = std::filesystem;
 
@@ -32,16 +36,6 @@ std::string Write(const std::string& dir, const std::string& name, const std::st
 }
 
 // The message of the pf::Error that f throws ("" if none).
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(SweepExpansion, SeedsOnlyGiveTheDefaultSettingInSeedOrder) {
   const std::string d = Dir("seeds");
   const SweepPlan plan = ExpandSweep(LoadSweepFile(Write(d, "study.toml", "seeds = [3, 1, 2]\n")));
@@ -222,7 +216,7 @@ TEST(SlurmScript, AFolderSlurmCannotTakeIsRefusedNotWritten) {
   EXPECT_NE(ErrorOf([&] { SubmitSlurmSweep(dir, plan, "/opt/pf/pathfollow", true, &job); }).find("'%'"),
             std::string::npos);
   EXPECT_FALSE(FileExists(dir + "/_sweep/slurm/array.sh"));
-  EXPECT_EQ(ErrorOf([&] { SlurmArrayScript(d + "/ok-name_1.2+x=y@z", plan, {0}, "/opt/pf/pathfollow"); }), "");
+  EXPECT_EQ(ErrorOf([&] { SlurmArrayScript(d + "/ok-name_1.2+x=y@z", plan, {0}, "/opt/pf/pathfollow"); }), "(no error)");
   // Slurm keeps the time limit in 32-bit minutes: 2^32 minutes would wrap.
   SlurmOptions s;
   s.time = "4294967296";
