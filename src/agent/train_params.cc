@@ -23,6 +23,7 @@ const RangeTable<TrainParams>& TrainParams::Ranges() {
       {"train.validation_tracks", &P::validation_tracks, Range::Closed(1, 10000)},
       {"train.select_metric", &P::select_metric, Range::OneOf({"reward", "table1"})},
       {"train.keep_validated_policies", &P::keep_validated_policies, Range::Any()},
+      {"train.tensorboard", &P::tensorboard, Range::Any()},
       {"train.select_policy", &P::select_policy, Range::OneOf({"best", "last"})},
       {"ddpg.replay_capacity", &P::replay_capacity, Range::Closed(1, 10000000)},
       {"ddpg.learning_starts", &P::learning_starts, Range::Closed(1, 100000000)},

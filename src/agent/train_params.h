@@ -49,6 +49,7 @@ struct TrainParams {
   //             avg |dv| / 0.596 + avg max |dv| / 2.142, over 4 (lower wins).
   std::string select_metric = "reward";
   bool keep_validated_policies = false;  // also write policies/episode_NNNNNN.safetensors per validation
+  bool tensorboard = false;              // also write TensorBoard event files into RUN/tensorboard
   // Which weights become policy.safetensors: "best" (the best-scoring
   // validation) or "last" (the weights after the last episode). Both are
   // saved either way (policy_best / policy_last.safetensors).

@@ -152,6 +152,8 @@ std::vector<ConfigField> MakeFields() {
                "validation score after tracks completed: \"reward\" per step or \"table1\" (relative to the paper)"),
       PF_FIELD("train", "keep_validated_policies", train.keep_validated_policies,
                "also keep every validated policy in policies/episode_NNNNNN.safetensors"),
+      PF_FIELD("train", "tensorboard", train.tensorboard,
+               "also write TensorBoard event files of the run's progress into RUN/tensorboard (docs/training.md)"),
 
       PF_FIELD("train.randomize", "probability", train.randomize.probability,
                "share of training episodes in a drawn world (0: off; docs/robustness.md)"),

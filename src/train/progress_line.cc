@@ -1,5 +1,7 @@
 #include "train/progress_line.h"
 
+#include <sys/ioctl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -108,21 +110,82 @@ std::string FormatDuration(double seconds) {
   return buf;
 }
 
-std::string FormatProgressLine(const ProgressLineInfo& i) {
-  char buf[384];
-  std::snprintf(buf, sizeof buf,
-                "episode %d/%d  epoch %d  %s  %.0f steps/s  ETA %s  last %zu: return %.1f  cte %.3f m  "
-                "completed %.1f %%",
-                i.episodes_done, i.total_episodes, i.epoch, i.uniform ? "uniform" : "noise", i.steps_per_second,
-                FormatDuration(i.eta_seconds).c_str(), i.recent_count, i.recent_return, i.recent_cte,
-                i.recent_completed_pct);
-  std::string line = buf;
+namespace {
+
+// The line's fields in display order; `drop` is the order of leaving out
+// (0 first), and the validation has a short form before it goes.
+struct LineField {
+  std::string text;
+  int drop;
+};
+
+constexpr int kNeverDropped = 1 << 30;
+
+std::vector<LineField> LineFields(const ProgressLineInfo& i, bool short_validation) {
+  char buf[160];
+  std::vector<LineField> f;
+  std::snprintf(buf, sizeof buf, "episode %d/%d", i.episodes_done, i.total_episodes);
+  f.push_back({buf, kNeverDropped});
+  std::snprintf(buf, sizeof buf, "epoch %d", i.epoch);
+  f.push_back({buf, 1});
+  f.push_back({i.uniform ? "uniform" : "noise", 0});
+  std::snprintf(buf, sizeof buf, "%.0f steps/s", i.steps_per_second);
+  f.push_back({buf, 4});
+  f.push_back({"ETA " + FormatDuration(i.eta_seconds), 7});
+  std::snprintf(buf, sizeof buf, "last %zu: return %.1f", i.recent_count, i.recent_return);
+  f.push_back({buf, 6});
+  std::snprintf(buf, sizeof buf, "cte %.3f m", i.recent_cte);
+  f.push_back({buf, 3});
+  std::snprintf(buf, sizeof buf, "completed %.1f %%", i.recent_completed_pct);
+  f.push_back({buf, 2});
   if (i.validation.episode >= 0) {
-    std::snprintf(buf, sizeof buf, "  validation@%d: %d/%d tracks, cte %.3f m, |dv| %.3f m/s", i.validation.episode,
-                  i.validation.completed, i.validation.tracks, i.validation.avg_cte, i.validation.avg_abs_dv);
-    line += buf;
+    if (short_validation)
+      std::snprintf(buf, sizeof buf, "validation@%d: %d/%d tracks", i.validation.episode, i.validation.completed,
+                    i.validation.tracks);
+    else
+      std::snprintf(buf, sizeof buf, "validation@%d: %d/%d tracks, cte %.3f m, |dv| %.3f m/s", i.validation.episode,
+                    i.validation.completed, i.validation.tracks, i.validation.avg_cte, i.validation.avg_abs_dv);
+    f.push_back({buf, 5});
+  }
+  return f;
+}
+
+// The fields whose drop rank is at least `keep_from`, joined by two spaces.
+std::string Join(const std::vector<LineField>& fields, int keep_from) {
+  std::string line;
+  for (const LineField& f : fields) {
+    if (f.drop < keep_from) continue;
+    if (!line.empty()) line += "  ";
+    line += f.text;
   }
   return line;
+}
+
+}  // namespace
+
+std::string FormatProgressLine(const ProgressLineInfo& i) { return Join(LineFields(i, false), 0); }
+
+std::string FormatProgressLine(const ProgressLineInfo& i, std::size_t width) {
+  std::string line = Join(LineFields(i, false), 0);
+  if (line.size() <= width) return line;
+  // First the validation's short form, then the fields one by one.
+  const std::vector<LineField> fields = LineFields(i, true);
+  for (int keep_from = 0; keep_from <= 8; ++keep_from) {
+    line = Join(fields, keep_from);
+    if (line.size() <= width) return line;
+  }
+  return line.substr(0, width);
+}
+
+std::size_t TerminalColumns(int fd) {
+  struct winsize ws {};
+  if (::ioctl(fd, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
+  if (const char* columns = std::getenv("COLUMNS")) {
+    char* end = nullptr;
+    const long n = std::strtol(columns, &end, 10);
+    if (end != columns && *end == '\0' && n > 0 && n < 100000) return static_cast<std::size_t>(n);
+  }
+  return 80;
 }
 
 }  // namespace pf

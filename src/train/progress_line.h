@@ -90,7 +90,20 @@ struct ProgressLineInfo {
   double recent_return = 0.0, recent_cte = 0.0, recent_completed_pct = 0.0;
   ValidationSnapshot validation;
 };
+// The whole line (no width limit: a log file's line).
 std::string FormatProgressLine(const ProgressLineInfo& info);
+// The line in at most `width` characters, so a terminal never wraps it
+// (a wrapped line is not erased by the next redraw, and the rows pile up).
+// Fields are left out least important first:
+//   the validation's cte and |dv|, the phase, the epoch, the recent
+//   completion, the recent cte, the steps per second, the validation,
+//   the recent return, the ETA;
+// the episode count stays, cut to `width` if even it does not fit.
+std::string FormatProgressLine(const ProgressLineInfo& info, std::size_t width);
+
+// The columns of the terminal on file descriptor `fd` (ioctl TIOCGWINSZ),
+// else $COLUMNS if it is a positive number, else 80.
+std::size_t TerminalColumns(int fd);
 
 // "7m41s", "1h02m", "?" for a negative value.
 std::string FormatDuration(double seconds);

@@ -1,8 +1,10 @@
 #include "train/trainer.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -21,6 +23,8 @@
 #include "agent/obs_scaling.h"
 #include "agent/policy.h"
 #include "train/progress_line.h"
+#include "train/tensorboard.h"
+#include "train/train_observer.h"
 #include "agent/replay_buffer.h"
 #include "agent/replay_obs_stats.h"
 #include "common/checksum.h"
@@ -39,9 +43,16 @@ std::uint64_t TrainEpisodeSeed(std::uint64_t run_seed, int episode) {
 
 namespace {
 
-constexpr const char* kValidationHeader =
-    "episode,tracks,tracks_completed,reward_per_step,table1_score,avg_cte,avg_max_cte,max_cte,avg_abs_dv,"
-    "avg_max_abs_dv,best\n";
+// The columns of validation.csv, in order (ValidatePolicy fills them).
+const char* const kValidationColumns[] = {"episode",     "tracks",     "tracks_completed", "reward_per_step",
+                                          "table1_score", "avg_cte",    "avg_max_cte",      "max_cte",
+                                          "avg_abs_dv",  "avg_max_abs_dv", "best"};
+
+std::string ValidationHeader() {
+  std::string out;
+  for (const char* c : kValidationColumns) out += (out.empty() ? "" : ",") + std::string(c);
+  return out + "\n";
+}
 
 
 ObsScaling Scaling(const Config& cfg) {
@@ -65,6 +76,7 @@ struct EpisodeLog {
   double noise_amplitude = 0.0, actor_lr = 0.0, critic_lr = 0.0;
   LearnerStats stats;                            // of the episode's last update
   double wall = 0.0;                             // seconds of the whole run so far
+  double seconds = 0.0;                          // wall seconds of the episode itself (acting and learning)
   double distance() const { return std::max(s, 1e-9); }
 };
 
@@ -97,7 +109,12 @@ const ProgressColumn kProgressColumns[] = {
     {"actor_loss", [](const EpisodeLog& e) { return Fmt(e.stats.actor_loss, 6); }},
     {"mean_q", [](const EpisodeLog& e) { return Fmt(e.stats.mean_q, 6); }},
     {"wall_s", [](const EpisodeLog& e) { return Fmt(e.wall, 1); }},
+    // The episode's own pace: its steps over its wall time from its reset
+    // to its end (acting and learning; not the validation or checkpoint
+    // after it). Added in a later version: rows of older runs leave it empty.
+    {"steps_per_s", [](const EpisodeLog& e) { return Fmt(e.steps / std::max(e.seconds, 1e-9), 1); }},
 };
+constexpr std::size_t kProgressColumnCount = sizeof kProgressColumns / sizeof kProgressColumns[0];
 
 std::string ProgressHeader() {
   std::string out;
@@ -105,21 +122,71 @@ std::string ProgressHeader() {
   return out + "\n";
 }
 
-std::string ProgressRow(const EpisodeLog& e) {
-  std::string out;
-  for (const ProgressColumn& c : kProgressColumns) {
-    if (!out.empty()) out += ",";
-    out += c.value(e);
-  }
-  return out + "\n";
+LogRow ProgressRow(const EpisodeLog& e) {
+  LogRow row;
+  for (const ProgressColumn& c : kProgressColumns) row.Add(c.name, c.value(e));
+  row.csv_columns = row.names.size();
+  return row;
 }
 
+// Rows of progress.csv written before a column was added at its end get
+// that cell empty, so every row has the header's columns.
+std::string PadProgressRows(const std::string& rows) {
+  std::string out;
+  std::size_t begin = 0;
+  while (begin < rows.size()) {
+    std::size_t end = rows.find('\n', begin);
+    if (end == std::string::npos) end = rows.size();
+    std::string line = rows.substr(begin, end - begin);
+    const std::size_t cells = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    for (std::size_t c = cells; c < kProgressColumnCount; ++c) line += ',';
+    out += line + "\n";
+    begin = end + 1;
+  }
+  return out;
+}
+
+// A CSV of the run folder that grows by a row at a time (progress.csv,
+// validation.csv): written whole (atomically) when the run starts or
+// resumes, from the checkpoint's rows, so rows after the last checkpoint
+// of an interrupted process are dropped and driven again; then each row is
+// appended with one write(2) as it is made, so `tail -f` sees it at once.
+// If the file has gone (removed by hand), it is written whole again.
+class GrowingCsv {
+ public:
+  GrowingCsv(std::string file, std::string header) : file_(std::move(file)), header_(std::move(header)) {}
+  void Rewrite(const std::string& rows) const { WriteFileAtomic(file_, header_ + rows); }
+  // `line` is the last row of `rows` (all rows so far).
+  void Append(const std::string& line, const std::string& rows) const {
+    const int fd = ::open(file_.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) {
+      if (errno == ENOENT) return Rewrite(rows);
+      throw Error(file_ + ": cannot append a row: " + std::strerror(errno));
+    }
+    std::size_t done = 0;
+    while (done < line.size()) {
+      const ssize_t n = ::write(fd, line.data() + done, line.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int err = errno;
+        ::close(fd);
+        throw Error(file_ + ": cannot append a row: " + std::strerror(err));
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+  }
+
+ private:
+  std::string file_, header_;
+};
+
 // `wall_total`: wall seconds of the whole run so far (earlier processes + this one).
+// (progress.csv and validation.csv are written as their rows are made:
+// GrowingCsv.)
 void SaveCheckpoint(const std::string& dir, const TrainingState& st, double wall_total, const std::string& algorithm,
                     Learner& learner, const ReplayBuffer& buffer) {
   WriteFileAtomic(dir + "/" + kCheckpointFileName, EncodeCheckpoint(st, wall_total, algorithm, learner, buffer));
-  WriteFileAtomic(dir + "/progress.csv", ProgressHeader() + st.progress_rows);
-  WriteFileAtomic(dir + "/validation.csv", kValidationHeader + st.validation_rows);
 }
 
 // Reads and verifies the whole checkpoint into `st`, `learner` and `buffer`;
@@ -197,7 +264,7 @@ std::string BestSelection(const TrainParams& tp, const TrainingState& st) {
 // they score best so far. Uses its own env, so training's state, paths and
 // random streams are untouched.
 template <typename PolicyBytes>
-void ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner& learner,
+LogRow ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner& learner,
                     const PolicySettings& settings, PathFollowEnv& env, TrainingState* st, const PolicyBytes& policy_bytes) {
   const TrainParams& tp = cfg.train;
   // A residual policy's base is told the nominal actuator of [policy], as
@@ -230,10 +297,25 @@ void ValidatePolicy(const Config& cfg, const std::string& run_dir, const Learner
     MakeDirs(run_dir + "/policies");
     WriteFileAtomic(run_dir + name, policy_bytes("validated after episode " + std::to_string(st->next_episode)));
   }
-  st->validation_rows += std::to_string(st->next_episode) + "," + std::to_string(tp.validation_tracks) + "," +
-                         std::to_string(score.completed) + "," + Fmt(a.avg_reward, 6) + "," + Fmt(table1, 6) + "," +
-                         Fmt(a.avg_cte, 6) + "," + Fmt(a.max_cte, 6) + "," + Fmt(WorstMaxCte(r), 6) + "," +
-                         Fmt(a.avg_abs_dv, 6) + "," + Fmt(a.max_abs_dv, 6) + "," + (best ? "1" : "0") + "\n";
+  const std::string values[] = {std::to_string(st->next_episode), std::to_string(tp.validation_tracks),
+                                std::to_string(score.completed), Fmt(a.avg_reward, 6), Fmt(table1, 6),
+                                Fmt(a.avg_cte, 6), Fmt(a.max_cte, 6), Fmt(WorstMaxCte(r), 6), Fmt(a.avg_abs_dv, 6),
+                                Fmt(a.max_abs_dv, 6), best ? "1" : "0"};
+  LogRow row;
+  for (std::size_t i = 0; i < std::size(kValidationColumns); ++i) row.Add(kValidationColumns[i], values[i]);
+  row.csv_columns = row.names.size();
+  st->validation_rows += row.CsvLine();
+  // For the observers only: the mean return and length of an episode on
+  // the validation tracks.
+  double return_sum = 0.0, steps_sum = 0.0;
+  for (const TrackResult& t : r.tracks) {
+    return_sum += t.metrics.avg_reward * t.metrics.steps;
+    steps_sum += t.metrics.steps;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(r.tracks.size()));
+  row.Add("mean_return", Fmt(return_sum / n, 6));
+  row.Add("mean_steps", Fmt(steps_sum / n, 1));
+  return row;
 }
 
 }  // namespace
@@ -333,6 +415,21 @@ class TrainingRun {
       st_.config_crc = Crc32(config_toml_);
     }
     steps_at_start_ = st_.total_steps;
+    st_.progress_rows = PadProgressRows(st_.progress_rows);
+    progress_csv_.Rewrite(st_.progress_rows);
+    validation_csv_.Rewrite(st_.validation_rows);
+    if (tp_.tensorboard) {
+      tensorboard_ = std::make_unique<TensorBoardLog>(opts_.run_dir + "/tensorboard");
+      observers_.push_back(tensorboard_.get());
+    }
+    observers_.insert(observers_.end(), opts_.observers.begin(), opts_.observers.end());
+    TrainStart start;
+    start.run_dir = opts_.run_dir;
+    start.resumed = opts_.resume;
+    start.total_steps = st_.total_steps;
+    start.next_episode = st_.next_episode;
+    start.total_episodes = total_episodes_;
+    for (TrainObserver* o : observers_) o->OnStart(start);
   }
 
   TrainSummary Run() {
@@ -341,8 +438,13 @@ class TrainingRun {
       EpisodeLog log = RunEpisode(st_.next_episode);
       LogEpisode(log);
       const bool last = st_.next_episode == total_episodes_;
-      if (ValidationDue(last)) ValidatePolicy(cfg_, opts_.run_dir, *learner_, policy_settings_, validation_env_, &st_,
-                                              [this](const std::string& sel) { return PolicyBytes(sel); });
+      if (ValidationDue(last)) {
+        const LogRow row = ValidatePolicy(cfg_, opts_.run_dir, *learner_, policy_settings_, validation_env_, &st_,
+                                          [this](const std::string& sel) { return PolicyBytes(sel); });
+        validation_csv_.Append(row.CsvLine(), st_.validation_rows);
+        for (TrainObserver* o : observers_)
+          if (!o->OnValidation(row)) observer_stop_ = true;
+      }
       estimator_.AddEpisode(st_.next_episode, log.steps, exploration_.uniform_phase(), Wall());
       const bool stop_now = StopRequested();
       if (opts_.progress_line) PrintProgressLine(log.epoch, last || stop_now);
@@ -350,6 +452,7 @@ class TrainingRun {
         SaveCheckpoint(opts_.run_dir, st_, Wall(), tp_.learner.algorithm, *learner_, buffer_);
         checkpoint_clock_.Restart();
         ++summary.checkpoints_written;
+        for (TrainObserver* o : observers_) o->OnCheckpoint();
       }
       if (stop_now && !last) {
         summary.interrupted = true;
@@ -370,6 +473,7 @@ class TrainingRun {
   // Drives one training episode: act (with exploration), step, store the
   // transition, update the learner every update_every steps.
   EpisodeLog RunEpisode(int episode) {
+    const Clock::time_point began = Clock::now();
     EpisodeLog log;
     log.episode = episode;
     log.epoch = episode / tp_.episodes_per_epoch;
@@ -418,6 +522,7 @@ class TrainingRun {
     log.phase = PhaseName();
     log.noise_amplitude = exploration_.amplitude();
     log.stats = learner_->stats();
+    log.seconds = std::chrono::duration<double>(Clock::now() - began).count();
     return log;
   }
 
@@ -482,12 +587,19 @@ class TrainingRun {
     return tp_.exploration;
   }
 
+  // The episode's row: into the state (the checkpoint's copy), appended to
+  // progress.csv, and to every observer.
   void LogEpisode(EpisodeLog& log) {
     log.wall = Wall();
-    st_.progress_rows += ProgressRow(log);
+    const LogRow row = ProgressRow(log);
+    const std::string line = row.CsvLine();
+    st_.progress_rows += line;
+    progress_csv_.Append(line, st_.progress_rows);
     recent_.Add(log.ret, log.cte_sum / log.steps, 100.0 * log.progress, Wall());
     ++st_.next_episode;
     ++episodes_this_process_;
+    for (TrainObserver* o : observers_)
+      if (!o->OnEpisode(row)) observer_stop_ = true;
   }
 
   // Every validate_every episodes after the uniform phase, and after the last.
@@ -497,7 +609,7 @@ class TrainingRun {
   }
 
   bool StopRequested() const {
-    return (opts_.interrupt && opts_.interrupt->load()) ||
+    return observer_stop_ || (opts_.interrupt && opts_.interrupt->load()) ||
            (opts_.stop_after_episodes >= 0 && episodes_this_process_ >= opts_.stop_after_episodes);
   }
 
@@ -524,7 +636,11 @@ class TrainingRun {
     line.recent_cte = Recent::Mean(recent_.cte_);
     line.recent_completed_pct = Recent::Mean(recent_.compl_);
     line.validation = LastValidation(st_.validation_rows);
-    std::fprintf(stderr, "%s%s%s", tty_ ? "\r\033[K" : "", FormatProgressLine(line).c_str(), tty_ ? "" : "\n");
+    // On a terminal the line is redrawn in place, so it must never wrap:
+    // at most its width less one column (the cursor stays on the line).
+    const std::string text =
+        tty_ ? FormatProgressLine(line, std::max<std::size_t>(TerminalColumns(2), 2) - 1) : FormatProgressLine(line);
+    std::fprintf(stderr, "%s%s%s", tty_ ? "\r\033[K" : "", text.c_str(), tty_ ? "" : "\n");
   }
 
   // After the whole schedule: policy_last, policy_best and the selected
@@ -598,6 +714,11 @@ class TrainingRun {
   Clock::time_point last_print_ = Clock::now() - std::chrono::hours(1);
   CheckpointClock checkpoint_clock_;
   ProgressEstimator estimator_{PlanOfTraining(cfg_)};  // the ETA (train/progress_line.h)
+  GrowingCsv progress_csv_{opts_.run_dir + "/progress.csv", ProgressHeader()};
+  GrowingCsv validation_csv_{opts_.run_dir + "/validation.csv", ValidationHeader()};
+  std::unique_ptr<TensorBoardLog> tensorboard_;  // train.tensorboard
+  std::vector<TrainObserver*> observers_;        // the TensorBoard log, then opts_.observers
+  bool observer_stop_ = false;                   // an observer asked to stop
 };
 
 }  // namespace

@@ -20,7 +20,8 @@
 //   policy <- the best validated weights (select_policy = "best") or the last
 //
 // A run folder holds config.toml (resolved), progress.csv (a row per
-// episode), validation.csv (a row per validation), checkpoint.safetensors
+// episode, appended as it ends), validation.csv (a row per validation,
+// likewise), tensorboard/ (train.tensorboard: train/tensorboard.h), checkpoint.safetensors
 // (everything needed to continue: networks, Adam moments, replay buffer,
 // generator states, the best weights so far; train/checkpoint.h), and at the end
 // policy.safetensors (the selected weights) beside policy_best.safetensors
@@ -41,6 +42,7 @@
 #include <vector>
 
 #include "config/config.h"
+#include "train/train_observer.h"
 
 namespace pf {
 
@@ -90,6 +92,10 @@ struct TrainOptions {
   // writes into the run (the CLI's evaluation into RUN/eval) is written by
   // the lock's holder too. Not called for a run that stops early.
   std::function<void(const TrainSummary&)> on_finished;
+  // Told of every episode's and validation's row (train/train_observer.h),
+  // after progress.csv and the TensorBoard log (train.tensorboard); not
+  // owned. One that returns false stops the run with a checkpoint.
+  std::vector<TrainObserver*> observers;
 };
 
 // Runs (or resumes) a training run. Throws pf::Error on bad input.
