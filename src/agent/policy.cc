@@ -119,7 +119,42 @@ PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where)
   if (const std::string err = s.vehicle.Validate(); !err.empty()) throw Error(where + ": " + err);
   if (const auto it = f.metadata.find("obs_stats"); it != f.metadata.end())
     s.obs_stats = ParseObsStats(it->second, where + ": obs_stats");
+  if (const auto it = f.metadata.find("config"); it != f.metadata.end())
+    s.algorithm = AlgorithmOfConfig(it->second, where + ": metadata 'config'");
   return s;
+}
+
+std::string AlgorithmOfConfig(const std::string& config_toml, const std::string& where) {
+  // The config is the one ConfigToToml wrote: a line per setting, sections
+  // as "[name]", strings in double quotes.
+  auto trim = [](std::string t) {
+    const auto b = t.find_first_not_of(" \t\r");
+    const auto e = t.find_last_not_of(" \t\r");
+    return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+  };
+  std::string section;
+  std::size_t begin = 0;
+  while (begin <= config_toml.size()) {
+    std::size_t end = config_toml.find('\n', begin);
+    if (end == std::string::npos) end = config_toml.size();
+    const std::string line = trim(config_toml.substr(begin, end - begin));
+    begin = end + 1;
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      section = trim(line.substr(1, line.find(']') == std::string::npos ? std::string::npos : line.find(']') - 1));
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (section != "agent" || eq == std::string::npos || trim(line.substr(0, eq)) != "algorithm") continue;
+    const std::string value = trim(line.substr(eq + 1));
+    const bool quoted = value.size() >= 3 && value.front() == '"' && value.back() == '"';
+    const std::string name = quoted ? value.substr(1, value.size() - 2) : std::string();
+    const bool plain = !name.empty() && name.size() <= 32 &&
+                       name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+    if (!plain) throw Error(where + ": agent.algorithm = " + value + " is not a learner's name");
+    return name;
+  }
+  return "ddpg";
 }
 
 namespace {

@@ -34,6 +34,12 @@ struct PolicySettings {
   // A residual policy's base and scales (agent/residual.h; metadata
   // settings "residual"); none: the network drives alone.
   std::optional<ResidualSettings> residual;
+  // The learner that trained it (agent.algorithm: "ddpg", "td3", "sac"), the
+  // policy's name in results: read from the training config the file
+  // records (metadata "config", [agent] algorithm); "ddpg" for a file whose
+  // config does not say (every learner before TD3 and SAC was DDPG). Not
+  // written into "settings": the config already holds it.
+  std::string algorithm = "ddpg";
 
   // The network's input size: the 77 observations, the action history and,
   // for a residual policy, the base's action.
@@ -44,6 +50,11 @@ struct PolicySettings {
 // DdpgLearner::ActorTensors) and its settings into a policy file.
 TensorFile ExportPolicy(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
                         const std::string& config_toml);
+
+// The value of [agent] algorithm in a training config's TOML text (a
+// policy file's metadata "config"), "ddpg" if it has none; throws pf::Error
+// naming `where` if the value is not a plain lower-case name.
+std::string AlgorithmOfConfig(const std::string& config_toml, const std::string& where);
 
 // Reads the settings from a policy file's metadata; throws pf::Error naming `where`.
 PolicySettings PolicySettingsFrom(const TensorFile& f, const std::string& where);
@@ -80,7 +91,8 @@ class PolicyController : public Controller {
   PolicyController(const std::vector<nn::Tensor>& actor_tensors, const PolicySettings& settings,
                    const PolicyParams& params = PolicyParams{});
 
-  std::string name() const override { return "ddpg"; }
+  // The algorithm that trained it (PolicySettings::algorithm).
+  std::string name() const override { return settings_.algorithm; }
   // The policy file this was loaded from (empty: built from tensors).
   const std::string& file() const { return file_; }
   // Forgets the action history and the pending commands (a new episode).

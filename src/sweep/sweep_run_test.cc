@@ -89,12 +89,16 @@ bool WaitFor(Pred pred, pid_t pid, double seconds) {
   return false;
 }
 
-// progress.csv without its wall-time column (the last one): what must be
-// identical between an interrupted and an uninterrupted run.
+// progress.csv without its wall-time columns (the last two: wall_s and
+// steps_per_s): what must be identical between an interrupted and an
+// uninterrupted run.
 std::string ProgressWithoutWallTime(const std::string& file) {
   std::istringstream in(Slurp(file));
   std::string out;
-  for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+  for (std::string line; std::getline(in, line);) {
+    line = line.substr(0, line.rfind(','));
+    out += line.substr(0, line.rfind(',')) + "\n";
+  }
   return out;
 }
 

@@ -390,6 +390,7 @@ class TrainingRun {
     policy_settings_.extend_lookahead = cfg.env.extend_lookahead();
     policy_settings_.scaling = scaling_;
     policy_settings_.vehicle = cfg.vehicle;
+    policy_settings_.algorithm = tp_.learner.algorithm;
     if (tp_.residual.active()) {
       // The base as deployed: told the nominal actuator of [policy].
       policy_settings_.residual =

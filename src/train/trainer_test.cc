@@ -32,11 +32,15 @@ std::string Dir(const std::string& name) {
   return d;
 }
 
-// progress.csv without the wall-time column (the last one).
+// progress.csv without the wall-time columns (the last two: wall_s and
+// steps_per_s).
 std::string ProgressWithoutWall(const std::string& dir) {
   std::istringstream in(ReadFile(dir + "/progress.csv"));
   std::string line, out;
-  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  while (std::getline(in, line)) {
+    line = line.substr(0, line.rfind(','));
+    out += line.substr(0, line.rfind(',')) + "\n";
+  }
   return out;
 }
 

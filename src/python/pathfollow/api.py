@@ -107,14 +107,24 @@ def evaluate(controller, tracks=None, first_seed=None, path=None, config=None, o
     return EvalResult(raw)
 
 
-def train(out, config=None, overrides=None, resume=False, stop_after_episodes=None, quiet=False):
+def train(out, config=None, overrides=None, resume=False, stop_after_episodes=None, quiet=False, callback=None):
     """Runs (or with resume=True continues) a training run in folder `out`,
     as `pathfollow train --no-eval` does; returns its summary as a dict.
-    Ctrl-C writes a checkpoint and raises KeyboardInterrupt."""
+    Ctrl-C writes a checkpoint and raises KeyboardInterrupt.
+
+    callback: called on the training thread after each episode with a dict
+    {"kind": "episode", and progress.csv's columns} and after each
+    validation with {"kind": "validation", validation.csv's columns,
+    "mean_return", "mean_steps"} (numbers as int or float). Returning False
+    stops the run with a checkpoint (the summary's "finished" is False;
+    resume=True continues it); an exception it raises stops the run the same
+    way and is raised from train() once the checkpoint is written."""
     file, sets = config_args(config, overrides)
     stop = -1 if stop_after_episodes is None else int_arg("train: stop_after_episodes", stop_after_episodes, 0, 2**31 - 1)
+    if callback is not None and not callable(callback):
+        raise _core.Error(f"train: callback must be callable, got {type(callback).__name__}")
     return _core.train(file_arg("train: out", out, allow_none=False), file, sets, bool(resume), stop, not quiet,
-                       threading.current_thread() is threading.main_thread())
+                       threading.current_thread() is threading.main_thread(), callback)
 
 
 def import_opendrive(file, road=None, lane=None, start=0.0, length=None, spacing=None, max_lateral_accel=None,
