@@ -1,5 +1,10 @@
 #include "train/progress_line.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
 #include <cmath>
 #include <string>
 
@@ -105,6 +110,72 @@ TEST(ProgressLine, ShowsTheLastValidation) {
   EXPECT_EQ(FormatProgressLine(info).find("validation"), std::string::npos);
   EXPECT_NE(FormatProgressLine(info).find("ETA ?"), std::string::npos);
   EXPECT_EQ(FormatDuration(3725), "1h02m");
+}
+
+// A line as long as a run's can get (large counts, a validation).
+ProgressLineInfo LongLine() {
+  ProgressLineInfo info;
+  info.episodes_done = 123456;
+  info.total_episodes = 1000000;
+  info.epoch = 246;
+  info.uniform = false;
+  info.steps_per_second = 31050;
+  info.eta_seconds = 3600 * 99;
+  info.recent_count = 50;
+  info.recent_return = -1234.5;
+  info.recent_cte = 0.081;
+  info.recent_completed_pct = 93.0;
+  info.validation = {123400, 10000, 9999, 0.071, 0.412};
+  return info;
+}
+
+TEST(ProgressLine, FitsTheTerminalWidth) {
+  const ProgressLineInfo info = LongLine();
+  const std::string whole = FormatProgressLine(info);
+  ASSERT_GT(whole.size(), 169u) << whole;
+  // Wide enough: the whole line.
+  EXPECT_EQ(FormatProgressLine(info, 200), whole);
+  EXPECT_EQ(FormatProgressLine(info, whole.size()), whole);
+  for (std::size_t width : {79u, 80u, 119u, 120u}) {
+    const std::string line = FormatProgressLine(info, width);
+    EXPECT_LE(line.size(), width) << line;
+    EXPECT_EQ(line.find('\n'), std::string::npos);
+    EXPECT_NE(line.find("episode 123456/1000000"), std::string::npos) << line;
+    EXPECT_NE(line.find("ETA 99h00m"), std::string::npos) << width << ": " << line;
+    // The phase and the epoch go before the recent return and the validation.
+    EXPECT_EQ(line.find("epoch"), std::string::npos) << line;
+    EXPECT_EQ(line.find("noise"), std::string::npos) << line;
+    EXPECT_NE(line.find("return -1234.5"), std::string::npos) << line;
+  }
+  // 120 columns still hold the validation (in its short form) and steps/s.
+  const std::string at120 = FormatProgressLine(info, 119);
+  EXPECT_NE(at120.find("validation@123400: 9999/10000 tracks"), std::string::npos) << at120;
+  EXPECT_EQ(at120.find("|dv|"), std::string::npos) << at120;
+  EXPECT_NE(at120.find("31050 steps/s"), std::string::npos) << at120;
+  // The least important field that fits stays: 80 columns lose the
+  // validation before the return.
+  const std::string at80 = FormatProgressLine(info, 79);
+  EXPECT_EQ(at80.find("validation"), std::string::npos) << at80;
+  // Narrower than the episode count alone: cut, never longer.
+  EXPECT_EQ(FormatProgressLine(info, 10), "episode 12");
+}
+
+TEST(ProgressLine, TerminalColumnsFallBackToColumnsThen80) {
+  // A file descriptor that is not a terminal (ioctl fails).
+  const int fd = ::open("/dev/null", O_RDONLY);
+  ASSERT_GE(fd, 0);
+  const char* before = std::getenv("COLUMNS");
+  const std::string saved = before ? before : "";
+  ::setenv("COLUMNS", "132", 1);
+  EXPECT_EQ(TerminalColumns(fd), 132u);
+  for (const char* bad : {"", "0", "-5", "abc", "80x"}) {
+    ::setenv("COLUMNS", bad, 1);
+    EXPECT_EQ(TerminalColumns(fd), 80u) << bad;
+  }
+  ::unsetenv("COLUMNS");
+  EXPECT_EQ(TerminalColumns(fd), 80u);
+  ::close(fd);
+  if (before) ::setenv("COLUMNS", saved.c_str(), 1);
 }
 
 }  // namespace
