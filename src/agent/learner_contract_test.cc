@@ -50,14 +50,14 @@ TEST(LearnerParams, ValidationNamesTheField) {
   LearnerParams p;
   EXPECT_EQ(p.Validate(), "");
   p.tau = 0;
-  EXPECT_EQ(p.Validate(), "ddpg.tau = 0: must be in (0, 1]");
+  EXPECT_EQ(p.Validate(), "learner.tau = 0: must be in (0, 1]");
   p = LearnerParams{};
   p.batch_size = 1;  // BatchNorm needs two samples
-  EXPECT_EQ(p.Validate().rfind("ddpg.batch_size", 0), 0u);
+  EXPECT_EQ(p.Validate().rfind("learner.batch_size", 0), 0u);
   p.batch_norm = false;
   EXPECT_EQ(p.Validate(), "");
   p.gamma = 1.5;
-  EXPECT_EQ(p.Validate(), "ddpg.gamma = 1.5: must be in [0, 1]");
+  EXPECT_EQ(p.Validate(), "learner.gamma = 1.5: must be in [0, 1]");
   p = LearnerParams{};
   p.algorithm = "ppo";
   EXPECT_EQ(p.Validate().rfind("agent.algorithm = \"ppo\": must be one of \"ddpg\"", 0), 0u) << p.Validate();
@@ -73,11 +73,11 @@ TEST_P(LearnerContract, RefusesInvalidSettingsNamingTheField) {
   EXPECT_EQ(ErrorOf([&] { Make(1, nullptr, shape); }).rfind("network.actor_hidden", 0), 0u);
   LearnerParams p = Params();
   p.tau = 0;
-  EXPECT_EQ(ErrorOf([&] { Make(1, &p); }), "ddpg.tau = 0: must be in (0, 1]");
+  EXPECT_EQ(ErrorOf([&] { Make(1, &p); }), "learner.tau = 0: must be in (0, 1]");
   p = Params();
   p.batch_norm = false;
   p.batch_size = 1;  // valid for the parameters, but the shape has BatchNorm
-  EXPECT_EQ(ErrorOf([&] { Make(1, &p); }).rfind("ddpg.batch_size", 0), 0u);
+  EXPECT_EQ(ErrorOf([&] { Make(1, &p); }).rfind("learner.batch_size", 0), 0u);
   EXPECT_EQ(ErrorOf([&] { Make(1); }), "(no error)");
 }
 

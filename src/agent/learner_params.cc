@@ -29,21 +29,21 @@ const RangeTable<LearnerParams>& LearnerParams::Ranges() {
   using P = LearnerParams;
   static const RangeTable<P> table = {
       {"agent.algorithm", &P::algorithm, Range::Registered(IsLearnerName, LearnerNames)},
-      {"ddpg.batch_size", &P::batch_size, Range::Closed(1, 4096)},
-      {"ddpg.gamma", &P::gamma, Range::Closed(0.0, 1.0)},
-      {"ddpg.tau", &P::tau, Range::OpenLow(0.0, 1.0)},
-      {"ddpg.actor_lr", &P::actor_lr, Range::OpenLow(0.0, 1.0)},
-      {"ddpg.critic_lr", &P::critic_lr, Range::OpenLow(0.0, 1.0)},
-      {"ddpg.critic_weight_decay", &P::critic_weight_decay, Range::Closed(0.0, 1.0)},
-      {"ddpg.hidden", &P::hidden, Range::Closed(1, 4096)},
-      {"ddpg.batch_norm", &P::batch_norm, Range::Any()},
+      {"learner.batch_size", &P::batch_size, Range::Closed(1, 4096)},
+      {"learner.gamma", &P::gamma, Range::Closed(0.0, 1.0)},
+      {"learner.tau", &P::tau, Range::OpenLow(0.0, 1.0)},
+      {"learner.actor_lr", &P::actor_lr, Range::OpenLow(0.0, 1.0)},
+      {"learner.critic_lr", &P::critic_lr, Range::OpenLow(0.0, 1.0)},
+      {"learner.critic_weight_decay", &P::critic_weight_decay, Range::Closed(0.0, 1.0)},
+      {"learner.hidden", &P::hidden, Range::Closed(1, 4096)},
+      {"learner.batch_norm", &P::batch_norm, Range::Any()},
   };
   return table;
 }
 
 std::string LearnerParams::CheckRules() const {
   if (batch_norm && batch_size < 2)
-    return ValueError("ddpg.batch_size", batch_size, "must be >= 2 with ddpg.batch_norm (batch statistics)");
+    return ValueError("learner.batch_size", batch_size, "must be >= 2 with learner.batch_norm (batch statistics)");
   if (!(sac.log_std_min < sac.log_std_max))
     return ValueError("sac.log_std_min", sac.log_std_min, "must be < sac.log_std_max");
   return {};
@@ -60,7 +60,7 @@ const LearnerParams& CheckedForLearner(const LearnerParams& p, const NetworkShap
   std::string err = p.Validate();
   if (err.empty()) err = shape.Validate();
   if (err.empty() && shape.batch_norm && p.batch_size < 2)
-    err = "ddpg.batch_size must be >= 2 with BatchNorm (batch statistics)";
+    err = "learner.batch_size must be >= 2 with BatchNorm (batch statistics)";
   if (!err.empty()) throw Error(err);
   return p;
 }

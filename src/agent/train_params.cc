@@ -25,16 +25,16 @@ const RangeTable<TrainParams>& TrainParams::Ranges() {
       {"train.keep_validated_policies", &P::keep_validated_policies, Range::Any()},
       {"train.tensorboard", &P::tensorboard, Range::Any()},
       {"train.select_policy", &P::select_policy, Range::OneOf({"best", "last"})},
-      {"ddpg.replay_capacity", &P::replay_capacity, Range::Closed(1, 10000000)},
-      {"ddpg.learning_starts", &P::learning_starts, Range::Closed(1, 100000000)},
-      {"ddpg.update_every", &P::update_every, Range::Closed(1, 1000)},
-      {"ddpg.updates_per_step", &P::updates_per_step, Range::Closed(0, 100)},
-      {"ddpg.lr_decay", &P::lr_decay, Range::Closed(0.0, 1.0)},
-      {"ddpg.lr_decay_start_epoch", &P::lr_decay_start_epoch, Range::Closed(0, 1000)},
-      {"ddpg.end_bootstrap", &P::end_bootstrap, Range::OneOf({"next", "last"})},
-      {"ddpg.obs_scale_position", &P::obs_scale_position, Range::Closed(1e-6, 1e3)},
-      {"ddpg.obs_scale_speed", &P::obs_scale_speed, Range::Closed(1e-6, 1e3)},
-      {"ddpg.obs_scale_v", &P::obs_scale_v, Range::Closed(1e-6, 1e3)},
+      {"learner.replay_capacity", &P::replay_capacity, Range::Closed(1, 10000000)},
+      {"learner.learning_starts", &P::learning_starts, Range::Closed(1, 100000000)},
+      {"learner.update_every", &P::update_every, Range::Closed(1, 1000)},
+      {"learner.updates_per_step", &P::updates_per_step, Range::Closed(0, 100)},
+      {"learner.lr_decay", &P::lr_decay, Range::Closed(0.0, 1.0)},
+      {"learner.lr_decay_start_epoch", &P::lr_decay_start_epoch, Range::Closed(0, 1000)},
+      {"learner.end_bootstrap", &P::end_bootstrap, Range::OneOf({"next", "last"})},
+      {"learner.obs_scale_position", &P::obs_scale_position, Range::Closed(1e-6, 1e3)},
+      {"learner.obs_scale_speed", &P::obs_scale_speed, Range::Closed(1e-6, 1e3)},
+      {"learner.obs_scale_v", &P::obs_scale_v, Range::Closed(1e-6, 1e3)},
   };
   return table;
 }
@@ -43,9 +43,9 @@ std::string TrainParams::CheckRules() const {
   if (select_policy == "best" && validate_every == 0)
     return "train.select_policy = \"best\" needs validations: train.validate_every must be > 0";
   if (learning_starts < learner.batch_size)
-    return ValueError("ddpg.learning_starts", learning_starts, "must be >= ddpg.batch_size");
+    return ValueError("learner.learning_starts", learning_starts, "must be >= learner.batch_size");
   if (replay_capacity < learner.batch_size)
-    return ValueError("ddpg.replay_capacity", replay_capacity, "must be >= ddpg.batch_size");
+    return ValueError("learner.replay_capacity", replay_capacity, "must be >= learner.batch_size");
   return {};
 }
 

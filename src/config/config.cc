@@ -193,27 +193,27 @@ std::vector<ConfigField> MakeFields() {
       PF_FIELD("agent", "residual_told_true", train.residual.told_true,
                "share of training episodes whose residual base is told the true car's dead time and lags "
                "instead of [policy]'s nominal ones"),
-      PF_FIELD("ddpg", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
-      PF_FIELD("ddpg", "batch_size", train.learner.batch_size, "minibatch size"),
-      PF_FIELD("ddpg", "learning_starts", train.learning_starts, "transitions stored before updates start"),
-      PF_FIELD("ddpg", "update_every", train.update_every, "environment steps between rounds of updates"),
-      PF_FIELD("ddpg", "updates_per_step", train.updates_per_step, "gradient steps per round of updates"),
-      PF_FIELD("ddpg", "gamma", train.learner.gamma, "discount factor"),
-      PF_FIELD("ddpg", "tau", train.learner.tau, "Polyak rate rho of the target networks"),
-      PF_FIELD("ddpg", "actor_lr", train.learner.actor_lr, "actor Adam learning rate in epoch 0"),
-      PF_FIELD("ddpg", "critic_lr", train.learner.critic_lr, "critic Adam learning rate in epoch 0"),
-      PF_FIELD("ddpg", "critic_weight_decay", train.learner.critic_weight_decay,
+      PF_FIELD("learner", "replay_capacity", train.replay_capacity, "replay buffer size (paper: 100000)"),
+      PF_FIELD("learner", "batch_size", train.learner.batch_size, "minibatch size"),
+      PF_FIELD("learner", "learning_starts", train.learning_starts, "transitions stored before updates start"),
+      PF_FIELD("learner", "update_every", train.update_every, "environment steps between rounds of updates"),
+      PF_FIELD("learner", "updates_per_step", train.updates_per_step, "gradient steps per round of updates"),
+      PF_FIELD("learner", "gamma", train.learner.gamma, "discount factor"),
+      PF_FIELD("learner", "tau", train.learner.tau, "Polyak rate rho of the target networks"),
+      PF_FIELD("learner", "actor_lr", train.learner.actor_lr, "actor Adam learning rate in epoch 0"),
+      PF_FIELD("learner", "critic_lr", train.learner.critic_lr, "critic Adam learning rate in epoch 0"),
+      PF_FIELD("learner", "critic_weight_decay", train.learner.critic_weight_decay,
                "L2 weight decay of the critic's Adam (original DDPG: 0.01)"),
-      PF_FIELD("ddpg", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
-      PF_FIELD("ddpg", "lr_decay_start_epoch", train.lr_decay_start_epoch,
+      PF_FIELD("learner", "lr_decay", train.lr_decay, "both learning rates x this at each new epoch"),
+      PF_FIELD("learner", "lr_decay_start_epoch", train.lr_decay_start_epoch,
                "the per-epoch schedule starts here: epochs 0..this at the initial rates, then x lr_decay per epoch"),
-      PF_FIELD("ddpg", "hidden", train.learner.hidden, "width of every hidden layer (paper: 128)"),
-      PF_FIELD("ddpg", "batch_norm", train.learner.batch_norm, "BatchNorm in the actor (paper: true)"),
-      PF_FIELD("ddpg", "end_bootstrap", train.end_bootstrap,
+      PF_FIELD("learner", "hidden", train.learner.hidden, "width of every hidden layer (paper: 128)"),
+      PF_FIELD("learner", "batch_norm", train.learner.batch_norm, "BatchNorm in the actor (paper: true)"),
+      PF_FIELD("learner", "end_bootstrap", train.end_bootstrap,
                "critic target on the step reaching the path's end bootstraps from the \"next\" or \"last\" observation"),
-      PF_FIELD("ddpg", "obs_scale_position", train.obs_scale_position, "waypoint x', y' [m] scaled by this"),
-      PF_FIELD("ddpg", "obs_scale_speed", train.obs_scale_speed, "v - v_ref_i [m/s] scaled by this"),
-      PF_FIELD("ddpg", "obs_scale_v", train.obs_scale_v, "v [m/s] scaled by this"),
+      PF_FIELD("learner", "obs_scale_position", train.obs_scale_position, "waypoint x', y' [m] scaled by this"),
+      PF_FIELD("learner", "obs_scale_speed", train.obs_scale_speed, "v - v_ref_i [m/s] scaled by this"),
+      PF_FIELD("learner", "obs_scale_v", train.obs_scale_v, "v [m/s] scaled by this"),
 
       PF_FIELD("td3", "policy_noise", train.learner.td3.policy_noise, "sigma of the target policy smoothing noise"),
       PF_FIELD("td3", "noise_clip", train.learner.td3.noise_clip, "smoothing noise clipped to [-this, this]"),
@@ -347,13 +347,38 @@ std::vector<ConfigField> MakeFields() {
 
 #undef PF_FIELD
 
-const ConfigField* FindField(const std::string& section, const std::string& key) {
+// Sections renamed, read under their old names too: config files, run
+// folders, the shipped models' config.toml and sweep files written before
+// the rename still load to the identical config. Saved configs use the new
+// name. [ddpg] held the settings every learner shares (TD3's and SAC's too).
+struct SectionAlias {
+  const char* old_name;
+  const char* name;
+};
+const SectionAlias kSectionAliases[] = {{"ddpg", "learner"}};
+
+// The section's current name (itself unless it is an old name).
+std::string CanonicalSection(const std::string& section) {
+  for (const SectionAlias& a : kSectionAliases)
+    if (section == a.old_name) return a.name;
+  return section;
+}
+
+// "section.key" with the section's current name.
+std::string CanonicalSetting(const std::string& name) {
+  const auto dot = name.rfind('.');
+  return dot == std::string::npos ? name : CanonicalSection(name.substr(0, dot)) + name.substr(dot);
+}
+
+const ConfigField* FindField(const std::string& section_in, const std::string& key) {
+  const std::string section = CanonicalSection(section_in);
   for (const ConfigField& f : ConfigFields())
     if (f.section == section && f.key == key) return &f;
   return nullptr;
 }
 
-bool KnownSection(const std::string& section) {
+bool KnownSection(const std::string& section_in) {
+  const std::string section = CanonicalSection(section_in);
   for (const ConfigField& f : ConfigFields())
     if (f.section == section) return true;
   return false;
@@ -516,20 +541,34 @@ bool IsIgnoredRemovedSetting(const std::string& section, const std::string& key,
 
 // One table's keys; a sub-table ([train.randomize]) is the section
 // "train.randomize".
+// The old name of a renamed section (CanonicalSection's inverse).
+std::string AliasOf(const std::string& section) {
+  for (const SectionAlias& a : kSectionAliases)
+    if (section == a.name) return a.old_name;
+  return section;
+}
+
+// `seen`: the settings this file has set so far, and where.
 void LoadSection(const std::string& file, const std::string& section, const toml::table& table, Config* cfg,
-                 ConfigOrigins* origins) {
+                 ConfigOrigins* origins, ConfigOrigins* seen) {
   for (const auto& [key_key, value] : table) {
     const std::string key(key_key.str());
     const std::string at = TomlWhere(file, value);
     if (const toml::table* sub = value.as_table()) {
       const std::string name = section + "." + key;
       if (!KnownSection(name)) throw Error(at + ": unknown section [" + name + "] (known: " + SectionList() + ")");
-      LoadSection(file, name, *sub, cfg, origins);
+      LoadSection(file, name, *sub, cfg, origins, seen);
       continue;
     }
     const ConfigField* f = FindField(section, key);
     if (!f && IsIgnoredRemovedSetting(section, key, value, at)) continue;
     if (!f) throw Error(at + ": unknown key '" + section + "." + key + "'");
+    // A setting given under both a section's old and new name ([ddpg] and
+    // [learner]): which one was meant is not clear.
+    if (const auto earlier = seen->find(f->name()); earlier != seen->end())
+      throw Error(at + ": " + f->name() + " is set twice in the file, also at " + earlier->second + " ([" +
+                  AliasOf(f->section) + "] is the old name of [" + f->section + "])");
+    (*seen)[f->name()] = at;
     SetFromToml(*f, cfg, file, value);
     if (origins) (*origins)[f->name()] = at;
   }
@@ -539,6 +578,7 @@ void LoadSection(const std::string& file, const std::string& section, const toml
 
 void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins) {
   const toml::table root = ParseTomlFile(file);
+  ConfigOrigins seen;
   for (const auto& [section_key, section_node] : root) {
     const std::string section(section_key.str());
     const std::string where = TomlWhere(file, section_node);
@@ -546,7 +586,7 @@ void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins
       throw Error(where + ": unknown section [" + section + "] (known: " + SectionList() + ")");
     const toml::table* table = section_node.as_table();
     if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
-    LoadSection(file, section, *table, cfg, origins);
+    LoadSection(file, section, *table, cfg, origins, &seen);
   }
 }
 
@@ -588,7 +628,7 @@ Config ResolveConfig(const std::string& file, const std::vector<std::string>& ov
     if (!file.empty()) LoadConfigFile(file, &cfg, &origins);
     for (const std::string& o : overrides) {
       ApplyOverride(o, &cfg);
-      origins[o.substr(0, o.find('='))] = "--set " + o;
+      origins[CanonicalSetting(o.substr(0, o.find('=')))] = "--set " + o;
     }
   } catch (const Error& e) {
     throw Error(OneLine(e.what()));  // keys and values quoted in it may hold line breaks

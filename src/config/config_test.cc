@@ -62,7 +62,7 @@ TEST(Config, WrongTypeAndOutOfRange) {
 
 TEST(Config, OutOfRangeNamesWhereTheValueWasSet) {
   const std::string f = Write("range_line.toml", "[vehicle]\nwheelbase = 2.7\n\n[ddpg]\ngamma = 1.5\n");
-  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":5: ddpg.gamma = 1.5: must be in [0, 1]");
+  EXPECT_EQ(ErrorOf([&] { ResolveConfig(f, {}); }), f + ":5: learner.gamma = 1.5: must be in [0, 1]");
   EXPECT_EQ(ErrorOf([] { ResolveConfig("", {"vehicle.dt=1e-300"}); }),
             "--set vehicle.dt=1e-300: vehicle.dt = 1e-300: must be in [0.001, 1] s");
   // A later --set is where the value came from, not the file.

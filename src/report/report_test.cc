@@ -134,7 +134,7 @@ TEST(Report, WritesHtmlAndFigures) {
   const std::string html = ReadFile(html_file);
   EXPECT_NE(html.find("id=\"table1\""), std::string::npos);
   EXPECT_NE(html.find("0.115"), std::string::npos) << "the paper's average cte is shown";
-  EXPECT_NE(html.find("[ddpg]"), std::string::npos) << "the config is shown";
+  EXPECT_NE(html.find("[learner]"), std::string::npos) << "the config is shown";
   for (const char* f : {"training_cte_per_m", "training_dv_per_m", "training_reward_per_step", "training_completion",
                         "track_06_path", "track_06_cte", "track_06_dv", "validation_reward", "validation_abs_dv",
                         "validation_cte"})

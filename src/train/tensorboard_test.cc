@@ -234,6 +234,9 @@ std::vector<std::map<std::string, std::string>> CsvRows(const std::string& file)
   return rows;
 }
 
+// A CSV cell as the writer turns it into a float (via double).
+float F(const std::string& cell) { return static_cast<float>(std::stod(cell)); }
+
 float Value(const Event& e, const std::string& tag) {
   for (const auto& [t, v] : e.values)
     if (t == tag) return v;
@@ -286,26 +289,27 @@ TEST(TensorBoardLog, ATrainingsEventsHoldItsProgressAndValidations) {
     ASSERT_TRUE(episodes.count(step)) << step;
     const Event& e = episodes.at(step);
     EXPECT_EQ(Value(e, "time/total_timesteps"), static_cast<float>(step));
-    EXPECT_EQ(Value(e, "episode/return"), std::stof(row.at("return")));
-    EXPECT_EQ(Value(e, "episode/avg_cte"), std::stof(row.at("avg_cte")));
-    EXPECT_EQ(Value(e, "train/critic_loss"), std::stof(row.at("critic_loss")));
-    EXPECT_EQ(Value(e, "train/actor_loss"), std::stof(row.at("actor_loss")));
-    EXPECT_EQ(Value(e, "train/learning_rate"), std::stof(row.at("actor_lr")));
-    EXPECT_EQ(Value(e, "episode/steps_per_s"), std::stof(row.at("steps_per_s")));
+    EXPECT_EQ(Value(e, "episode/return"), F(row.at("return")));
+    EXPECT_EQ(Value(e, "episode/avg_cte"), F(row.at("avg_cte")));
+    EXPECT_EQ(Value(e, "train/critic_loss"), F(row.at("critic_loss")));
+    EXPECT_EQ(Value(e, "train/actor_loss"), F(row.at("actor_loss")));
+    EXPECT_EQ(Value(e, "train/learning_rate"), F(row.at("actor_lr")));
+    EXPECT_EQ(Value(e, "episode/steps_per_s"), F(row.at("steps_per_s")));
     EXPECT_GT(Value(e, "time/fps"), 0.0f);
     return_sum += std::stod(row.at("return"));
     ++n;
-    if (n <= 6)  // the first process's window: its own episodes 0..n-1
+    if (n <= 6) {  // the first process's window: its own episodes 0..n-1
       EXPECT_NEAR(Value(e, "rollout/ep_rew_mean"), return_sum / n, 1e-3 * (1 + std::abs(return_sum / n)));
+    }
   }
   // Validations after episodes 4, 8 and the last (10).
   const auto vrows = CsvRows(opts.run_dir + "/validation.csv");
   ASSERT_EQ(vrows.size(), 3u);
   ASSERT_EQ(validations.size(), 3u);
   for (std::size_t i = 0; i < vrows.size(); ++i) {
-    EXPECT_EQ(Value(validations[i], "eval/avg_cte"), std::stof(vrows[i].at("avg_cte")));
-    EXPECT_EQ(Value(validations[i], "eval/completed"), std::stof(vrows[i].at("tracks_completed")));
-    EXPECT_EQ(Value(validations[i], "eval/reward_per_step"), std::stof(vrows[i].at("reward_per_step")));
+    EXPECT_EQ(Value(validations[i], "eval/avg_cte"), F(vrows[i].at("avg_cte")));
+    EXPECT_EQ(Value(validations[i], "eval/completed"), F(vrows[i].at("tracks_completed")));
+    EXPECT_EQ(Value(validations[i], "eval/reward_per_step"), F(vrows[i].at("reward_per_step")));
     Value(validations[i], "eval/mean_reward");
   }
 }
