@@ -58,7 +58,7 @@ TEST(TrainCommand, ShortcutErrorsNameTheSetting) {
   pf::ShellRun r = Cli("train --out " + d + kTiny + " --algorithm ppo");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("agent.algorithm"), std::string::npos) << r.out;
-  r = Cli("train --out " + d + kTiny + " --seed -4");
+  r = Cli("train --out " + d + kTiny + " --seed x");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("train.seed"), std::string::npos) << r.out;
   r = Cli("train --out " + d + kTiny + " --seed 3 --set train.seed=4");

@@ -123,8 +123,10 @@ std::string ScalarsEvent(double wall_time, std::int64_t step, const std::vector<
   }
   std::string e;
   DoubleField(kEventWallTime, wall_time, &e);
-  Tag(kEventStep, 0, &e);
-  Varint(static_cast<std::uint64_t>(step), &e);  // int64: two's complement as a 64-bit varint
+  if (step != 0) {  // proto3: a zero is not written (as protobuf's own serialiser does)
+    Tag(kEventStep, 0, &e);
+    Varint(static_cast<std::uint64_t>(step), &e);  // int64: two's complement as a 64-bit varint
+  }
   BytesField(kEventSummary, summary, &e);
   return e;
 }
