@@ -22,7 +22,7 @@ std::string Dir(const std::string& name) {
 
 const char* kTiny =
     " --quiet --no-eval --set train.epochs=1 --set train.episodes_per_epoch=2 --set train.initial_explore_episodes=1"
-    " --set ddpg.learning_starts=32 --set train.validate_every=1 --set train.validation_tracks=1"
+    " --set ddpg.learning_starts=64 --set train.validate_every=1 --set train.validation_tracks=1"
     " --set path.length=60";
 
 TEST(TrainCommand, HelpNamesEveryLearner) {
