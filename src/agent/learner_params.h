@@ -1,7 +1,7 @@
 // The learner's hyperparameters (docs/algorithms.md), declared once: the
 // settings shared by every algorithm, and each algorithm's own struct nested
 // in them. The config registry (src/config/config.cc) maps the keys
-// [agent] algorithm, [ddpg] (the shared ones, named as in the paper's DDPG),
+// [agent] algorithm, [learner] (the shared ones; [ddpg] before TD3 and SAC shared them),
 // [td3] and [sac] onto these fields and takes their ranges from the tables
 // here (Ranges); Validate checks them.
 //

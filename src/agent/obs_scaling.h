@@ -1,6 +1,6 @@
 // The agent's fixed observation scaling: the environment returns SI units;
 // the networks see each group multiplied by a constant so that its typical
-// magnitude is about one. The constants are settings (ddpg.obs_scale_*),
+// magnitude is about one. The constants are settings (learner.obs_scale_*),
 // saved in every policy file, and applied identically in training and acting.
 // The agent's input is the scaled 77 numbers followed by the action history
 // (env.action_history pairs, already in [-1, 1], unscaled).

@@ -59,7 +59,7 @@ struct TrainParams {
   RandomizeParams randomize;
 
   // --- learner ------------------------------------------------------------
-  // The algorithm and its hyperparameters ([agent], [ddpg], [td3], [sac]).
+  // The algorithm and its hyperparameters ([agent], [learner], [td3], [sac]).
   LearnerParams learner;
   // Residual learning on a classical base ([agent] residual_*; agent/residual.h).
   ResidualParams residual;

@@ -40,7 +40,7 @@ struct Config {
   EnvParams env;                   // [env] and [reward]
   PerturbParams perturb;           // [perturb]: the simulated world's departures from the ideal one
   EvalParams eval;                 // [eval]
-  TrainParams train;               // [train], [agent], [ddpg], [td3], [sac]
+  TrainParams train;               // [train], [agent], [learner], [td3], [sac]
   PurePursuitParams pure_pursuit;  // [pure_pursuit]
   StanleyParams stanley;           // [stanley]
   MpcParams mpc;                   // [mpc]

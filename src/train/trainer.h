@@ -102,7 +102,7 @@ struct TrainOptions {
 TrainSummary Train(const Config& cfg, const TrainOptions& opts);
 
 // The observation a transition's critic target bootstraps from
-// (ddpg.end_bootstrap, train_params.h): next_obs, except on the step that
+// (learner.end_bootstrap, train_params.h): next_obs, except on the step that
 // completes the path with "last", where it is obs (the step's own start).
 const float* BootstrapObservation(const std::string& end_bootstrap, EndReason reason, const float* obs,
                                   const float* next_obs);
