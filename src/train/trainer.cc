@@ -573,7 +573,7 @@ class TrainingRun {
 
   // The executed action as the env applied it (a residual policy's: its
   // clipped correction), and the observation the critic's target
-  // bootstraps from (ddpg.end_bootstrap).
+  // bootstraps from (learner.end_bootstrap).
   void StoreTransition(const StepResult& r) {
     const Action& executed = base_ ? correction_ : env_.last_action();
     const float a_stored[kActionSize] = {static_cast<float>(executed[0]), static_cast<float>(executed[1])};
