@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -11,6 +12,8 @@
 
 #include "common/error.h"
 #include "common/io.h"
+#include "common/safetensors.h"
+#include "train/checkpoint.h"
 #include "train/trainer.h"
 
 namespace pf {
@@ -185,6 +188,65 @@ TEST(ProgressCsv, ARemovedFileIsWrittenWholeAgain) {
   opts.observers = {&remove_at_3};
   ASSERT_TRUE(Train(cfg, opts).finished);
   EXPECT_EQ(Rows(opts.run_dir + "/progress.csv"), 10);
+}
+
+// The first `n` comma-separated cells of each line (empty cells kept).
+std::vector<std::string> FirstCells(const std::string& text, std::size_t n) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::size_t end = 0;
+    for (std::size_t i = 0; i < n && end != std::string::npos; ++i) end = line.find(',', end == 0 ? 0 : end + 1);
+    out.push_back(line.substr(0, end));
+  }
+  return out;
+}
+
+// A checkpoint written before steps_per_s existed holds rows one cell
+// shorter: a resume keeps them, with that cell empty, so every row has the
+// header's columns.
+TEST(ProgressCsv, RowsOfAnOlderCheckpointGetTheNewColumnEmpty) {
+  const Config cfg = SmallRun();
+  TrainOptions full;
+  full.run_dir = Dir("old_full");
+  full.progress_line = false;
+  ASSERT_TRUE(Train(cfg, full).finished);
+
+  TrainOptions opts = full;
+  opts.run_dir = Dir("old_rows");
+  opts.stop_after_episodes = 4;
+  Train(cfg, opts);
+  // The checkpoint's rows without their last cell, as an older version wrote them.
+  const std::string file = opts.run_dir + "/checkpoint.safetensors";
+  const std::string ck = ReadFile(file);
+  RawTensorFile f = ParseRawSafetensors(ck, "checkpoint");
+  std::string old_rows;
+  for (RawTensor& t : f.tensors) {
+    if (t.name != "run/progress_rows") continue;
+    std::istringstream in{std::string(t.bytes)};
+    for (std::string line; std::getline(in, line);) old_rows += line.substr(0, line.rfind(',')) + "\n";
+    t.bytes = old_rows;
+    t.shape = {static_cast<std::int64_t>(old_rows.size())};
+  }
+  ASSERT_FALSE(old_rows.empty());
+  std::string edited = EncodeRawSafetensors(f);
+  SealCheckpoint(&edited);
+  WriteFileAtomic(file, edited);
+
+  opts.resume = true;
+  opts.stop_after_episodes = -1;
+  ASSERT_TRUE(Train(cfg, opts).finished);
+  const std::string text = ReadFile(opts.run_dir + "/progress.csv");
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  const auto columns = std::count(line.begin(), line.end(), ',');
+  for (int row = 0; std::getline(in, line); ++row) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << line;
+    EXPECT_EQ(line.back() == ',', row < 4) << "row " << row << ": " << line;
+  }
+  // Every cell before the wall-time columns as in the uninterrupted run.
+  EXPECT_EQ(FirstCells(text, 20), FirstCells(ReadFile(full.run_dir + "/progress.csv"), 20));
 }
 
 }  // namespace
