@@ -18,6 +18,7 @@ PolicySettings PolicySettingsOf(const Config& cfg, const nn::ActorSettings& acto
   s.extend_lookahead = cfg.env.extend_lookahead();
   s.scaling = ObsScalingOf(cfg);
   s.vehicle = cfg.vehicle;
+  s.algorithm = cfg.train.learner.algorithm;
   if (cfg.train.residual.active())
     s.residual = TellActuator(ResidualSettings{cfg.train.residual, cfg.stanley, cfg.pure_pursuit, cfg.mpc}, cfg.policy);
   return s;
