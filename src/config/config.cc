@@ -597,8 +597,9 @@ void LoadSection(const std::string& file, const std::string& section, const toml
 
 }  // namespace
 
-void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins) {
-  const toml::table root = ParseTomlFile(file);
+namespace {
+
+void LoadConfigTable(const std::string& file, const toml::table& root, Config* cfg, ConfigOrigins* origins) {
   ConfigOrigins seen;
   for (const auto& [section_key, section_node] : root) {
     const std::string section(section_key.str());
@@ -609,6 +610,16 @@ void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins
     if (!table) throw Error(where + ": '" + section + "' must be a table ([" + section + "])");
     LoadSection(file, section, *table, cfg, origins, &seen);
   }
+}
+
+}  // namespace
+
+void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins) {
+  LoadConfigTable(file, ParseTomlFile(file), cfg, origins);
+}
+
+void LoadConfigText(const std::string& text, const std::string& where, Config* cfg) {
+  LoadConfigTable(where, ParseTomlText(text, where), cfg, nullptr);
 }
 
 void ApplyOverride(const std::string& assignment, Config* cfg) {

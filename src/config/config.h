@@ -80,6 +80,10 @@ using ConfigOrigins = std::map<std::string, std::string>;
 // Records where each key was set in `origins` if given.
 void LoadConfigFile(const std::string& file, Config* cfg, ConfigOrigins* origins = nullptr);
 
+// The same for TOML text (a config saved in a sweep plan, say), its errors
+// named by `where`.
+void LoadConfigText(const std::string& text, const std::string& where, Config* cfg);
+
 // Applies "section.key=value". Throws pf::Error naming the override.
 void ApplyOverride(const std::string& assignment, Config* cfg);
 

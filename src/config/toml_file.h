@@ -16,14 +16,19 @@
 
 namespace pf {
 
+// Parses TOML text read from `where`; a syntax error becomes pf::Error
+// "WHERE:LINE: ...".
+inline toml::table ParseTomlText(const std::string& text, const std::string& where) {
+  try {
+    return toml::parse(text, where);
+  } catch (const toml::parse_error& e) {
+    throw Error(where + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+}
+
 // Parses a file; a syntax error becomes pf::Error "FILE:LINE: ...".
 inline toml::table ParseTomlFile(const std::string& file) {
-  const std::string text = ReadFile(file, kConfigFileLimit);
-  try {
-    return toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw Error(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
+  return ParseTomlText(ReadFile(file, kConfigFileLimit), file);
 }
 
 // "FILE:LINE" of a value.

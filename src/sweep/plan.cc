@@ -34,6 +34,19 @@ std::vector<std::pair<std::string, std::vector<std::string>>> GridCombinations(
   return out;
 }
 
+// Whether two config texts hold the same settings (each loaded over the
+// defaults); a text that no longer loads is another config.
+bool SameSettings(const std::string& a, const std::string& b, const std::string& where) {
+  Config ca, cb;
+  try {
+    LoadConfigText(a, where, &ca);
+    LoadConfigText(b, where, &cb);
+  } catch (const Error&) {
+    return false;
+  }
+  return ConfigToToml(ca) == ConfigToToml(cb);
+}
+
 std::string MetaFile(const std::string& dir, const std::string& name) { return SweepMetaDir(dir) + "/" + name; }
 std::string ConfigFile(const std::string& dir, const SweepRun& run) {
   return MetaFile(dir, "configs/" + run.name + ".toml");
@@ -156,8 +169,12 @@ void WritePlan(const SweepPlan& plan, const std::string& sweep_file_text, const 
       }
       throw Error(dir + " holds another sweep (" + what + "); choose another --out");
     }
+    // The configs are compared as settings, not as text: a plan saved by an
+    // earlier version (a setting added since, a section renamed) holds the
+    // same config in other words.
     for (const SweepRun& r : plan.runs)
-      if (FindRun(old, r.name).config_toml != r.config_toml)
+      if (FindRun(old, r.name).config_toml != r.config_toml &&
+          !SameSettings(FindRun(old, r.name).config_toml, r.config_toml, dir + "/_sweep/plan.json"))
         throw Error(dir + " holds another sweep (run " + r.name + " has another config); choose another --out");
     if (ReadFile(plan_file) != plan_text) WriteFileAtomic(plan_file, plan_text);
     return;

@@ -145,6 +145,23 @@ TEST(SweepPlanFiles, WrittenOnceThenTheSamePlanIsAcceptedAndAnotherRefused) {
   Write(d, "base.toml", "[train]\nepochs = 3\n[ddpg]\ngamma = 0.9\n");
   EXPECT_NE(ErrorOf([&] { WritePlan(ExpandSweep(LoadSweepFile(based)), "", d + "/based"); }).find("another config"),
             std::string::npos);
+  // A plan saved by an earlier version holds the same configs in other words
+  // (the learners' settings under [ddpg], no train.tensorboard): the same sweep.
+  {
+    for (const SweepRun& r : plan.runs) {
+      const std::string file = out + "/_sweep/configs/" + r.name + ".toml";
+      std::string text = ReadFile(file);
+      const std::size_t at = text.find("[learner]");
+      ASSERT_NE(at, std::string::npos);
+      text.replace(at, 9, "[ddpg]");
+      const std::size_t tb = text.find("tensorboard = false\n");
+      ASSERT_NE(tb, std::string::npos);
+      text.erase(tb, std::string("tensorboard = false\n").size());
+      WriteFileAtomic(file, text);
+    }
+    EXPECT_EQ(ErrorOf([&] { WritePlan(plan, "", out); }), "(no error)");
+    EXPECT_NE(ErrorOf([&] { WritePlan(other, "", out); }).find("holds another sweep"), std::string::npos);
+  }
   EXPECT_NE(ErrorOf([&] { LoadPlan(d); }).find("not a sweep folder"), std::string::npos);
   Write(out + "/_sweep", "plan.json", "{\"name\": 1}");
   EXPECT_NE(ErrorOf([&] { LoadPlan(out); }).find("not a sweep plan"), std::string::npos);
