@@ -19,7 +19,7 @@ const char* RunStateName(RunState s);
 
 struct RunStatus {
   RunState state = RunState::kNotStarted;
-  int episodes_done = 0;  // as of the last checkpoint (progress.csv)
+  int episodes_done = 0;  // rows of progress.csv: the episodes finished so far (a row is appended as each ends)
   std::string failure;    // kFailed: the reason the task recorded
 };
 
