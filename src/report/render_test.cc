@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/text_test_support.h"
+
 #include "common/error.h"
 #include "common/io.h"
 #include "common/process.h"
@@ -26,12 +28,6 @@ std::string OneTrackEval(const std::string& name) {
   std::unique_ptr<Controller> c = MakeController("stanley", cfg);
   WriteEvalResults(EvaluateOnSeeds(*c, env, cfg.eval, true), dir);
   return dir;
-}
-
-std::size_t Count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
 }
 
 TEST(Render, AnimatedSvgFollowsTheCarWithItsLookahead) {
@@ -54,7 +50,7 @@ TEST(Render, AnimatedSvgFollowsTheCarWithItsLookahead) {
   const std::size_t pts = svg.find("points=\"", look) + 8;
   const std::string first = svg.substr(pts, svg.find('"', pts) - pts);
   EXPECT_EQ(std::count(first.begin(), first.end(), ','), 25);
-  EXPECT_EQ(Count(svg, "<animateTransform"), 2u);
+  EXPECT_EQ(CountOf(svg, "<animateTransform"), 2u);
   EXPECT_NE(svg.find("track 1, stanley"), std::string::npos);
 }
 

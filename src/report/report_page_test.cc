@@ -15,6 +15,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "support/shell_test_support.h"
 #include <nlohmann/json.hpp>
 
 #include "agent/policy.h"
@@ -36,11 +38,6 @@ std::string TestDir(const std::string& what) {
                           ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::filesystem::remove_all(dir);
   return dir;
-}
-
-int Shell(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 // A compare folder as `pathfollow compare` writes it: every controller's
@@ -251,14 +248,14 @@ TEST(ReportPage, ColoursAndInsetOnAPageWithACompareFolder) {
 // into the repository); --out writes the page and its figures elsewhere and
 // leaves the folder as it was.
 TEST(ReportPage, TrackedFolderNeedsOut) {
-  if (Shell("git --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "git is not installed";
+  if (ShellStatus("git --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "git is not installed";
   const std::string repo = TestDir("git");
   Config cfg;
   cfg.eval.tracks = 1;
   PathFollowEnv env = MakeEnv(cfg);
   std::unique_ptr<Controller> c = MakeController("stanley", cfg);
   WriteEvalResults(EvaluateOnSeeds(*c, env, cfg.eval, true), repo + "/models/shipped");
-  ASSERT_EQ(Shell("git init -q " + repo + " && git -C " + repo + " add models"), 0);
+  ASSERT_EQ(ShellStatus("git init -q " + repo + " && git -C " + repo + " add models"), 0);
   ReportOptions o;
   o.run_dir = repo + "/models/shipped";
   try {
@@ -314,7 +311,7 @@ TEST(ReportPage, VerdictAndFoldedConfigInHeadlessChromium) {
   const std::string html_file = std::filesystem::absolute(run + "/report_check.html").string();
   WriteFileAtomic(html_file, page);
   const std::string dom = run + "/dom.html";
-  ASSERT_EQ(Shell("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+  ASSERT_EQ(ShellStatus("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
                   "--disable-background-networking --disable-component-update --disable-sync --window-size=1200,3000 "
                   "--user-data-dir=" + run + "/chromium-profile --dump-dom file://" + html_file + " > " + dom +
                   " 2>/dev/null"),

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/shell_test_support.h"
+
 #include "agent/policy.h"
 #include "train/trainer.h"
 #include "config/controller_factory.h"
@@ -42,11 +44,6 @@ std::string SmallRunWithEval() {
   PathFollowEnv env(cfg.vehicle, cfg.env, cfg.path);
   WriteEvalResults(EvaluateOnSeeds(policy, env, cfg.eval, true), dir + "/eval");
   return dir;
-}
-
-int Shell(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 TEST(SvgPlot, MovingAverage) {
@@ -306,7 +303,7 @@ TEST(Report, RendersInHeadlessChromium) {
       "--disable-component-update --disable-sync --hide-scrollbars --window-size=1200,3000 --user-data-dir=" +
       run + "/chromium-profile";
   const std::string dom = run + "/dom.html";
-  ASSERT_EQ(Shell("timeout 120 /usr/bin/chromium " + flags + " --dump-dom file://" + html_file + " > " + dom +
+  ASSERT_EQ(ShellStatus("timeout 120 /usr/bin/chromium " + flags + " --dump-dom file://" + html_file + " > " + dom +
                 " 2>/dev/null"), 0);
   const std::string rendered = ReadFile(dom);
   EXPECT_NE(rendered.find("id=\"table1\""), std::string::npos);
@@ -327,9 +324,9 @@ TEST(Report, RendersInHeadlessChromium) {
   const std::string shot = run + "/report.png", blank = run + "/blank.png";
   const std::string empty_html = run + "/empty.html";
   WriteFileAtomic(empty_html, "<!DOCTYPE html><html><body></body></html>");
-  ASSERT_EQ(Shell("timeout 120 /usr/bin/chromium " + flags + " --screenshot=" + shot + " file://" + html_file +
+  ASSERT_EQ(ShellStatus("timeout 120 /usr/bin/chromium " + flags + " --screenshot=" + shot + " file://" + html_file +
                 " >/dev/null 2>&1"), 0);
-  ASSERT_EQ(Shell("timeout 120 /usr/bin/chromium " + flags + " --screenshot=" + blank + " file://" +
+  ASSERT_EQ(ShellStatus("timeout 120 /usr/bin/chromium " + flags + " --screenshot=" + blank + " file://" +
                 std::filesystem::absolute(empty_html).string() + " >/dev/null 2>&1"), 0);
   const std::size_t shot_size = ReadFile(shot).size(), blank_size = ReadFile(blank).size();
   EXPECT_GT(shot_size, 10 * blank_size) << "report screenshot " << shot_size << " B, blank page " << blank_size << " B";

@@ -5,14 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "support/text_test_support.h"
+
 namespace pf {
 namespace {
-
-std::size_t Count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
 
 TEST(HeatmapSvg, DrawsEveryCellOfEveryPanelWithItsLabelAndColour) {
   HeatmapSpec h;
@@ -27,7 +23,7 @@ TEST(HeatmapSvg, DrawsEveryCellOfEveryPanelWithItsLabelAndColour) {
   h.lo = 0;
   h.hi = 5;
   const std::string svg = HeatmapSvgFile(h);
-  EXPECT_EQ(Count(svg, "class=\"cell\""), 12u);
+  EXPECT_EQ(CountOf(svg, "class=\"cell\""), 12u);
   EXPECT_NE(svg.find("policy &lt;a&amp;b&gt;"), std::string::npos);  // escaped
   EXPECT_NE(svg.find("#cccccc"), std::string::npos);                  // the NaN cell
   EXPECT_NE(svg.find("#1a9850"), std::string::npos);                  // hi: green

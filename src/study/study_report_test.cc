@@ -9,6 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include "support/shell_test_support.h"
+
+#include "support/text_test_support.h"
+
 #include "common/error.h"
 #include "common/io.h"
 #include "config/controller_factory.h"
@@ -18,17 +22,6 @@
 
 namespace pf {
 namespace {
-
-std::size_t Count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
-
-int Shell(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 TEST(StudyReport, DomainFolderGetsAPageWithTheWidestDomainAndTheMaps) {
   const std::string dir = testing::TempDir() + "/study_report_domain";
@@ -55,7 +48,7 @@ TEST(StudyReport, DomainFolderGetsAPageWithTheWidestDomainAndTheMaps) {
             std::string::npos)
       << html.substr(html.find("verdict"), 400);
   EXPECT_NE(html.find("<th>cells fully completed</th>"), std::string::npos) << "domain.md's table";
-  EXPECT_EQ(Count(html, "<svg"), 4u) << "completion and cte maps for each of the 2 magnitudes";
+  EXPECT_EQ(CountOf(html, "<svg"), 4u) << "completion and cte maps for each of the 2 magnitudes";
   EXPECT_NE(html.find("Every setting has its default value."), std::string::npos);
 
   // Without domain.md (written last) the folder is incomplete.
@@ -93,7 +86,7 @@ TEST(StudyReport, FalsifyFolderGetsAPageWithWhatTheSearchFound) {
   EXPECT_TRUE(FileExists(dir + "/figures/falsify_episodes.svg"));
   EXPECT_TRUE(FileExists(dir + "/figures/falsify_rank_01_path.svg")) << "the worst track driven";
   const std::string scatter = ReadFile(dir + "/figures/falsify_episodes.svg");
-  EXPECT_EQ(Count(scatter, "<circle "), r.search.size() + r.baseline.size() + r.ranked.size() + 3)
+  EXPECT_EQ(CountOf(scatter, "<circle "), r.search.size() + r.baseline.size() + r.ranked.size() + 3)
       << "a dot per episode and per ranked track, and one per legend entry";
   EXPECT_NE(html.find("<th>rank</th>"), std::string::npos) << "falsify.md's ranking";
   RemoveRegularFile(dir + "/falsify.json");
@@ -134,7 +127,7 @@ TEST(StudyReport, DomainAndFalsifyPagesRenderInHeadlessChromium) {
     const std::string file = std::filesystem::absolute(o.run_dir + "/check.html").string();
     WriteFileAtomic(file, page);
     const std::string dom = o.run_dir + "/dom.html";
-    ASSERT_EQ(Shell("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --no-first-run "
+    ASSERT_EQ(ShellStatus("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --no-first-run "
                     "--disable-background-networking --disable-component-update --disable-sync "
                     "--window-size=1200,3000 --user-data-dir=" + o.run_dir + "/profile --dump-dom file://" + file +
                     " > " + dom + " 2>/dev/null"),

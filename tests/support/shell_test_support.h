@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace pf {
@@ -23,6 +24,14 @@ inline ShellRun RunShell(const std::string& command_line) {
   const int st = pclose(pipe);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// The exit status of a shell command line whose output is not needed
+// (std::system: stdout and stderr go where the test's go); -1 if a signal
+// ended it.
+inline int ShellStatus(const std::string& command_line) {
+  const int st = std::system(command_line.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 }  // namespace pf
