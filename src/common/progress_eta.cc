@@ -10,6 +10,11 @@ namespace pf {
 
 namespace {
 
+// The estimate of both: the mean time per finished unit times the units left.
+double SecondsLeft(double elapsed, std::size_t done, std::size_t total) {
+  return elapsed / static_cast<double>(done) * static_cast<double>(total - done);
+}
+
 double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -39,7 +44,7 @@ double ProgressMeter::ElapsedSeconds() const {
 
 double ProgressMeter::RemainingSeconds() const {
   if (done_ == 0) return -1.0;
-  return ElapsedSeconds() / static_cast<double>(done_) * static_cast<double>(total_ - done_);
+  return SecondsLeft(ElapsedSeconds(), done_, total_);
 }
 
 std::string ProgressMeter::TimeText() const {
@@ -57,7 +62,8 @@ ProgressEta::ProgressEta(std::string what, int total, std::FILE* out, bool termi
 
 std::string ProgressEta::Line(const std::string& what, int done, int total, double elapsed_s) {
   std::string line = what + " " + std::to_string(done) + "/" + std::to_string(total) + ", " + DurationText(elapsed_s);
-  if (done > 0 && done < total) line += ", ETA " + DurationText(elapsed_s / done * (total - done));
+  if (done > 0 && done < total)
+    line += ", ETA " + DurationText(SecondsLeft(elapsed_s, static_cast<std::size_t>(done), static_cast<std::size_t>(total)));
   return line;
 }
 

@@ -222,19 +222,15 @@ SpacedPath AtWaypointSpacing(const Path& given, double spacing) {
   out.resampled = true;
   Path& p = out.path;
   const double total = given.length();
-  const std::size_t n = static_cast<std::size_t>(std::floor(total / spacing + 1e-9)) + 1;
-  std::size_t k = 0;  // segment of `given`
-  auto emit = [&](double at) {
-    while (k + 2 < given.size() && given.s[k + 1] < at) ++k;
-    const double len = given.s[k + 1] - given.s[k];
-    const double t = len > 0.0 ? std::clamp((at - given.s[k]) / len, 0.0, 1.0) : 0.0;
-    p.x.push_back(given.x[k] + t * (given.x[k + 1] - given.x[k]));
-    p.y.push_back(given.y[k] + t * (given.y[k + 1] - given.y[k]));
-    p.v_ref.push_back(given.v_ref[k] + t * (given.v_ref[k + 1] - given.v_ref[k]));
-  };
-  for (std::size_t i = 0; i < n; ++i) emit(std::min(static_cast<double>(i) * spacing, total));
-  if (total - static_cast<double>(n - 1) * spacing > 0.01 * spacing) emit(total);
-  p.ComputeArcLength();
+  ArcLengthResampler resampler;
+  resampler.Start(spacing, total, &p);
+  resampler.Emit(given, true, &p);
+  if (total - static_cast<double>(p.size() - 1) * spacing > 0.01 * spacing) {  // the end point
+    p.x.push_back(given.x.back());
+    p.y.push_back(given.y.back());
+    p.v_ref.push_back(given.v_ref.back());
+  }
+  p.ComputeArcLength();  // the arc along the waypoints driven, not the given polyline's
   return out;
 }
 
