@@ -73,21 +73,40 @@ void FieldsFromJson(const nlohmann::json& j, const RangeTable<S>& table, const s
 }
 
 // A controller's settings: its own table and its speed controller's.
+// (the MPC's: its state filter's too).
 template <typename P>
 nlohmann::ordered_json ControllerToJson(const P& p) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   FieldsToJson(p, P::Ranges(), &j);
   FieldsToJson(p.speed, SpeedControlParams::Ranges(), &j);
+  if constexpr (std::is_same_v<P, MpcParams>) FieldsToJson(p.kalman, KalmanParams::Ranges(), &j);
   return j;
 }
 
+// The MPC's settings as a file written before its state filter holds them:
+// none of the filter's, which then has its defaults and is off.
+nlohmann::json WithFilterDefaults(const nlohmann::json& j) {
+  bool any = j.contains("estimator");
+  for (const FieldRange<KalmanParams>& f : KalmanParams::Ranges()) any = any || j.contains(KeyOf(f.name));
+  if (any) return j;
+  nlohmann::json out = j;
+  const MpcParams defaults;
+  out["estimator"] = defaults.estimator;
+  nlohmann::ordered_json filter = nlohmann::ordered_json::object();
+  FieldsToJson(defaults.kalman, KalmanParams::Ranges(), &filter);
+  for (const auto& item : filter.items()) out[item.key()] = item.value();
+  return out;
+}
+
 template <typename P>
-P ControllerFromJson(const nlohmann::json& j, const std::string& at) {
-  if (!j.is_object()) throw Error(at + ": not an object");
+P ControllerFromJson(const nlohmann::json& given, const std::string& at) {
+  if (!given.is_object()) throw Error(at + ": not an object");
   P p;
   std::set<std::string> seen;
+  const nlohmann::json j = std::is_same_v<P, MpcParams> ? WithFilterDefaults(given) : given;
   FieldsFromJson(j, P::Ranges(), at, &p, &seen);
   FieldsFromJson(j, SpeedControlParams::Ranges(), at, &p.speed, &seen);
+  if constexpr (std::is_same_v<P, MpcParams>) FieldsFromJson(j, KalmanParams::Ranges(), at, &p.kalman, &seen);
   for (const auto& item : j.items())
     if (!seen.count(item.key())) throw Error(at + ": unknown setting '" + item.key() + "'");
   return p;

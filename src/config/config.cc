@@ -278,6 +278,24 @@ std::vector<ConfigField> MakeFields() {
   });
   AddSpeedFields(&f, "mpc", [](Config& c) -> SpeedControlParams& { return c.mpc.speed; });
   f.insert(f.end(), {
+      PF_FIELD("mpc", "estimator", mpc.estimator,
+               "the state planned from: \"measured\" (the estimate as given) or \"kalman\" (a Kalman filter on "
+               "the prediction model, told the sensors' noise: mpc.kalman_*)"),
+      PF_FIELD("mpc", "kalman_pose_sigma", mpc.kalman.pose_sigma, "[m] the sensors' nominal sigma of x and y"),
+      PF_FIELD("mpc", "kalman_heading_sigma", mpc.kalman.heading_sigma, "[rad] the sensors' nominal heading sigma"),
+      PF_FIELD("mpc", "kalman_speed_sigma", mpc.kalman.speed_sigma, "[m/s] the sensors' nominal speed sigma"),
+      PF_FIELD("mpc", "kalman_pose_drift", mpc.kalman.pose_drift,
+               "[m] process noise: sigma per step of the pose's departure from the model"),
+      PF_FIELD("mpc", "kalman_heading_drift", mpc.kalman.heading_drift,
+               "[rad] process noise: sigma per step of the heading's departure from the model"),
+      PF_FIELD("mpc", "kalman_speed_drift", mpc.kalman.speed_drift,
+               "[m/s] process noise: sigma per step of the speed's departure from the model"),
+      PF_FIELD("mpc", "kalman_wheelbase_sigma", mpc.kalman.wheelbase_sigma,
+               "[m] prior sigma of the wheelbase, estimated with the state (0: the nominal one, not estimated)"),
+      PF_FIELD("mpc", "kalman_wheelbase_drift", mpc.kalman.wheelbase_drift,
+               "[m] sigma per step of the estimated wheelbase's random walk"),
+  });
+  f.insert(f.end(), {
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,
                "[s] nominal dead time: a learned policy acts on the state predicted through the commands sent "
                "(0: off); a residual policy's base is told it instead"),
@@ -338,6 +356,7 @@ std::vector<ConfigField> MakeFields() {
                "stanley.");
   AttachRanges(&f, [](C& c) -> MpcParams& { return c.mpc; }, MpcParams::Ranges());
   AttachRanges(&f, [](C& c) -> SpeedControlParams& { return c.mpc.speed; }, SpeedControlParams::Ranges(), "mpc.");
+  AttachRanges(&f, [](C& c) -> KalmanParams& { return c.mpc.kalman; }, KalmanParams::Ranges(), "mpc.");
   AttachRanges(&f, [](C& c) -> PolicyParams& { return c.policy; }, PolicyParams::Ranges());
   AttachRanges(&f, [](C& c) -> ShieldParams& { return c.shield; }, ShieldParams::Ranges());
   for (ConfigField& field : f)

@@ -219,10 +219,12 @@ TEST(MpcModel, DynamicJacobiansMatchFiniteDifferences) {
 }
 
 // The solver's workspace is sized once: after the first control step no
-// Act allocates, for any model.
+// Act allocates, for any model, with or without the Kalman filter.
 TEST(MpcModel, ActAllocatesNothingAfterTheFirstStep) {
-  for (const World& w : kWorlds) {
-    const Config cfg = ConfigOf(w);
+  for (const World& w : kWorlds)
+  for (const char* estimator : {"measured", "kalman"}) {
+    Config cfg = ConfigOf(w);
+    cfg.mpc.estimator = estimator;
     PathFollowEnv env = MakeEnv(cfg);
     env.Reset(cfg.eval.first_seed);
     MpcController mpc(cfg.mpc);
@@ -236,8 +238,8 @@ TEST(MpcModel, ActAllocatesNothingAfterTheFirstStep) {
       in_act += testing::HeapAllocations() - before;
       env.Step(a);  // the environment may generate its path as it goes: not counted
     }
-    EXPECT_EQ(steps, 50) << w.name;
-    EXPECT_EQ(in_act, 0) << w.name << ": allocations in " << steps << " Act calls";
+    EXPECT_EQ(steps, 50) << w.name << ", " << estimator;
+    EXPECT_EQ(in_act, 0) << w.name << ", " << estimator << ": allocations in " << steps << " Act calls";
   }
 }
 

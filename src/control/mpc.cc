@@ -13,6 +13,26 @@
 
 namespace pf {
 
+const RangeTable<KalmanParams>& KalmanParams::Ranges() {
+  using P = KalmanParams;
+  const Range sigma = Range::OpenLow(0.0, 10.0);
+  static const RangeTable<P> table = {
+      {"kalman_pose_sigma", &P::pose_sigma, sigma.Unit("m")},
+      {"kalman_heading_sigma", &P::heading_sigma, Range::OpenLow(0.0, 1.0).Unit("rad")},
+      {"kalman_speed_sigma", &P::speed_sigma, sigma.Unit("m/s")},
+      {"kalman_pose_drift", &P::pose_drift, Range::Closed(0.0, 10.0).Unit("m")},
+      {"kalman_heading_drift", &P::heading_drift, Range::Closed(0.0, 1.0).Unit("rad")},
+      {"kalman_speed_drift", &P::speed_drift, Range::Closed(0.0, 10.0).Unit("m/s")},
+      {"kalman_wheelbase_sigma", &P::wheelbase_sigma, Range::Closed(0.0, 5.0).Unit("m")},
+      {"kalman_wheelbase_drift", &P::wheelbase_drift, Range::Closed(0.0, 1.0).Unit("m")},
+  };
+  return table;
+}
+
+std::string KalmanParams::Validate(const std::string& section) const {
+  return CheckRanges(*this, Ranges(), section + ".");
+}
+
 const RangeTable<MpcParams>& MpcParams::Ranges() {
   using P = MpcParams;
   const Range weight = Range::Closed(0.0, 1e6);
@@ -36,12 +56,17 @@ const RangeTable<MpcParams>& MpcParams::Ranges() {
       {"mpc.friction", &P::friction, Range::OpenLow(0.0, 2.0)},
       {"mpc.estimate_gain", &P::estimate_gain, Range::OpenLow(0.0, 1.0)},
       {"mpc.longitudinal", &P::longitudinal, Range::OneOf({"plan", "speed"})},
+      {"mpc.estimator", &P::estimator, Range::OneOf({"measured", "kalman"})},
   };
   return table;
 }
 
 std::string MpcParams::Validate() const {
   if (std::string err = CheckRanges(*this, Ranges()); !err.empty()) return err;
+  if (estimator == "kalman" && estimate_gain != 1.0)
+    return "mpc.estimate_gain = " + FormatExact(estimate_gain) +
+           ": the constant-gain observer is for mpc.estimator = \"measured\"; the Kalman filter has its own gains";
+  if (std::string err = kalman.Validate("mpc"); !err.empty()) return err;
   return speed.Validate("mpc");
 }
 
@@ -78,7 +103,12 @@ class ModelPlanner : public MpcPlanner {
   using State = typename Model::State;
 
   ModelPlanner(const MpcParams& p, const Model& model, double dt)
-      : model_(model), solver_(IlqrSettingsOf(p)), gain_(p.estimate_gain) {
+      : model_(model),
+        solver_(IlqrSettingsOf(p)),
+        gain_(p.estimate_gain),
+        nominal_wheelbase_(model.limits().L),
+        filter_(p.kalman),
+        kalman_(p.estimator == "kalman") {
     pending_.Configure(p.delay_compensation, dt);
     told_steps_ = pending_.steps();
   }
@@ -86,17 +116,29 @@ class ModelPlanner : public MpcPlanner {
   void Reset(const ControlInput& in) override {
     solver_.Reset();
     pending_.Reset();
+    model_.SetWheelbase(nominal_wheelbase_);
     tracked_ = model_.Initial(in.state);
+    filter_.Reset(tracked_, nominal_wheelbase_);
+    started_ = false;
   }
 
   Action Act(const ControlInput& in) override {
-    // The state now: the estimate, and the model's own prediction of what
-    // it does not measure.
-    State now = model_.FromEstimate(in.state, tracked_);
+    State now;
+    if (kalman_) {
+      // The filter: its prediction through the command that acted during
+      // the last step (none before the first), corrected by the estimate.
+      if (started_) filter_.Predict(&model_, applied_);
+      now = filter_.Correct(in.state);
+    } else {
+      // The state now: the estimate, and the model's own prediction of what
+      // it does not measure.
+      now = model_.FromEstimate(in.state, tracked_);
+    }
+    started_ = true;
     // A constant-gain observer on the pose and speed: the estimate pulls
     // the model's own prediction towards itself by gain_ (1: the estimate
     // as it is).
-    if (gain_ < 1.0) {
+    if (!kalman_ && gain_ < 1.0) {
       for (int i = 0; i < 4; ++i) {
         const double innovation = i == 2 ? WrapAngle(now[i] - tracked_[i]) : now[i] - tracked_[i];
         now[i] = tracked_[i] + gain_ * innovation;
@@ -113,8 +155,8 @@ class ModelPlanner : public MpcPlanner {
     solver_.Shift();
     // The command that acts during this step (the oldest pending one under
     // a dead time), through the model: what the car will be at the next Act.
-    const Action applied = told_steps_ > 0 ? pending_.pending(offset) : a;
-    tracked_ = model_.Apply(now, applied);
+    applied_ = told_steps_ > 0 ? pending_.pending(offset) : a;
+    tracked_ = model_.Apply(now, applied_);
     pending_.Record(a);
     now_ = now;
     return a;
@@ -122,7 +164,10 @@ class ModelPlanner : public MpcPlanner {
 
   void Sent(const Action& sent) override {
     // Without a dead time the sent command acts during this step.
-    if (told_steps_ == 0) tracked_ = model_.Apply(now_, sent);
+    if (told_steps_ == 0) {
+      applied_ = sent;
+      tracked_ = model_.Apply(now_, sent);
+    }
     pending_.ReplaceNewest(sent);
   }
 
@@ -153,6 +198,11 @@ class ModelPlanner : public MpcPlanner {
   Model model_;
   IlqrSolver<Model> solver_;
   double gain_ = 1.0;
+  double nominal_wheelbase_;
+  StateFilter<Model> filter_;  // mpc.estimator = "kalman"
+  bool kalman_;
+  bool started_ = false;        // an Act since the Reset
+  Action applied_{0.0, 0.0};    // the command acting during the step after the last Act
   State tracked_ = State::Zero();
   State now_ = State::Zero();  // the state the last Act started from
   // The dead time it predicts through, in steps (at most the ring's: the

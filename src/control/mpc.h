@@ -56,6 +56,7 @@
 #include "control/ilqr.h"
 #include "control/mpc_kinematic.h"
 #include "control/speed_control.h"
+#include "control/state_filter.h"
 
 namespace pf {
 
@@ -99,6 +100,12 @@ struct MpcParams {
   // this share of the way to the estimate (1: the estimate as it is, the
   // default; smaller values smooth sensor noise and lag behind model error).
   double estimate_gain = 1.0;
+  // The state planned from: "measured" (the estimate as the sensors give
+  // it, through estimate_gain) or "kalman" (an extended Kalman filter on
+  // the prediction model, control/state_filter.h, told the sensors' noise
+  // and, with kalman_wheelbase_sigma > 0, estimating the wheelbase).
+  std::string estimator = "measured";
+  KalmanParams kalman;
   // Where the acceleration command comes from: "plan" (the plan's first
   // control, planned with the steering) or "speed" (the shared speed
   // controller below, a P loop on the speed error with the reference's

@@ -34,6 +34,8 @@ class DynamicModel {
         mu_(friction) {}
 
   const MpcLimits& limits() const { return lim_; }
+  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  void SetWheelbase(double L) { lim_.L = L; }
 
   void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const { act_.Bounds(x, lo, hi); }
 

@@ -21,6 +21,8 @@ class KinematicModel {
   explicit KinematicModel(const VehicleParams& vp) : vp_(vp), lim_(MpcLimits::Of(vp)) {}
 
   const MpcLimits& limits() const { return lim_; }
+  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  void SetWheelbase(double L) { lim_.L = vp_.wheelbase = L; }
 
   // Bounds of the control at x: the rate limit, the steering limit as a
   // bound on the rate, and the speed floor.

@@ -38,6 +38,8 @@ class KinematicLagModel {
       : act_(vp, LagAlpha(vp.dt, steer_lag), LagAlpha(vp.dt, accel_lag)), lim_(act_.limits()) {}
 
   const MpcLimits& limits() const { return lim_; }
+  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  void SetWheelbase(double L) { lim_.L = L; }
   // Told other time constants [s] (MpcController::Retell).
   void SetLags(double steer_lag, double accel_lag) {
     act_.SetAlphas(LagAlpha(lim_.dt, steer_lag), LagAlpha(lim_.dt, accel_lag));
