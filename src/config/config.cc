@@ -294,6 +294,11 @@ std::vector<ConfigField> MakeFields() {
                "[m] prior sigma of the wheelbase, estimated with the state (0: the nominal one, not estimated)"),
       PF_FIELD("mpc", "kalman_wheelbase_drift", mpc.kalman.wheelbase_drift,
                "[m] sigma per step of the estimated wheelbase's random walk"),
+      PF_FIELD("mpc", "kalman_steer_bias_sigma", mpc.kalman.steer_bias_sigma,
+               "[rad] prior sigma of the road wheels' misalignment, estimated with the state (0: none, not "
+               "estimated)"),
+      PF_FIELD("mpc", "kalman_steer_bias_drift", mpc.kalman.steer_bias_drift,
+               "[rad] sigma per step of the estimated misalignment's random walk"),
   });
   f.insert(f.end(), {
       PF_FIELD("policy", "delay_compensation", policy.delay_compensation,

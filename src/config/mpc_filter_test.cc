@@ -38,7 +38,7 @@ Config Realistic() {
 TEST(MpcFilter, WithoutNoiseDrivesAsTheMeasuredEstimate) {
   Config cfg = With({"perturb.action_delay=0.2", "perturb.steer_lag=0.27", "perturb.accel_lag=0.1",
                      "mpc.delay_compensation=0.2", "mpc.steer_lag=0.27", "mpc.accel_lag=0.1",
-                     "mpc.kalman_wheelbase_sigma=0"});
+                     "mpc.kalman_wheelbase_sigma=0", "mpc.kalman_steer_bias_sigma=0"});
   cfg.eval.first_seed += 3;
   PathFollowEnv measured_env = MakeEnv(cfg), kalman_env = MakeEnv(cfg);
   MpcController measured(cfg.mpc);
@@ -61,14 +61,17 @@ TEST(MpcFilter, WithoutNoiseDrivesAsTheMeasuredEstimate) {
 }
 
 // The filter on its own: a car with a 10 % longer wheelbase than the
-// model's, steered by a sine, measured with the sensors of "realistic".
-// The wheelbase is found within 1 %, and the filtered pose is several
-// times closer to the truth than the measurements.
-TEST(MpcFilter, FindsTheWheelbaseAndFiltersThePose) {
+// model's and road wheels misaligned by 1 deg, steered by a sine, measured
+// with the sensors of "realistic". The wheelbase is found within 1 %, the
+// misalignment within 0.1 deg, and the filtered pose is several times
+// closer to the truth than the measurements.
+TEST(MpcFilter, FindsTheWheelbaseAndMisalignmentAndFiltersThePose) {
   VehicleParams nominal;
   VehicleParams longer = nominal;
   longer.wheelbase *= 1.1;
-  const KinematicLagModel truth(longer, 0.1, 0.0);
+  KinematicLagModel truth(longer, 0.1, 0.0);
+  const double bias = 1.0 * kDegToRad;
+  truth.SetSteerBias(bias);
   KinematicLagModel model(nominal, 0.1, 0.0);
   KalmanParams k;  // the defaults: pose 0.1 m, heading 0.01 rad
   StateFilter<KinematicLagModel> filter(k);
@@ -97,6 +100,7 @@ TEST(MpcFilter, FindsTheWheelbaseAndFiltersThePose) {
     command = Action{0.3 * std::sin(0.02 * step), 0.0};
   }
   EXPECT_NEAR(filter.wheelbase(), longer.wheelbase, 0.01 * longer.wheelbase);
+  EXPECT_NEAR(filter.steer_bias(), bias, 0.1 * kDegToRad);
   const double rms_measured = std::sqrt(sq_measured / counted), rms_filtered = std::sqrt(sq_filtered / counted);
   EXPECT_NEAR(rms_measured, 0.1 * std::sqrt(2.0), 0.02);
   EXPECT_LT(rms_filtered, rms_measured / 3.0) << rms_filtered << " m against " << rms_measured << " m";
@@ -154,7 +158,8 @@ TEST(MpcFilter, PolicyFilesKeepTheFilterSettings) {
   nlohmann::json old = j;
   for (const char* key : {"estimator", "kalman_pose_sigma", "kalman_heading_sigma", "kalman_speed_sigma",
                           "kalman_pose_drift", "kalman_heading_drift", "kalman_speed_drift",
-                          "kalman_wheelbase_sigma", "kalman_wheelbase_drift"})
+                          "kalman_wheelbase_sigma", "kalman_wheelbase_drift",
+                          "kalman_steer_bias_sigma", "kalman_steer_bias_drift"})
     old.erase(key);
   const MpcParams legacy = MpcFromJson(old, "f");
   EXPECT_EQ(legacy.estimator, "measured");

@@ -25,6 +25,8 @@ const RangeTable<KalmanParams>& KalmanParams::Ranges() {
       {"kalman_speed_drift", &P::speed_drift, Range::Closed(0.0, 10.0).Unit("m/s")},
       {"kalman_wheelbase_sigma", &P::wheelbase_sigma, Range::Closed(0.0, 5.0).Unit("m")},
       {"kalman_wheelbase_drift", &P::wheelbase_drift, Range::Closed(0.0, 1.0).Unit("m")},
+      {"kalman_steer_bias_sigma", &P::steer_bias_sigma, Range::Closed(0.0, 0.2).Unit("rad")},
+      {"kalman_steer_bias_drift", &P::steer_bias_drift, Range::Closed(0.0, 0.1).Unit("rad")},
   };
   return table;
 }
@@ -117,6 +119,7 @@ class ModelPlanner : public MpcPlanner {
     solver_.Reset();
     pending_.Reset();
     model_.SetWheelbase(nominal_wheelbase_);
+    model_.SetSteerBias(0.0);
     tracked_ = model_.Initial(in.state);
     filter_.Reset(tracked_, nominal_wheelbase_);
     started_ = false;

@@ -34,8 +34,10 @@ class DynamicModel {
         mu_(friction) {}
 
   const MpcLimits& limits() const { return lim_; }
-  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  // Plans with another wheelbase [m] and a road-wheel angle that is the
+  // steering angle plus `bias` [rad] (estimates of them: control/state_filter.h).
   void SetWheelbase(double L) { lim_.L = L; }
+  void SetSteerBias(double bias) { bias_ = bias; }
 
   void Bounds(const State& x, MpcVec2* lo, MpcVec2* hi) const { act_.Bounds(x, lo, hi); }
 
@@ -44,7 +46,7 @@ class DynamicModel {
     act_.Step(x, u, &c, &a);
     VehicleState s{x[X], x[Y], x[TH], x[V], x[D]};
     DynamicState d{x[VLAT], x[R]};
-    StepDynamicBicycle(params_, lim_.L, mu_, lim_.dt, x[D], a, &s, &d);
+    StepDynamicBicycle(params_, lim_.L, mu_, lim_.dt, x[D] + bias_, a, &s, &d);
     State n;
     n << s.x, s.y, s.theta, s.v, act_.LaggedSteer(x[D], c), c, a, d.v_lat, d.yaw_rate;
     return n;
@@ -87,6 +89,7 @@ class DynamicModel {
   MpcLimits lim_;
   DynamicVehicleParams params_;
   double mu_;
+  double bias_ = 0.0;  // [rad] road-wheel angle minus the steering angle
 };
 
 }  // namespace pf

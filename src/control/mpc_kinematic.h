@@ -21,8 +21,10 @@ class KinematicModel {
   explicit KinematicModel(const VehicleParams& vp) : vp_(vp), lim_(MpcLimits::Of(vp)) {}
 
   const MpcLimits& limits() const { return lim_; }
-  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  // Plans with another wheelbase [m] and a road-wheel angle that is the
+  // steering angle plus `bias` [rad] (estimates of them: control/state_filter.h).
   void SetWheelbase(double L) { lim_.L = vp_.wheelbase = L; }
+  void SetSteerBias(double bias) { bias_ = bias; }
 
   // Bounds of the control at x: the rate limit, the steering limit as a
   // bound on the rate, and the speed floor.
@@ -36,14 +38,14 @@ class KinematicModel {
     State n;
     n[X] = x[X] + x[V] * std::cos(x[TH]) * lim_.dt;
     n[Y] = x[Y] + x[V] * std::sin(x[TH]) * lim_.dt;
-    n[TH] = x[TH] + x[V] * std::tan(x[D]) / lim_.L * lim_.dt;
+    n[TH] = x[TH] + x[V] * std::tan(x[D] + bias_) / lim_.L * lim_.dt;
     n[V] = x[V] + u[1] * lim_.dt;
     n[D] = std::clamp(x[D] + u[0] * lim_.dt, -lim_.max_steer, lim_.max_steer);
     return n;
   }
 
   void Linearise(const State& x, const MpcVec2& /*u*/, MpcJacobians<kStates>* j) const {
-    const double c = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D]);
+    const double c = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D] + bias_);
     auto& A = j->A;
     auto& B = j->B;
     A.setIdentity();
@@ -73,7 +75,9 @@ class KinematicModel {
   // the ideal car (sim/vehicle.h): the dead-time predictor rolls through
   // the pending commands with it.
   State Apply(const State& x, const Action& command) const {
-    return Of(StepVehicle(vp_, Vehicle(x), command[0] * vp_.max_steer(), command[1] * vp_.max_accel));
+    State n = Of(StepVehicle(vp_, Vehicle(x), command[0] * vp_.max_steer(), command[1] * vp_.max_accel));
+    if (bias_ != 0.0) n[TH] = x[TH] + x[V] * std::tan(x[D] + bias_) / lim_.L * lim_.dt;
+    return n;
   }
 
  private:
@@ -81,6 +85,7 @@ class KinematicModel {
 
   VehicleParams vp_;
   MpcLimits lim_;
+  double bias_ = 0.0;  // [rad] road-wheel angle minus the steering angle
 };
 
 }  // namespace pf

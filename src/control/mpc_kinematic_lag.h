@@ -38,8 +38,10 @@ class KinematicLagModel {
       : act_(vp, LagAlpha(vp.dt, steer_lag), LagAlpha(vp.dt, accel_lag)), lim_(act_.limits()) {}
 
   const MpcLimits& limits() const { return lim_; }
-  // Plans with another wheelbase [m] (an estimate of it: control/state_filter.h).
+  // Plans with another wheelbase [m] and a road-wheel angle that is the
+  // steering angle plus `bias` [rad] (estimates of them: control/state_filter.h).
   void SetWheelbase(double L) { lim_.L = L; }
+  void SetSteerBias(double bias) { bias_ = bias; }
   // Told other time constants [s] (MpcController::Retell).
   void SetLags(double steer_lag, double accel_lag) {
     act_.SetAlphas(LagAlpha(lim_.dt, steer_lag), LagAlpha(lim_.dt, accel_lag));
@@ -53,7 +55,7 @@ class KinematicLagModel {
     State n;
     n[X] = x[X] + x[V] * std::cos(x[TH]) * lim_.dt;
     n[Y] = x[Y] + x[V] * std::sin(x[TH]) * lim_.dt;
-    n[TH] = x[TH] + x[V] * std::tan(x[D]) / lim_.L * lim_.dt;
+    n[TH] = x[TH] + x[V] * std::tan(x[D] + bias_) / lim_.L * lim_.dt;
     n[V] = x[V] + a * lim_.dt;
     n[D] = act_.LaggedSteer(x[D], c);
     n[C] = c;
@@ -62,7 +64,7 @@ class KinematicLagModel {
   }
 
   void Linearise(const State& x, const MpcVec2& /*u*/, MpcJacobians<kStates>* j) const {
-    const double co = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D]);
+    const double co = std::cos(x[TH]), s = std::sin(x[TH]), t = std::tan(x[D] + bias_);
     const double alpha_s = act_.steer_alpha(), alpha_a = act_.accel_alpha();
     auto& A_ = j->A;
     auto& B_ = j->B;
@@ -104,6 +106,7 @@ class KinematicLagModel {
  private:
   LaggedActuator<C, A> act_;
   MpcLimits lim_;
+  double bias_ = 0.0;  // [rad] road-wheel angle minus the steering angle
 };
 
 }  // namespace pf

@@ -1,6 +1,6 @@
 // An extended Kalman filter of the MPC's state (mpc.estimator = "kalman"),
-// on the MPC's own prediction model (control/mpc_model.h), optionally with
-// the wheelbase as one more state to estimate.
+// on the MPC's own prediction model (control/mpc_model.h), with the
+// wheelbase and a steering misalignment as two more states to estimate.
 //
 // A production stack does not plan from the raw localisation: its
 // localisation filter fuses the sensors with a motion model driven by the
@@ -10,16 +10,19 @@
 // kalman_speed_sigma) and how far the car may stray from the model in one
 // step (mpc.kalman_*_drift, the process noise).
 //
-// State z = (x of the model, L): the model's state and, where
-// mpc.kalman_wheelbase_sigma > 0, the wheelbase, a random walk whose prior
-// sigma is that and whose drift per step is kalman_wheelbase_drift. A
-// wheelbase longer than the nominal one turns the car less than the model
-// predicts for every steering angle (a bias no feedback without integral
-// action removes); estimated, the MPC plans with it (offset-free MPC in the
-// manner of a disturbance model, the parameter as the disturbance).
+// State z = (x of the model, L, b): the model's state, the wheelbase L and
+// the road wheels' angle minus the steering angle b, each of the last two a
+// random walk from the nominal value (the nominal wheelbase, no
+// misalignment) with a prior sigma (kalman_wheelbase_sigma,
+// kalman_steer_bias_sigma; 0: not estimated) and a drift per step
+// (kalman_*_drift). A longer wheelbase turns the car less than the model
+// predicts for every steering angle, a misaligned wheel turns it on a
+// straight: offsets no feedback without integral action removes. Estimated,
+// the MPC plans with them (offset-free MPC, the parameters as the
+// disturbance model).
 //
 // Each step:
-//   Predict: z <- (Apply(x, command applied during the step; L), L),
+//   Predict: z <- (Apply(x, command applied during the step; L, b), L, b),
 //            P <- F P F^T + Q, F = dz'/dz by central differences of Apply
 //            (the model's own step, the actuator's clamps included);
 //   Correct: the measured pose and speed m = (x, y, theta, v) with
@@ -60,6 +63,12 @@ struct KalmanParams {
   // estimated) and the sigma per step of its random walk [m].
   double wheelbase_sigma = 0.3;
   double wheelbase_drift = 1e-4;
+  // The steering misalignment as a state [rad], likewise (0: none, not
+  // estimated; chosen on the same validation tracks, where 0.005 and 0.05
+  // each lose a track that starts into a curve at the edge of what the
+  // actuator allows, and a 2 deg misalignment is found at 0.01).
+  double steer_bias_sigma = 0.01;
+  double steer_bias_drift = 1e-6;
 
   // Each field's range, by key ("kalman_pose_sigma") after the section of
   // the controller that holds it.
@@ -72,7 +81,8 @@ template <class Model>
 class StateFilter {
  public:
   static constexpr int N = Model::kStates;
-  static constexpr int M = N + 1;  // the model's state and the wheelbase
+  static constexpr int M = N + 2;  // the model's state, the wheelbase, the misalignment
+  static constexpr int kL = N, kB = N + 1;
   using State = typename Model::State;
   using Vec = Eigen::Matrix<double, M, 1>;
   using Mat = Eigen::Matrix<double, M, M>;
@@ -82,7 +92,8 @@ class StateFilter {
     q_[0] = q_[1] = k.pose_drift * k.pose_drift;
     q_[2] = k.heading_drift * k.heading_drift;
     q_[3] = k.speed_drift * k.speed_drift;
-    q_[N] = k.wheelbase_drift * k.wheelbase_drift;
+    q_[kL] = k.wheelbase_drift * k.wheelbase_drift;
+    q_[kB] = k.steer_bias_drift * k.steer_bias_drift;
     r_.setZero();
     r_(0, 0) = r_(1, 1) = k.pose_sigma * k.pose_sigma;
     r_(2, 2) = k.heading_sigma * k.heading_sigma;
@@ -90,17 +101,20 @@ class StateFilter {
   }
 
   // At an episode's start: the model's initial state, the nominal
-  // wheelbase; the pose and speed as uncertain as one measurement.
+  // wheelbase, no misalignment; the pose and speed as uncertain as one
+  // measurement.
   void Reset(const State& x0, double wheelbase) {
     z_.template head<N>() = x0;
-    z_[N] = wheelbase;
+    z_[kL] = wheelbase;
+    z_[kB] = 0.0;
     p_.setZero();
     for (int i = 0; i < 4; ++i) p_(i, i) = r_(i, i);
-    p_(N, N) = k_.wheelbase_sigma * k_.wheelbase_sigma;
+    p_(kL, kL) = k_.wheelbase_sigma * k_.wheelbase_sigma;
+    p_(kB, kB) = k_.steer_bias_sigma * k_.steer_bias_sigma;
   }
 
   // The time update through the command that acted during the step; `model`
-  // is left planning with the estimated wheelbase.
+  // is left planning with the estimated wheelbase and misalignment.
   void Predict(Model* model, const Action& applied) {
     const Vec z0 = z_;
     for (int i = 0; i < M; ++i) {
@@ -113,7 +127,8 @@ class StateFilter {
     z_ = Step(model, z0, applied);
     p_ = f_ * p_ * f_.transpose();
     p_.diagonal() += q_;
-    model->SetWheelbase(z_[N]);
+    model->SetWheelbase(z_[kL]);
+    model->SetSteerBias(z_[kB]);
   }
 
   // The measurement update with the estimate's pose and speed; returns the
@@ -132,15 +147,18 @@ class StateFilter {
     return z_.template head<N>();
   }
 
-  double wheelbase() const { return z_[N]; }
+  double wheelbase() const { return z_[kL]; }
+  double steer_bias() const { return z_[kB]; }
   State state() const { return z_.template head<N>(); }
 
  private:
   Vec Step(Model* model, const Vec& z, const Action& applied) const {
-    model->SetWheelbase(z[N]);
+    model->SetWheelbase(z[kL]);
+    model->SetSteerBias(z[kB]);
     Vec n;
     n.template head<N>() = model->Apply(z.template head<N>(), applied);
-    n[N] = z[N];
+    n[kL] = z[kL];
+    n[kB] = z[kB];
     return n;
   }
 

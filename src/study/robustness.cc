@@ -114,6 +114,23 @@ Config ApplyCondition(const Config& base, const Condition& c) {
   return cfg;
 }
 
+namespace {
+
+// The MPC's settings told the condition's actuator (mpc+model).
+Config ToldTheActuator(const Config& c) {
+  Config k = c;
+  k.mpc.delay_compensation = c.perturb.action_delay;
+  k.mpc.steer_lag = c.perturb.steer_lag;
+  k.mpc.accel_lag = c.perturb.accel_lag;
+  if (c.vehicle.model == "dynamic") {
+    k.mpc.model = "dynamic";
+    k.mpc.friction = c.perturb.friction;
+  }
+  return k;
+}
+
+}  // namespace
+
 std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_files, bool shield) {
   std::vector<Entrant> out;
   for (const ControllerEntry& e : ControllerRegistry()) {
@@ -131,18 +148,20 @@ std::vector<Entrant> DefaultEntrants(const std::vector<std::string>& policy_file
     // The MPC told the condition's whole actuator: its dead time and lags
     // (and, on the dynamic car, planning on the dynamic model with the
     // road's friction), as a production MPC is told its car's.
-    if (e.name == "mpc")
-      out.push_back({"mpc+model", [make = e.make](const Config& c) {
-                       Config k = c;
-                       k.mpc.delay_compensation = c.perturb.action_delay;
-                       k.mpc.steer_lag = c.perturb.steer_lag;
-                       k.mpc.accel_lag = c.perturb.accel_lag;
-                       if (c.vehicle.model == "dynamic") {
-                         k.mpc.model = "dynamic";
-                         k.mpc.friction = c.perturb.friction;
-                       }
+    if (e.name == "mpc") {
+      out.push_back({"mpc+model", [make = e.make](const Config& c) { return make(ToldTheActuator(c)); }});
+      // ... and planning from its Kalman filter, told the sensors' noise as
+      // a localisation module reports its covariance (at least 1 cm,
+      // 1 mrad, 1 cm/s: a filter is never told its sensors are perfect).
+      out.push_back({"mpc+kf", [make = e.make](const Config& c) {
+                       Config k = ToldTheActuator(c);
+                       k.mpc.estimator = "kalman";
+                       k.mpc.kalman.pose_sigma = std::max(c.perturb.pose_noise, 0.01);
+                       k.mpc.kalman.heading_sigma = std::max(c.perturb.heading_noise, 0.001);
+                       k.mpc.kalman.speed_sigma = std::max(c.perturb.speed_noise, 0.01);
                        return make(k);
                      }});
+    }
   }
   std::map<std::string, int> seen;
   for (const std::string& file : policy_files) {
@@ -299,7 +318,8 @@ std::string RobustnessMarkdown(const RobustnessResult& r) {
   }
   std::string out = "Tracks completed and average cte [m] on " + on + "; " +
                     "\"+dc\": dead-time compensation with the condition's nominal delay; \"+model\": the MPC told the "
-                    "condition's dead time and lags (on the dynamic car: the dynamic model).\n\n| Condition |";
+                    "condition's dead time and lags (on the dynamic car: the dynamic model); \"+kf\": that MPC planning from its "
+                    "Kalman filter, told the sensors' noise.\n\n| Condition |";
   for (const std::string& e : r.entrants) out += " " + e + " |";
   out += "\n|:---|";
   for (std::size_t i = 0; i < n; ++i) out += "---:|";
@@ -370,7 +390,8 @@ void WriteRobustness(const RobustnessResult& r, const std::string& dir) {
       Series sc{r.entrants[ei], {}, {}, colours.Of(r.entrants[ei])};
       Series se{r.entrants[ei], {}, {}, colours.Of(r.entrants[ei])};
       sc.dashed = se.dashed =
-          r.entrants[ei].find("+dc") != std::string::npos || r.entrants[ei].find("+model") != std::string::npos;
+          r.entrants[ei].find("+dc") != std::string::npos || r.entrants[ei].find("+model") != std::string::npos ||
+          r.entrants[ei].find("+kf") != std::string::npos;
       auto add = [&](std::size_t ci, double x) {
         const EvalResult& e = r.rows[ci * n + ei].result;
         sc.x.push_back(x);

@@ -38,13 +38,16 @@ TEST(Robustness, DelayCompensatedVariantsAreToldTheConditionsDelay) {
   const std::vector<Entrant> entrants = DefaultEntrants({});
   std::vector<std::string> names;
   for (const Entrant& e : entrants) names.push_back(e.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"pure_pursuit", "stanley", "stanley+dc", "mpc", "mpc+dc", "mpc+model"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"pure_pursuit", "stanley", "stanley+dc", "mpc", "mpc+dc", "mpc+model",
+                                              "mpc+kf"}));
   const RobustnessResult r = RunRobustness(Config{}, TwoConditions(), entrants, TwoTracks(), 2, nullptr);
   const std::size_t n = entrants.size();
   // In the paper's world the +dc and +model variants are the plain controllers.
   EXPECT_EQ(r.rows[1].result.average.avg_cte, r.rows[2].result.average.avg_cte);
   EXPECT_EQ(r.rows[3].result.average.avg_cte, r.rows[4].result.average.avg_cte);
   EXPECT_EQ(r.rows[3].result.average.avg_cte, r.rows[5].result.average.avg_cte);
+  // Its Kalman filter, told sensors of 1 cm, drives within a millimetre of it.
+  EXPECT_NEAR(r.rows[6].result.average.avg_cte, r.rows[5].result.average.avg_cte, 1e-3);
   // Under 0.2 s dead time the compensated MPC completes what the plain one does not.
   EXPECT_LT(CompletedTracks(r.rows[n + 3].result), CompletedTracks(r.rows[n + 4].result));
 }
