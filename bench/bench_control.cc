@@ -85,17 +85,40 @@ BENCHMARK(BM_MpcStep_Lag)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTi
 
 // The dynamic car on friction-limited paths (mu = 1, at most half the
 // grip), the MPC planning on the dynamic model (9 states, Jacobians by
-// forward differences of the simulator's step).
+// forward differences of the simulator's step). Arg 1: planning from its
+// Kalman filter (mpc.estimator = "kalman", 11 filter states whose
+// Jacobian is 22 more steps of the model).
 void BM_MpcStep_Dynamic(benchmark::State& state) {
   World w;
   w.vehicle.model = "dynamic";
   w.gen.max_lateral_accel = 0.5 * 9.81;
   pf::MpcParams p;
   p.model = "dynamic";
+  if (state.range(0) == 1) p.estimator = "kalman";
   pf::MpcController c(p);
   DriveTimed(state, c, false, w);
 }
-BENCHMARK(BM_MpcStep_Dynamic)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_MpcStep_Dynamic)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+// The "realistic" condition (0.1 s dead time, 0.1 s steering lag, 0.1 m /
+// 0.01 rad sensor noise, 10 % longer wheelbase), the MPC told its dead time
+// and lag: Arg 0 planning from the measured estimate, Arg 1 from its Kalman
+// filter (docs/controllers.md, "The state estimator").
+void BM_MpcStep_Realistic(benchmark::State& state) {
+  World w;
+  w.perturb.action_delay = 0.1;
+  w.perturb.steer_lag = 0.1;
+  w.perturb.pose_noise = 0.1;
+  w.perturb.heading_noise = 0.01;
+  w.perturb.wheelbase_scale = 1.1;
+  pf::MpcParams p;
+  p.delay_compensation = 0.1;
+  p.steer_lag = 0.1;
+  if (state.range(0) == 1) p.estimator = "kalman";
+  pf::MpcController c(p);
+  DriveTimed(state, c, false, w);
+}
+BENCHMARK(BM_MpcStep_Realistic)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 // Only the cold first solve of an episode (no previous plan).
 void BM_MpcColdSolve(benchmark::State& state) {
