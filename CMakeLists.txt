@@ -201,6 +201,11 @@ target_link_libraries(tune_controllers PRIVATE pathfollow_core Threads::Threads)
 add_executable(speed_probe tools/speed_probe.cc)
 target_link_libraries(speed_probe PRIVATE pathfollow_core)
 
+# Diagnostic: can any command sequence drive the start of a track under a
+# given car (docs/controllers.md)?
+add_executable(drivable tools/drivable.cc)
+target_link_libraries(drivable PRIVATE pathfollow_core)
+
 if(PATHFOLLOW_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB PF_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
@@ -235,6 +240,7 @@ if(PATHFOLLOW_BUILD_TESTS)
   add_test(NAME Layers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers.py ${CMAKE_SOURCE_DIR})
   add_test(NAME LayersCheckFailsWhereItShould COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/layers/check_layers_test.py)
   add_test(NAME InstallDepsGroups COMMAND ${CMAKE_SOURCE_DIR}/tests/deps/check_install_groups.sh ${CMAKE_SOURCE_DIR})
+  add_test(NAME Drivable COMMAND ${CMAKE_SOURCE_DIR}/tests/tools/check_drivable.sh $<TARGET_FILE:drivable>)
   option(PATHFOLLOW_TEST_ISA_LEVELS "Test the golden results in trees built for x86-64-v2 and native too" ON)
   if(PATHFOLLOW_TEST_ISA_LEVELS AND PATHFOLLOW_ISA STREQUAL "x86-64-v3" AND NOT PATHFOLLOW_SANITIZE)
     add_test(NAME IsaLevels COMMAND ${CMAKE_SOURCE_DIR}/tests/isa/check_isa_levels.sh ${CMAKE_BINARY_DIR}

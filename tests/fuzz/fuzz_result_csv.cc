@@ -75,7 +75,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                                          : "progress.csv";
   const std::string kept = ReadFile(run + "/" + role);
   fuzz::WriteScratchFile("run/" + role, input);
-  fuzz::Accepts([&] { WriteReport(ReportOptions{run}); });
+  ReportOptions report;
+  report.run_dir = run;
+  fuzz::Accepts([&] { WriteReport(report); });
   if (role == "progress.csv") fuzz::Accepts([&] { SummarizeRun(run); });
   fuzz::WriteScratchFile("run/" + role, kept);
   return 0;
