@@ -62,8 +62,9 @@ class TrueModel : public ::testing::TestWithParam<World> {};
 // between the model's one-step prediction and the simulator's next state,
 // and the steps driven in `steps`.
 double WorstOneStepError(const World& w, int max_steps, const std::function<Action(const Action&, int)>& send,
-                         int* steps) {
-  const Config cfg = ConfigOf(w);
+                         int* steps, const char* estimator = "measured") {
+  Config cfg = ConfigOf(w);
+  cfg.mpc.estimator = estimator;
   PathFollowEnv env = MakeEnv(cfg);
   env.Reset(cfg.eval.first_seed);
   MpcController mpc(cfg.mpc);
@@ -86,14 +87,19 @@ double WorstOneStepError(const World& w, int max_steps, const std::function<Acti
 // After every Act the model's prediction of the state the car reaches in
 // this step is the simulator's next state, to rounding: the prediction
 // model, its tracking of the actuator's internal state and the dead-time
-// predictor are the simulator's when told its true values. (The tracked
+// predictor are the simulator's when told its true values, planning from
+// the measured estimate or from the Kalman filter (whose innovations are
+// then zero). (The tracked
 // state predicts the step the command *applied now* makes, so the check
 // holds from the first step.)
 TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
-  int steps = 0;
-  const double worst = WorstOneStepError(GetParam(), 400, nullptr, &steps);
-  EXPECT_GT(steps, 100);
-  EXPECT_LE(worst, 1e-12) << GetParam().name << ": worst one-step prediction error over " << steps << " steps";
+  for (const char* estimator : {"measured", "kalman"}) {
+    int steps = 0;
+    const double worst = WorstOneStepError(GetParam(), 400, nullptr, &steps, estimator);
+    EXPECT_GT(steps, 100);
+    EXPECT_LE(worst, 1e-12) << GetParam().name << ", " << estimator << ": worst one-step prediction error over "
+                            << steps << " steps";
+  }
 }
 
 // When something between the MPC and the car changes its command (a
@@ -101,16 +107,19 @@ TEST_P(TrueModel, PredictsTheSimulatorsNextStateExactly) {
 // command sent (Controller::Sent), its tracking and dead-time prediction
 // follow the sent commands: the one-step prediction is still exact.
 TEST_P(TrueModel, PredictsThroughTheCommandsSentInstead) {
-  int steps = 0;
-  const double worst = WorstOneStepError(
-      GetParam(), 300,
-      [](const Action& own, int k) {
-        return Action{std::clamp(own[0] + 0.1 * std::sin(0.3 * k), -1.0, 1.0),
-                      std::clamp(own[1] - 0.1 * std::cos(0.2 * k), -1.0, 1.0)};
-      },
-      &steps);
-  EXPECT_GT(steps, 100);
-  EXPECT_LE(worst, 1e-12) << GetParam().name << ": worst one-step prediction error over " << steps << " steps";
+  for (const char* estimator : {"measured", "kalman"}) {
+    int steps = 0;
+    const double worst = WorstOneStepError(
+        GetParam(), 300,
+        [](const Action& own, int k) {
+          return Action{std::clamp(own[0] + 0.1 * std::sin(0.3 * k), -1.0, 1.0),
+                        std::clamp(own[1] - 0.1 * std::cos(0.2 * k), -1.0, 1.0)};
+        },
+        &steps, estimator);
+    EXPECT_GT(steps, 100);
+    EXPECT_LE(worst, 1e-12) << GetParam().name << ", " << estimator << ": worst one-step prediction error over "
+                            << steps << " steps";
+  }
 }
 
 // Driven to the end, each world's MPC completes the tracks it is told the
