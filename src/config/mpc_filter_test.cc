@@ -106,6 +106,39 @@ TEST(MpcFilter, FindsTheWheelbaseAndMisalignmentAndFiltersThePose) {
   EXPECT_LT(rms_filtered, rms_measured / 3.0) << rms_filtered << " m against " << rms_measured << " m";
 }
 
+// A car far from the model (three times the wheelbase, 8 deg of
+// misalignment): the estimates stop at twice the nominal wheelbase and
+// 0.1 rad, and the filtered state stays finite.
+TEST(MpcFilter, KeepsItsEstimatesPlausible) {
+  VehicleParams nominal;
+  VehicleParams odd = nominal;
+  odd.wheelbase *= 3.0;
+  KinematicLagModel truth(odd, 0.1, 0.0);
+  truth.SetSteerBias(8.0 * kDegToRad);
+  KinematicLagModel model(nominal, 0.1, 0.0);
+  KalmanParams k;
+  k.wheelbase_sigma = 3.0;
+  k.steer_bias_sigma = 0.2;
+  StateFilter<KinematicLagModel> filter(k);
+  KinematicLagModel::State x;
+  x << 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0;
+  filter.Reset(x, nominal.wheelbase);
+  Action command{0.0, 0.0};
+  for (int step = 0; step < 600; ++step) {
+    if (step > 0) {
+      filter.Predict(&model, command);
+      x = truth.Apply(x, command);
+    }
+    const KinematicLagModel::State z = filter.Correct(truth.Vehicle(x));
+    ASSERT_TRUE(z.allFinite()) << "step " << step;
+    EXPECT_GE(filter.wheelbase(), 0.5 * nominal.wheelbase);
+    EXPECT_LE(filter.wheelbase(), 2.0 * nominal.wheelbase);
+    EXPECT_LE(std::abs(filter.steer_bias()), 0.1);
+    command = Action{0.5 * std::sin(0.03 * step), 0.0};
+  }
+  EXPECT_EQ(filter.wheelbase(), 2.0 * nominal.wheelbase);
+}
+
 // The goal of the told MPC under "realistic" (docs/controllers.md: 10/10 at
 // 0.035 m on the test tracks): on two test tracks, every track completed
 // and avg cte <= 0.1 m with the filter, where the measured estimate is

@@ -35,6 +35,11 @@ std::string KalmanParams::Validate(const std::string& section) const {
   return CheckRanges(*this, Ranges(), section + ".");
 }
 
+void KeepFilterParametersPlausible(double nominal_wheelbase, double* wheelbase, double* steer_bias) {
+  *wheelbase = std::clamp(*wheelbase, 0.5 * nominal_wheelbase, 2.0 * nominal_wheelbase);
+  *steer_bias = std::clamp(*steer_bias, -0.1, 0.1);
+}
+
 const RangeTable<MpcParams>& MpcParams::Ranges() {
   using P = MpcParams;
   const Range weight = Range::Closed(0.0, 1e6);

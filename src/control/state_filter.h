@@ -35,6 +35,8 @@
 // correlations the model carries.
 #pragma once
 
+#include <algorithm>
+
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -77,6 +79,12 @@ struct KalmanParams {
   std::string Validate(const std::string& section) const;
 };
 
+// Clamps an estimated wheelbase to [0.5, 2] x `nominal_wheelbase` and a
+// misalignment to +-0.1 rad (about 5.7 deg). Out of line (mpc.cc): the
+// filter's code is compiled into the same functions as the solver's, and
+// the solver's bits must not depend on it.
+void KeepFilterParametersPlausible(double nominal_wheelbase, double* wheelbase, double* steer_bias);
+
 template <class Model>
 class StateFilter {
  public:
@@ -104,6 +112,7 @@ class StateFilter {
   // wheelbase, no misalignment; the pose and speed as uncertain as one
   // measurement.
   void Reset(const State& x0, double wheelbase) {
+    nominal_wheelbase_ = wheelbase;
     z_.template head<N>() = x0;
     z_[kL] = wheelbase;
     z_[kB] = 0.0;
@@ -127,6 +136,7 @@ class StateFilter {
     z_ = Step(model, z0, applied);
     p_ = f_ * p_ * f_.transpose();
     p_.diagonal() += q_;
+    KeepParametersPlausible();
     model->SetWheelbase(z_[kL]);
     model->SetSteerBias(z_[kB]);
   }
@@ -144,6 +154,7 @@ class StateFilter {
     ikh_.template leftCols<4>() -= gain_;
     p_ = ikh_ * p_ * ikh_.transpose() + gain_ * r_ * gain_.transpose();
     z_[4] = est.delta;  // measured without noise
+    KeepParametersPlausible();
     return z_.template head<N>();
   }
 
@@ -152,6 +163,12 @@ class StateFilter {
   State state() const { return z_.template head<N>(); }
 
  private:
+  // Whatever the innovations, the MPC never plans on a wheelbase outside
+  // half to twice the nominal one or a misalignment beyond kMaxSteerBias
+  // (a car that slips, which the kinematic model explains as geometry,
+  // must not drive the estimate to a wheelbase of zero).
+  void KeepParametersPlausible() { KeepFilterParametersPlausible(nominal_wheelbase_, &z_[kL], &z_[kB]); }
+
   Vec Step(Model* model, const Vec& z, const Action& applied) const {
     model->SetWheelbase(z[kL]);
     model->SetSteerBias(z[kB]);
@@ -163,6 +180,7 @@ class StateFilter {
   }
 
   KalmanParams k_;
+  double nominal_wheelbase_ = 1.0;
   Vec z_ = Vec::Zero();
   Mat p_ = Mat::Zero();
   Mat f_ = Mat::Zero();
