@@ -39,7 +39,10 @@
 // model through the commands it sent. With mpc.delay_compensation the plan
 // starts from the state predicted through the commands already sent and not
 // yet applied, through the lag states too (a Smith predictor in state form,
-// as Autoware's input-delay compensation).
+// as Autoware's input-delay compensation). With mpc.estimator = "kalman"
+// the state planned from is an extended Kalman filter's on the same model
+// (control/state_filter.h), which also estimates the wheelbase and a
+// steering misalignment the plan then uses.
 //
 // Solver: iLQR with box-constrained controls (control/ilqr.h), in named
 // steps over the model; every control step is warm-started from the
