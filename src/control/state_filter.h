@@ -35,12 +35,10 @@
 // correlations the model carries.
 #pragma once
 
-#include <algorithm>
-
-#include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
-
 #include <string>
 
 #include "common/range_check.h"
@@ -160,11 +158,10 @@ class StateFilter {
 
   double wheelbase() const { return z_[kL]; }
   double steer_bias() const { return z_[kB]; }
-  State state() const { return z_.template head<N>(); }
 
  private:
   // Whatever the innovations, the MPC never plans on a wheelbase outside
-  // half to twice the nominal one or a misalignment beyond kMaxSteerBias
+  // half to twice the nominal one or a misalignment beyond 0.1 rad
   // (a car that slips, which the kinematic model explains as geometry,
   // must not drive the estimate to a wheelbase of zero).
   void KeepParametersPlausible() { KeepFilterParametersPlausible(nominal_wheelbase_, &z_[kL], &z_[kB]); }
